@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.16)
+project(emulator)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# The repository around the catkin workspace: plugins/, python_devices/, models/, test/.
+get_filename_component(EMULATOR_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
+
+find_package(catkin REQUIRED COMPONENTS roscpp rospy std_msgs std_srvs geometry_msgs diagnostic_msgs
+  visualization_msgs rosgraph_msgs tf2_msgs emulator_msgs)
+# Debian's ROS Python is /usr/bin/python3; the interpreter we embed must be the same one.
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+
+catkin_python_setup()
+catkin_package(INCLUDE_DIRS include LIBRARIES emulator_core CATKIN_DEPENDS roscpp emulator_msgs)
+
+set(EMULATOR_PLUGIN_DIR "${CATKIN_DEVEL_PREFIX}/lib/emulator/plugins")
+set(EMULATOR_PYTHON_DIRS "${EMULATOR_REPO_ROOT}/python_devices")
+set(EMULATOR_PYTHON_PACKAGE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/python")
+
+# --- the core: world, scenes, devices, frame. No ROS in here. --------------------------------
+add_library(emulator_core SHARED
+  src/core/pose.cpp src/core/shape.cpp src/core/mesh_io.cpp src/core/params.cpp src/core/scene.cpp
+  src/core/world.cpp src/core/ray_mirror.cpp src/core/event_log.cpp src/core/perf_log.cpp
+  src/core/emulator.cpp src/core/plugin_loader.cpp src/core/pacer.cpp)
+target_include_directories(emulator_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
+target_include_directories(emulator_core PUBLIC ${EMBREE_INCLUDE_DIRS})
+target_link_libraries(emulator_core PUBLIC yaml-cpp PkgConfig::ODE ${EMBREE_LIBRARIES} dl pthread)
+target_compile_definitions(emulator_core PRIVATE EMULATOR_PLUGIN_DIR="${EMULATOR_PLUGIN_DIR}")
+
+# --- embedded CPython for Python devices ------------------------------------------------------
+add_library(emulator_python SHARED src/python/python_host.cpp src/python/core_module.cpp)
+target_link_libraries(emulator_python PUBLIC emulator_core pybind11::embed)
+target_compile_definitions(emulator_python PRIVATE
+  EMULATOR_PYTHON_DIRS="${EMULATOR_PYTHON_DIRS}"
+  EMULATOR_PYTHON_PACKAGE_DIR="${EMULATOR_PYTHON_PACKAGE_DIR}"
+  EMULATOR_DEVEL_PYTHON_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}"
+  PYTHON_PROGRAM="${Python3_EXECUTABLE}"
+  PYBIND11_DETAILED_ERROR_MESSAGES)
+
+# --- the ROS node -------------------------------------------------------------------------------
+include_directories(include ${catkin_INCLUDE_DIRS})
+add_executable(emulator_node src/ros/main.cpp src/ros/ros_bridge.cpp src/ros/cli.cpp src/ros/master.cpp)
+set_target_properties(emulator_node PROPERTIES OUTPUT_NAME emulator)
+target_link_libraries(emulator_node emulator_core emulator_python ${catkin_LIBRARIES})
+add_dependencies(emulator_node ${catkin_EXPORTED_TARGETS})
+
+# --- device plugins: one folder per device family under plugins/ ------------------------------
+file(GLOB EMULATOR_PLUGIN_FOLDERS "${EMULATOR_REPO_ROOT}/plugins/*/CMakeLists.txt")
+foreach(plugin_cmake ${EMULATOR_PLUGIN_FOLDERS})
+  get_filename_component(plugin_dir "${plugin_cmake}" DIRECTORY)
+  get_filename_component(plugin_name "${plugin_dir}" NAME)
+  add_subdirectory("${plugin_dir}" "${CMAKE_CURRENT_BINARY_DIR}/plugins/${plugin_name}")
+endforeach()
+
+# --- tests and benchmarks (test/ at the repository root) ---------------------------------------
+add_subdirectory("${EMULATOR_REPO_ROOT}/test" "${CMAKE_CURRENT_BINARY_DIR}/test")

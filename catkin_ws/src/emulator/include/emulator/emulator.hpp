@@ -1,0 +1,104 @@
+// The emulator core: a world, its devices and the frame of DESIGN.md, with no ROS in it.
+// The ROS bridge and the Python host plug into the frame through FrameHooks.
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "emulator/device.hpp"
+#include "emulator/event_log.hpp"
+#include "emulator/perf_log.hpp"
+#include "emulator/scene.hpp"
+#include "emulator/world.hpp"
+
+namespace emu {
+
+// Parts outside the core that take part in every frame.
+class FrameHooks {
+ public:
+  virtual ~FrameHooks() = default;
+  virtual void deliver() {}                       // phase 1: queued messages and calls
+  virtual void publish(const StepInfo&) {}        // phase 6
+  virtual ros::NodeHandle* device_node(const std::string& /*device*/) { return nullptr; }
+};
+
+struct DeviceState;  // one configured device, with its bookkeeping
+
+struct EmulatorOptions {
+  unsigned long seed = 0;
+  bool seed_given = false;
+  bool keep_going = false;   // devices that fail to configure are faulted instead of fatal
+  std::string out_dir;       // "" : no output files
+};
+
+struct FrameStats {
+  double last_ms = 0;        // wall time of the last frame's work
+  double max_ms = 0;
+  double sum_ms = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t overruns = 0;
+};
+
+class Emulator {
+ public:
+  Emulator(Scene scene, const DeviceRegistry& registry, EmulatorOptions options);
+  ~Emulator();
+
+  void add_hooks(FrameHooks* hooks) { hooks_.push_back(hooks); }
+  // Creates the world and configures every device (priority, then scene order).
+  // Throws ConfigError listing every device that failed, unless keep_going.
+  void configure();
+  // Runs one frame: deliver, pre_step, physics, contacts, post_step, publish.
+  StepInfo step();
+  void shutdown();  // devices' shutdown(), closes logs; idempotent
+
+  World& world() { return *world_; }
+  EventLog& events() { return events_; }
+  const Scene& scene() const { return scene_; }
+  std::uint64_t frame() const { return frame_; }
+  // frame / rate rather than frame * period: 201 / 100 is 2.01, 201 * 0.01 is 2.0100000000000002.
+  double sim_time() const { return double(frame_) / scene_.settings.frame_rate; }
+  double frame_period() const { return scene_.settings.frame_period(); }
+  FrameStats& stats() { return stats_; }
+  void count_overrun() { ++stats_.overruns; }
+
+  struct DeviceInfo {
+    std::string name, type;
+    bool faulted;
+    std::string fault;
+    std::uint64_t calls;
+    double busy_ms;  // wall time spent in its hooks
+    DiagnosticValues values;
+  };
+  std::vector<DeviceInfo> device_infos() const;
+  size_t device_count() const { return devices_.size(); }
+  Device* device(const std::string& name);  // for tests
+
+ private:
+  friend struct DeviceState;
+  void run_hook(DeviceState& d, const char* hook, const std::function<void()>& f);
+  void dispatch_contacts();
+  void mark_faulted(DeviceState& d, const std::string& hook, const std::string& why);
+
+  Scene scene_;
+  const DeviceRegistry& registry_;
+  EmulatorOptions options_;
+  std::unique_ptr<World> world_;
+  EventLog events_;
+  PerfLog perf_;
+  std::vector<std::unique_ptr<DeviceState>> devices_;  // in call order
+  std::unordered_map<EntityId, std::vector<DeviceState*>> contact_listeners_;
+  std::vector<FrameHooks*> hooks_;
+  std::uint64_t frame_ = 0;
+  FrameStats stats_;
+  bool shut_down_ = false;
+};
+
+std::uint64_t stable_hash(const std::string& s);  // FNV-1a: seeds that do not change between runs
+
+}  // namespace emu

@@ -1,0 +1,70 @@
+// What an entity is: a named frame with shapes and, optionally, a rigid body.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "emulator/pose.hpp"
+#include "emulator/shape.hpp"
+
+namespace emu {
+
+using EntityId = std::uint32_t;
+constexpr EntityId kNoEntity = 0;
+
+enum class BodyType {
+  Static,     // never moves; collides with dynamic bodies; on /tf_static
+  Kinematic,  // moved by a device; pushes dynamic bodies, is not pushed
+  Dynamic,    // moved by physics
+};
+const char* body_type_name(BodyType t);
+bool parse_body_type(const std::string& s, BodyType& out);
+
+struct Material {
+  double friction = 0.6;     // Coulomb coefficient; a contact uses the smaller of the two
+  double restitution = 0.0;  // a contact uses the larger of the two
+  double rolling_friction = 0.0;  // (m) resists rolling, so balls and cylinders come to rest
+};
+
+struct EntitySpec {
+  std::string name;
+  std::string parent;                  // empty: the world
+  Pose pose;                           // relative to the parent
+  BodyType body = BodyType::Static;
+  std::vector<Shape> shapes;
+  double mass = 1.0;                   // dynamic bodies: total mass, spread by volume
+  Material material;
+  bool sensor = false;                 // overlap only, no contact forces, invisible to rays
+  bool contact_events = false;         // report contact begin/end of this entity
+  std::map<std::string, std::string> tags;  // e.g. workpiece_type, material, color
+};
+
+struct Entity {
+  EntityId id = kNoEntity;
+  EntitySpec spec;
+  EntityId parent = kNoEntity;
+  std::vector<EntityId> children;
+  Pose local;                // relative to parent (what /tf carries)
+  Pose world;                // cached world pose
+  std::uint64_t moved_frame = 0;  // last frame its local pose changed
+  bool static_chain = true;  // static, and every ancestor static: never moves
+  const std::string& name() const { return spec.name; }
+};
+
+struct ContactEvent {
+  enum class Kind { Begin, End };
+  Kind kind;
+  EntityId entity;   // the entity the listener asked about
+  EntityId other;
+  std::string entity_name, other_name;
+};
+
+struct RayHit {
+  EntityId entity = kNoEntity;
+  double distance = 0;
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::Zero();
+};
+
+}  // namespace emu

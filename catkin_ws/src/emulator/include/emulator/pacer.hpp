@@ -1,0 +1,60 @@
+// Pacing of the frame loop: realtime (to the wall clock, times a factor), free (as fast as
+// possible) and step (only on request). Pause, resume and step requests are thread-safe, so a
+// ROS service thread can drive a loop that runs on the simulation thread.
+#pragma once
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "emulator/emulator.hpp"
+
+namespace emu {
+
+enum class PaceMode { Realtime, Free, Step };
+bool parse_pace_mode(const std::string& s, PaceMode& out);
+const char* pace_mode_name(PaceMode m);
+
+class Pacer {
+ public:
+  Pacer(Emulator& emu, PaceMode mode, double rate_factor = 1.0);
+
+  // Called on the sim thread while nothing is due (paused or step mode): deliver what is queued,
+  // waiting at most `max_wait_s` for it. Without it the pacer just sleeps.
+  void set_idle(std::function<void(double max_wait_s)> idle) { idle_ = std::move(idle); }
+
+  // Runs frames until `duration` seconds of sim time (<= 0: no limit) or until stop() is called.
+  void run(double duration);
+  void stop();
+  void stop_from_signal() { stop_ = true; }  // async-signal-safe: the loop sees it within a frame
+
+  // Thread-safe control.
+  // Runs n frames (also while paused or in step mode) and returns when they are done; false if
+  // the loop stopped first or `timeout_s` passed.
+  bool step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double& sim_time);
+  void pause();
+  void resume();
+  bool paused() const { return paused_; }
+  PaceMode mode() const { return mode_; }
+
+  // Realtime: how late each frame started against its schedule (µs), for the jitter benchmark.
+  const std::vector<float>& start_errors_us() const { return start_errors_; }
+
+ private:
+  Emulator& emu_;
+  PaceMode mode_;
+  double factor_;
+  std::function<void(double)> idle_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> paused_{false};
+  std::atomic<bool> reanchor_{true};
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::uint64_t steps_wanted_ = 0;  // frames requested by step() and not yet run
+  std::vector<float> start_errors_;
+};
+
+}  // namespace emu

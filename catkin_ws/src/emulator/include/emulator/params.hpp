@@ -1,0 +1,70 @@
+// Declared device parameters: a device lists what it accepts; the scene loader validates against
+// the list (unknown keys and wrong types are errors that name file, line, device and key).
+#pragma once
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "emulator/pose.hpp"
+
+namespace emu {
+
+enum class ParamType { Bool, Int, Double, String, Vec3, DoubleList, StringList, Yaml };
+const char* param_type_name(ParamType t);
+
+struct ParamSpec {
+  std::string name;
+  ParamType type;
+  std::string default_yaml;  // YAML text of the default; empty means the parameter is required
+  std::string doc;           // one line
+  bool required() const { return default_yaml.empty(); }
+};
+
+using ParamValue = std::variant<bool, long, double, std::string, Vec3, std::vector<double>,
+                                std::vector<std::string>, YAML::Node>;
+
+// Where a piece of scene text came from, for error messages.
+struct SourceLoc {
+  std::string file;
+  int line = 0;  // 1-based; 0 unknown
+  std::string str() const { return line > 0 ? file + ":" + std::to_string(line) : file; }
+};
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Params {
+ public:
+  // Validates `given` (a YAML map, may be null) against `specs`; throws ConfigError naming
+  // `where`, `device` and the key on an unknown key, a wrong type or a missing required key.
+  static Params validate(const std::vector<ParamSpec>& specs, const YAML::Node& given,
+                         const SourceLoc& where, const std::string& device);
+
+  bool has(const std::string& key) const { return values_.count(key) > 0; }
+  bool get_bool(const std::string& k) const { return std::get<bool>(at(k)); }
+  long get_int(const std::string& k) const { return std::get<long>(at(k)); }
+  double get_double(const std::string& k) const { return std::get<double>(at(k)); }
+  const std::string& get_string(const std::string& k) const { return std::get<std::string>(at(k)); }
+  const Vec3& get_vec3(const std::string& k) const { return std::get<Vec3>(at(k)); }
+  const std::vector<double>& get_list(const std::string& k) const { return std::get<std::vector<double>>(at(k)); }
+  const std::vector<std::string>& get_strings(const std::string& k) const { return std::get<std::vector<std::string>>(at(k)); }
+  const YAML::Node& get_yaml(const std::string& k) const { return std::get<YAML::Node>(at(k)); }
+  const ParamValue& at(const std::string& key) const;
+  const std::map<std::string, ParamValue>& all() const { return values_; }
+  // Where the value of `key` was written (the scene line), or the device's line for defaults.
+  SourceLoc where(const std::string& key) const;
+
+ private:
+  std::map<std::string, ParamValue> values_;
+  std::map<std::string, SourceLoc> where_;
+  SourceLoc device_where_;
+  std::string device_;
+};
+
+}  // namespace emu

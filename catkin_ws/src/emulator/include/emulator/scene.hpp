@@ -1,0 +1,59 @@
+// Scene files (YAML, human-written, under models/): settings, includes, static geometry, free
+// bodies, regions and devices. Every error names the file and line.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "emulator/entity.hpp"
+#include "emulator/params.hpp"
+#include "emulator/world.hpp"
+
+namespace emu {
+
+struct SceneSettings {
+  std::string name = "scene";
+  double frame_rate = 100;     // frames per second of sim time
+  int substeps = 5;            // physics steps per frame
+  double tf_rate = 50;         // /tf publications per second of sim time (0: every frame)
+  double diagnostics_rate = 1; // /diagnostics publications per second of sim time
+  unsigned long seed = 0;      // overridden by --seed
+  PhysicsSettings physics;     // physics_dt is derived: 1 / (frame_rate * substeps)
+  double frame_period() const { return 1.0 / frame_rate; }
+};
+
+struct DeviceSpec {
+  std::string type;
+  std::string name;
+  std::string parent;     // entity it is mounted on ("" = world)
+  Pose pose;              // relative to the parent
+  double rate = 0;        // Hz of sim time; 0 = every frame
+  YAML::Node params;      // validated against the type's declared parameters when created
+  SourceLoc where;
+};
+
+struct Scene {
+  SceneSettings settings;
+  std::vector<EntitySpec> entities;
+  std::vector<SourceLoc> entity_where;
+  std::vector<Region> regions;
+  std::vector<DeviceSpec> devices;
+  std::vector<std::string> files;       // the scene file and every include, absolute
+  std::vector<std::string> python_paths;  // extra directories for Python devices (scene key)
+};
+
+// Throws ConfigError("file:line: what is wrong") on any error.
+Scene load_scene(const std::string& path);
+
+// Shared by the scene loader and devices: read a pose written as
+//   {xyz: [x, y, z], rpy: [r, p, y]}  or  {xyz: [...], quat: [x, y, z, w]}  or  [x, y, z].
+Pose parse_pose(const YAML::Node& n, const SourceLoc& where);
+Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what);
+// A shape entry, e.g. {box: [x, y, z], pose: ...}; mesh paths are relative to `base_dir`.
+Shape parse_shape(const YAML::Node& n, const SourceLoc& where, const std::string& base_dir);
+SourceLoc loc_of(const YAML::Node& n, const std::string& file);
+// An entity entry of a scene (also what Python devices hand to World.spawn).
+EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& where, const std::string& base_dir);
+
+}  // namespace emu

@@ -1,0 +1,112 @@
+// The world: entities on ODE, sensing volumes, contact begin/end, and an Embree mirror for rays.
+// No ROS in here: the world is stepped and inspected by plain C++ (and by the tests).
+#pragma once
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "emulator/entity.hpp"
+
+namespace emu {
+
+struct PhysicsSettings {
+  Vec3 gravity = Vec3(0, 0, -9.81);
+  double physics_dt = 0.002;    // one ODE step (s)
+  int max_contacts = 8;         // per geom pair
+  double erp = 0.2;
+  double cfm = 1e-5;
+  double static_extent = 200;   // half size (m) of the region indexed for static geometry
+  bool auto_disable = true;     // let ODE put resting bodies to sleep
+};
+
+// A named region of the floor or space (buffer area, task area, ...): a box volume, no physics.
+struct Region {
+  std::string name;
+  Pose pose;
+  Vec3 size = Vec3(1, 1, 0.1);
+  std::map<std::string, std::string> tags;
+  bool contains(const Vec3& world_point) const;
+};
+
+class RayMirror;
+
+class World {
+ public:
+  explicit World(const PhysicsSettings& settings = PhysicsSettings());
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Entities. add() throws std::invalid_argument with the entity name for a bad spec.
+  EntityId add(const EntitySpec& spec);
+  void remove(EntityId id);  // and its children
+  const Entity* get(EntityId id) const;
+  const Entity* find(const std::string& name) const;
+  EntityId id_of(const std::string& name) const;  // kNoEntity if none
+  size_t entity_count() const { return entities_.size(); }
+  size_t moving_count() const { return moving_.size(); }  // not static: kinematic, dynamic, riders
+  const std::vector<EntityId>& moving() const { return moving_; }  // sorted by id
+  void for_each(const std::function<void(const Entity&)>& f) const;  // in creation order
+
+  // Poses. Moving a static entity throws: make it kinematic to move it.
+  void set_local_pose(EntityId id, const Pose& local);
+  void set_world_pose(EntityId id, const Pose& world);
+  const Pose& world_pose(EntityId id) const;
+  void set_velocity(EntityId id, const Vec3& linear, const Vec3& angular);
+  Vec3 linear_velocity(EntityId id) const;
+  Vec3 angular_velocity(EntityId id) const;
+  bool is_awake(EntityId id) const;  // dynamic bodies: not put to sleep by ODE
+
+  // Physics: collision detection and `substeps` ODE steps; marks what moved with `frame`.
+  void step(int substeps, std::uint64_t frame);
+  const PhysicsSettings& settings() const { return settings_; }
+
+  // Contact begin/end since the last call, for pairs involving a sensor or an entity that asked
+  // for contact events. Sorted, so delivery order does not depend on hashing.
+  struct PairEvent {
+    bool begin;
+    EntityId a, b;
+    std::string a_name, b_name;  // kept, since an end may outlive the entity (it was removed)
+  };
+  std::vector<PairEvent> take_pair_events();
+  std::vector<EntityId> overlaps(EntityId id) const;  // what touches or lies in it now (sorted)
+  void set_contact_events(EntityId id, bool on);
+
+  // Rays against every non-sensor entity with shapes. direction need not be normalized.
+  std::optional<RayHit> raycast(const Vec3& origin, const Vec3& direction, double max_distance,
+                                EntityId ignore = kNoEntity) const;
+  std::vector<std::optional<RayHit>> raycast_batch(const std::vector<Vec3>& origins,
+                                                   const std::vector<Vec3>& directions,
+                                                   double max_distance) const;
+
+  // Regions (no physics).
+  void add_region(const Region& r);
+  const Region* region(const std::string& name) const;
+  const std::vector<Region>& regions() const { return regions_; }
+
+  std::uint64_t structure_version() const { return structure_version_; }  // bumps on add/remove
+
+ private:
+  struct Impl;
+  void update_subtree(Entity& e, bool self_moved);
+  void place_in_physics(Entity& e);
+  Entity& mut(EntityId id);
+  std::string name_of(EntityId id) const;
+
+  PhysicsSettings settings_;
+  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<RayMirror> rays_;
+  std::unordered_map<EntityId, std::unique_ptr<Entity>> entities_;
+  std::unordered_map<std::string, EntityId> by_name_;
+  std::vector<EntityId> order_;  // creation order, for deterministic iteration
+  std::vector<EntityId> moving_;
+  std::vector<Region> regions_;
+  EntityId next_id_ = 1;
+  std::uint64_t frame_ = 0;
+  std::uint64_t structure_version_ = 0;
+};
+
+}  // namespace emu

@@ -1,0 +1,285 @@
+#include "emulator/emulator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+
+namespace emu {
+
+std::uint64_t stable_hash(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void DeviceRegistry::add(DeviceType type) {
+  auto f = types_.find(type.name);
+  if (f != types_.end())
+    throw ConfigError("device type '" + type.name + "' is provided twice: by " + f->second.origin + " and by " + type.origin);
+  const std::string name = type.name;
+  types_.emplace(name, std::move(type));
+}
+
+const DeviceType* DeviceRegistry::find(const std::string& name) const {
+  auto f = types_.find(name);
+  return f == types_.end() ? nullptr : &f->second;
+}
+
+std::vector<const DeviceType*> DeviceRegistry::all() const {
+  std::vector<const DeviceType*> v;
+  for (const auto& [n, t] : types_) v.push_back(&t);
+  return v;
+}
+
+// One configured device: the context it sees, and what the core keeps about it.
+struct DeviceState final : DeviceContext {
+  Emulator* emu = nullptr;
+  DeviceSpec spec;
+  const DeviceType* type = nullptr;
+  std::unique_ptr<Device> device;
+  Params params_;
+  Pose world_pose;
+  std::mt19937_64 rng_;
+  ros::NodeHandle* node = nullptr;
+  bool faulted = false;
+  std::string fault_reason;
+  std::uint64_t calls = 0;
+  double busy_ms = 0;
+  double period = 0;        // 0: every frame
+  double next_due = 0;      // sim time of the next call
+  double last_call = 0;     // sim time of the previous call
+
+  const std::string& name() const override { return spec.name; }
+  const Params& params() const override { return params_; }
+  const Pose& pose() const override { return world_pose; }
+  const std::string& parent() const override { return spec.parent; }
+  const SourceLoc& where() const override { return spec.where; }
+  World& world() override { return *emu->world_; }
+  void event(const std::string& what, const JsonFields& fields) override { emu->events_.write(spec.name, what, fields); }
+  void event_json(const std::string& what, const std::string& fields_json) override {
+    emu->events_.write_json(spec.name, what, fields_json);
+  }
+  std::mt19937_64& rng() override { return rng_; }
+  void listen_contacts(EntityId id) override {
+    emu->world_->set_contact_events(id, true);
+    auto& v = emu->contact_listeners_[id];
+    if (std::find(v.begin(), v.end(), this) == v.end()) v.push_back(this);
+  }
+  ros::NodeHandle* ros() override { return node; }
+  void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
+};
+
+Emulator::Emulator(Scene scene, const DeviceRegistry& registry, EmulatorOptions options)
+    : scene_(std::move(scene)), registry_(registry), options_(std::move(options)) {}
+
+Emulator::~Emulator() { shutdown(); }
+
+void Emulator::configure() {
+  if (!options_.out_dir.empty()) {
+    std::filesystem::create_directories(options_.out_dir);
+    if (!events_.open(options_.out_dir + "/events.jsonl"))
+      throw ConfigError(options_.out_dir + "/events.jsonl: cannot open for writing");
+    if (!perf_.open(options_.out_dir + "/perf.csv"))
+      throw ConfigError(options_.out_dir + "/perf.csv: cannot open for writing");
+  }
+  const unsigned long seed = options_.seed_given ? options_.seed : scene_.settings.seed;
+  world_ = std::make_unique<World>(scene_.settings.physics);
+  for (size_t i = 0; i < scene_.entities.size(); ++i) {
+    try {
+      world_->add(scene_.entities[i]);
+    } catch (const std::exception& e) {
+      throw ConfigError(scene_.entity_where[i].str() + ": " + e.what());
+    }
+  }
+  for (const auto& r : scene_.regions) world_->add_region(r);
+  events_.set_time(0, 0);
+  events_.write("emulator", "start",
+                JsonFields().add("scene", scene_.settings.name).add("seed", long(seed))
+                    .add("frame_rate", scene_.settings.frame_rate).add("substeps", scene_.settings.substeps));
+
+  // Create every device first, so all errors are reported together.
+  std::vector<std::string> errors;
+  for (const auto& spec : scene_.devices) {
+    auto d = std::make_unique<DeviceState>();
+    d->emu = this;
+    d->spec = spec;
+    d->type = registry_.find(spec.type);
+    if (!d->type) {
+      std::string msg = spec.where.str() + ": device '" + spec.name + "': unknown device type '" + spec.type + "'";
+      for (const auto& [origin, why] : registry_.failures()) msg += "\n  (a plugin failed to load: " + origin + ": " + why + ")";
+      msg += "\n  run with --list-devices to see the types that are available";
+      errors.push_back(msg);
+      continue;
+    }
+    try {
+      d->params_ = Params::validate(d->type->params, spec.params, spec.where, spec.name);
+    } catch (const ConfigError& e) {
+      errors.push_back(e.what());
+      continue;
+    }
+    d->world_pose = spec.pose;
+    if (!spec.parent.empty()) d->world_pose = world_->world_pose(world_->id_of(spec.parent)) * spec.pose;
+    d->rng_.seed(seed ^ stable_hash(spec.name));
+    d->period = spec.rate > 0 ? 1.0 / spec.rate : 0;
+    d->next_due = d->period;  // first call one period in, so every call sees the same dt
+    devices_.push_back(std::move(d));
+  }
+  if (!errors.empty() && !options_.keep_going) {
+    std::string all;
+    for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
+    throw ConfigError(all);
+  }
+  std::stable_sort(devices_.begin(), devices_.end(),
+                   [](const auto& a, const auto& b) { return a->type->priority < b->type->priority; });
+  for (auto& d : devices_) {
+    for (auto* h : hooks_)
+      if (!d->node) d->node = h->device_node(d->spec.name);
+    try {
+      d->device = d->type->create();
+      d->device->configure(*d);
+      events_.write(d->spec.name, "configured", JsonFields().add("type", d->spec.type));
+    } catch (const std::exception& e) {
+      std::string msg = d->spec.where.str() + ": device '" + d->spec.name + "' (" + d->spec.type + "): configure failed: " + e.what();
+      errors.push_back(msg);
+      d->faulted = true;
+      d->fault_reason = e.what();
+      events_.write(d->spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", std::string(e.what())));
+    }
+  }
+  if (!errors.empty() && !options_.keep_going) {
+    std::string all;
+    for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
+    events_.flush();
+    throw ConfigError(all);
+  }
+  events_.flush();
+}
+
+void Emulator::run_hook(DeviceState& d, const char* hook, const std::function<void()>& f) {
+  if (d.faulted || !d.device) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    f();
+  } catch (const std::exception& e) {
+    // A device that throws is faulted and reported; the rest of the plant runs on.
+    mark_faulted(d, hook, e.what());
+  }
+  d.busy_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ++d.calls;
+}
+
+void Emulator::mark_faulted(DeviceState& d, const std::string& hook, const std::string& why) {
+  if (d.faulted) return;
+  d.faulted = true;
+  d.fault_reason = hook + ": " + why;
+  events_.write(d.spec.name, "device_fault", JsonFields().add("hook", hook).add("error", why));
+  std::fprintf(stderr, "[emulator] device '%s' faulted in %s: %s\n", d.spec.name.c_str(), hook.c_str(), why.c_str());
+}
+
+void Emulator::dispatch_contacts() {
+  for (const auto& pe : world_->take_pair_events()) {
+    for (int side = 0; side < 2; ++side) {
+      EntityId self = side ? pe.b : pe.a, other = side ? pe.a : pe.b;
+      auto f = contact_listeners_.find(self);
+      if (f == contact_listeners_.end()) continue;
+      ContactEvent ev;
+      ev.kind = pe.begin ? ContactEvent::Kind::Begin : ContactEvent::Kind::End;
+      ev.entity = self;
+      ev.other = other;
+      ev.entity_name = side ? pe.b_name : pe.a_name;
+      ev.other_name = side ? pe.a_name : pe.b_name;
+      for (DeviceState* d : f->second) run_hook(*d, "on_contact", [&] { d->device->on_contact(ev); });
+    }
+  }
+}
+
+StepInfo Emulator::step() {
+  const auto t0 = std::chrono::steady_clock::now();
+  ++frame_;
+  const double t = sim_time();
+  const double dt = frame_period();
+  events_.set_time(t, frame_);
+  // 1. deliver queued messages, calls and packets
+  for (auto* h : hooks_) h->deliver();
+  // Which devices run this frame, and the period each one sees.
+  std::vector<std::pair<DeviceState*, StepInfo>> due;
+  due.reserve(devices_.size());
+  for (auto& d : devices_) {
+    if (d->faulted) continue;
+    if (d->period > 0) {
+      if (t + 1e-9 < d->next_due) continue;
+      d->next_due += d->period;
+      if (d->next_due <= t) d->next_due = t + d->period;
+    }
+    StepInfo info{t, t - d->last_call, frame_};
+    if (d->period == 0) info.dt = dt;
+    d->last_call = t;
+    due.emplace_back(d.get(), info);
+  }
+  // 2. pre_step
+  for (auto& [d, info] : due) run_hook(*d, "pre_step", [&, i = info, dev = d] { dev->device->pre_step(i); });
+  // 3. physics
+  world_->step(scene_.settings.substeps, frame_);
+  // 4. contact events
+  dispatch_contacts();
+  // 5. post_step
+  for (auto& [d, info] : due) run_hook(*d, "post_step", [&, i = info, dev = d] { dev->device->post_step(i); });
+  // 6. publish
+  StepInfo info{t, dt, frame_};
+  for (auto* h : hooks_) h->publish(info);
+  events_.flush();
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  stats_.last_ms = ms;
+  stats_.max_ms = std::max(stats_.max_ms, ms);
+  stats_.sum_ms += ms;
+  ++stats_.frames;
+  perf_.write(frame_, t, ms, stats_.overruns, world_->entity_count(), world_->moving_count(), devices_.size());
+  if (frame_ % 100 == 0) perf_.flush();
+  return info;
+}
+
+void Emulator::shutdown() {
+  if (shut_down_) return;
+  shut_down_ = true;
+  for (auto& d : devices_)
+    if (d->device) {
+      try {
+        d->device->shutdown();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "[emulator] device '%s' shutdown: %s\n", d->spec.name.c_str(), e.what());
+      }
+    }
+  if (world_) {
+    events_.write("emulator", "stop", JsonFields().add("frames", long(frame_)).add("overruns", long(stats_.overruns)));
+  }
+  events_.close();
+  perf_.close();
+  devices_.clear();  // devices go before the world they hold handles into
+}
+
+std::vector<Emulator::DeviceInfo> Emulator::device_infos() const {
+  std::vector<DeviceInfo> v;
+  for (const auto& d : devices_) {
+    DeviceInfo i{d->spec.name, d->spec.type, d->faulted, d->fault_reason, d->calls, d->busy_ms, {}};
+    if (d->device && !d->faulted) {
+      try {
+        d->device->diagnostics(i.values);
+      } catch (const std::exception& e) {
+        i.values.emplace_back("diagnostics_error", e.what());
+      }
+    }
+    v.push_back(std::move(i));
+  }
+  return v;
+}
+
+Device* Emulator::device(const std::string& name) {
+  for (auto& d : devices_)
+    if (d->spec.name == name) return d->device.get();
+  return nullptr;
+}
+
+}  // namespace emu

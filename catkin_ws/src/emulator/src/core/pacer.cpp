@@ -1,0 +1,117 @@
+#include "emulator/pacer.hpp"
+
+#include <time.h>
+
+#include <chrono>
+#include <thread>
+
+namespace emu {
+
+bool parse_pace_mode(const std::string& s, PaceMode& out) {
+  if (s == "realtime") out = PaceMode::Realtime;
+  else if (s == "free") out = PaceMode::Free;
+  else if (s == "step") out = PaceMode::Step;
+  else return false;
+  return true;
+}
+
+const char* pace_mode_name(PaceMode m) {
+  switch (m) {
+    case PaceMode::Realtime: return "realtime";
+    case PaceMode::Free: return "free";
+    case PaceMode::Step: return "step";
+  }
+  return "?";
+}
+
+namespace {
+std::int64_t now_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return std::int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+void sleep_until_ns(std::int64_t t) {
+  timespec ts{time_t(t / 1000000000), long(t % 1000000000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+}  // namespace
+
+Pacer::Pacer(Emulator& emu, PaceMode mode, double rate_factor) : emu_(emu), mode_(mode), factor_(rate_factor) {
+  if (!(factor_ > 0)) factor_ = 1.0;
+  if (mode_ == PaceMode::Step) paused_ = true;
+}
+
+void Pacer::stop() {
+  stop_ = true;
+  cv_.notify_all();
+}
+
+void Pacer::pause() { paused_ = true; }
+
+void Pacer::resume() {
+  if (mode_ == PaceMode::Step) return;  // step mode only advances on request
+  reanchor_ = true;
+  paused_ = false;
+  cv_.notify_all();
+}
+
+bool Pacer::step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double& sim_time) {
+  std::unique_lock<std::mutex> lk(m_);
+  const std::uint64_t target = emu_.frame() + steps_wanted_ + n;
+  steps_wanted_ += n;
+  cv_.notify_all();
+  bool ok = cv_.wait_for(lk, std::chrono::duration<double>(timeout_s),
+                         [&] { return stop_ || emu_.frame() >= target; });
+  frame = emu_.frame();
+  sim_time = emu_.sim_time();
+  return ok && emu_.frame() >= target;
+}
+
+void Pacer::run(double duration) {
+  const std::int64_t period_ns = std::int64_t(emu_.frame_period() / factor_ * 1e9);
+  std::int64_t anchor = 0;          // wall time of frame `anchor_frame`'s scheduled start
+  std::uint64_t anchor_frame = 0;
+  auto finished = [&] { return stop_ || (duration > 0 && emu_.sim_time() >= duration - 1e-9); };
+  while (!finished()) {
+    bool requested = false;
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      requested = steps_wanted_ > 0;
+      if (requested) --steps_wanted_;
+    }
+    if (!requested && paused_) {
+      if (idle_) idle_(0.001);
+      else std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      continue;
+    }
+    if (mode_ == PaceMode::Realtime && !requested) {
+      if (reanchor_) {
+        reanchor_ = false;
+        anchor = now_ns();
+        anchor_frame = emu_.frame();
+      }
+      const std::int64_t due = anchor + std::int64_t(emu_.frame() - anchor_frame) * period_ns;
+      std::int64_t now = now_ns();
+      if (now < due) {
+        sleep_until_ns(due);
+        now = now_ns();
+      }
+      if (start_errors_.size() < 10000000) start_errors_.push_back(float((now - due) / 1000.0));
+      if (now - due > period_ns) {
+        // More than a whole frame behind (counted as an overrun by the frame that caused it):
+        // restart the schedule from here rather than racing to catch up in a burst of frames.
+        anchor = now;
+        anchor_frame = emu_.frame();
+      }
+    }
+    const std::int64_t t0 = now_ns();
+    emu_.step();
+    if (mode_ == PaceMode::Realtime && !requested && now_ns() - t0 > period_ns) emu_.count_overrun();
+    cv_.notify_all();
+  }
+  stop_ = true;
+  cv_.notify_all();
+}
+
+}  // namespace emu

@@ -1,0 +1,158 @@
+#include "emulator/params.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "emulator/scene.hpp"
+
+namespace emu {
+
+const char* param_type_name(ParamType t) {
+  switch (t) {
+    case ParamType::Bool: return "bool";
+    case ParamType::Int: return "int";
+    case ParamType::Double: return "double";
+    case ParamType::String: return "string";
+    case ParamType::Vec3: return "vec3";
+    case ParamType::DoubleList: return "list of double";
+    case ParamType::StringList: return "list of string";
+    case ParamType::Yaml: return "yaml";
+  }
+  return "?";
+}
+
+namespace {
+
+double to_double(const YAML::Node& n, bool& ok) {
+  ok = false;
+  if (!n.IsScalar()) return 0;
+  double v;
+  if (!YAML::convert<double>::decode(n, v)) return 0;
+  ok = std::isfinite(v);
+  return v;
+}
+
+ParamValue convert(const ParamSpec& s, const YAML::Node& n, std::string& why) {
+  bool ok = false;
+  switch (s.type) {
+    case ParamType::Bool: {
+      bool b;
+      if (n.IsScalar() && YAML::convert<bool>::decode(n, b)) return b;
+      break;
+    }
+    case ParamType::Int: {
+      long v;
+      if (n.IsScalar() && YAML::convert<long>::decode(n, v)) return v;
+      break;
+    }
+    case ParamType::Double: {
+      double v = to_double(n, ok);
+      if (ok) return v;
+      if (n.IsScalar() && YAML::convert<double>::decode(n, v)) why = "must be finite";
+      break;
+    }
+    case ParamType::String:
+      if (n.IsScalar()) return n.Scalar();
+      break;
+    case ParamType::Vec3:
+      if (n.IsSequence() && n.size() == 3) {
+        Vec3 v;
+        for (int i = 0; i < 3; ++i) {
+          v[i] = to_double(n[i], ok);
+          if (!ok) break;
+        }
+        if (ok) return v;
+      }
+      break;
+    case ParamType::DoubleList:
+      if (n.IsSequence()) {
+        std::vector<double> v;
+        ok = true;
+        for (const auto& e : n) {
+          v.push_back(to_double(e, ok));
+          if (!ok) break;
+        }
+        if (ok) return v;
+      }
+      break;
+    case ParamType::StringList:
+      if (n.IsSequence()) {
+        std::vector<std::string> v;
+        ok = true;
+        for (const auto& e : n) {
+          if (!e.IsScalar()) { ok = false; break; }
+          v.push_back(e.Scalar());
+        }
+        if (ok) return v;
+      }
+      break;
+    case ParamType::Yaml:
+      return YAML::Clone(n);
+  }
+  if (why.empty()) why = std::string("expected ") + param_type_name(s.type);
+  throw ConfigError(why);
+}
+
+}  // namespace
+
+Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& given,
+                        const SourceLoc& where, const std::string& device) {
+  Params p;
+  p.device_where_ = where;
+  p.device_ = device;
+  auto fail = [&](const SourceLoc& at, const std::string& key, const std::string& msg) {
+    throw ConfigError(at.str() + ": device '" + device + "': parameter '" + key + "': " + msg);
+  };
+  std::set<std::string> known;
+  for (const auto& s : specs) known.insert(s.name);
+  if (given && !given.IsNull() && !given.IsMap())
+    throw ConfigError(where.str() + ": device '" + device + "': params must be a map of key: value");
+  if (given && given.IsMap()) {
+    for (const auto& kv : given) {
+      const std::string key = kv.first.Scalar();
+      SourceLoc at = loc_of(kv.first, where.file);
+      if (!known.count(key)) {
+        std::string list;
+        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+        fail(at, key, "unknown parameter (this type takes: " + (list.empty() ? "none" : list) + ")");
+      }
+    }
+  }
+  for (const auto& s : specs) {
+    // const lookups: yaml-cpp's mutable operator[] would add the key, and a missing key's node
+    // is a zombie that cannot be assigned to.
+    const YAML::Node found = (given && given.IsMap()) ? given[s.name] : YAML::Node();
+    YAML::Node v;
+    SourceLoc at = where;
+    if (found && !found.IsNull()) {
+      v = found;
+      at = loc_of(v, where.file);
+    } else if (s.required()) {
+      fail(where, s.name, "required, no default (" + s.doc + ")");
+    } else {
+      v = YAML::Load(s.default_yaml);
+    }
+    try {
+      std::string why;
+      p.values_[s.name] = convert(s, v, why);
+    } catch (const ConfigError& e) {
+      fail(at, s.name, e.what());
+    }
+    p.where_[s.name] = at;
+  }
+  return p;
+}
+
+const ParamValue& Params::at(const std::string& key) const {
+  auto it = values_.find(key);
+  if (it == values_.end())
+    throw ConfigError("device '" + device_ + "': no parameter '" + key + "' was declared");
+  return it->second;
+}
+
+SourceLoc Params::where(const std::string& key) const {
+  auto it = where_.find(key);
+  return it == where_.end() ? device_where_ : it->second;
+}
+
+}  // namespace emu

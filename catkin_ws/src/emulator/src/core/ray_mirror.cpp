@@ -1,0 +1,156 @@
+#include "ray_mirror.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace emu {
+namespace {
+
+void set_transform(RTCGeometry g, const Pose& w) {
+  const Eigen::Matrix3d r = w.q.toRotationMatrix();
+  float m[12];
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 3; ++k) m[c * 3 + k] = static_cast<float>(r(k, c));
+  for (int k = 0; k < 3; ++k) m[9 + k] = static_cast<float>(w.p[k]);
+  rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m);
+  rtcCommitGeometry(g);
+}
+
+void add_triangles(RTCDevice dev, RTCScene scene, const Shape& s) {
+  std::vector<float> v;
+  std::vector<unsigned> idx;
+  tessellate(s, v, idx, 32);
+  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), v.size() / 3));
+  std::copy(v.begin(), v.end(), vb);
+  unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                3 * sizeof(unsigned), idx.size() / 3));
+  std::copy(idx.begin(), idx.end(), ib);
+  rtcCommitGeometry(g);
+  rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+}
+
+void add_sphere(RTCDevice dev, RTCScene scene, const Shape& s) {
+  // Exact spheres: Embree's point geometry, one point with its radius.
+  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+  float* p = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                         4 * sizeof(float), 1));
+  p[0] = float(s.offset.p.x()); p[1] = float(s.offset.p.y()); p[2] = float(s.offset.p.z());
+  p[3] = float(s.radius);
+  rtcCommitGeometry(g);
+  rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+}
+
+}  // namespace
+
+RayMirror::RayMirror() {
+  device_ = rtcNewDevice("threads=1");  // the sim thread casts; no pool of workers to wake
+  if (!device_) throw std::runtime_error("cannot create an Embree device");
+  top_ = rtcNewScene(device_);
+  rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
+}
+
+RayMirror::~RayMirror() {
+  for (auto& [id, it] : items_) rtcReleaseScene(it.proto);
+  rtcReleaseScene(top_);
+  rtcReleaseDevice(device_);
+}
+
+void RayMirror::add(EntityId id, const std::vector<Shape>& shapes, const Pose& world) {
+  if (shapes.empty()) return;
+  Item it;
+  it.proto = rtcNewScene(device_);
+  // Robust: a ray through the shared edge of two triangles must not slip between them.
+  rtcSetSceneFlags(it.proto, RTC_SCENE_FLAG_ROBUST);
+  for (const auto& s : shapes) {
+    if (s.kind == Shape::Kind::Sphere) add_sphere(device_, it.proto, s);
+    else add_triangles(device_, it.proto, s);
+  }
+  rtcCommitScene(it.proto);
+  it.instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(it.instance, it.proto);
+  set_transform(it.instance, world);
+  it.world = world;
+  it.geom_id = rtcAttachGeometry(top_, it.instance);
+  rtcReleaseGeometry(it.instance);  // the scene holds it
+  by_geom_[it.geom_id] = id;
+  items_[id] = it;
+  top_dirty_ = true;
+}
+
+void RayMirror::remove(EntityId id) {
+  auto f = items_.find(id);
+  if (f == items_.end()) return;
+  rtcDetachGeometry(top_, f->second.geom_id);
+  by_geom_.erase(f->second.geom_id);
+  rtcReleaseScene(f->second.proto);
+  items_.erase(f);
+  top_dirty_ = true;
+}
+
+void RayMirror::move(EntityId id, const Pose& world) {
+  auto f = items_.find(id);
+  if (f == items_.end()) return;
+  f->second.world = world;
+  if (!f->second.dirty) dirty_.push_back(id);
+  f->second.dirty = true;
+}
+
+void RayMirror::commit() {
+  for (EntityId id : dirty_) {
+    auto f = items_.find(id);
+    if (f == items_.end() || !f->second.dirty) continue;
+    set_transform(f->second.instance, f->second.world);
+    f->second.dirty = false;
+    top_dirty_ = true;
+  }
+  dirty_.clear();
+  if (top_dirty_) rtcCommitScene(top_);
+  top_dirty_ = false;
+}
+
+std::optional<RayHit> RayMirror::cast(const Vec3& origin, const Vec3& dir_in, double max_distance, EntityId ignore) {
+  commit();
+  const double n = dir_in.norm();
+  if (!(n > 0) || !origin.allFinite() || !dir_in.allFinite()) return std::nullopt;
+  const Vec3 dir = dir_in / n;
+  double start = 0;
+  for (int attempt = 0; attempt < 16; ++attempt) {  // step past ignored hits
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = float(origin.x()); rh.ray.org_y = float(origin.y()); rh.ray.org_z = float(origin.z());
+    rh.ray.dir_x = float(dir.x()); rh.ray.dir_y = float(dir.y()); rh.ray.dir_z = float(dir.z());
+    rh.ray.tnear = float(start);
+    rh.ray.tfar = float(max_distance);
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.flags = 0;
+    rh.ray.time = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(top_, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    auto f = by_geom_.find(rh.hit.instID[0]);
+    if (f == by_geom_.end()) return std::nullopt;
+    if (f->second == ignore) {
+      start = rh.ray.tfar + 1e-5;
+      continue;
+    }
+    RayHit h;
+    h.entity = f->second;
+    h.distance = rh.ray.tfar;
+    h.point = origin + dir * h.distance;
+    Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);  // in the instance's frame
+    ng = items_[f->second].world.q * ng;
+    if (ng.norm() > 0) ng.normalize();
+    if (ng.dot(dir) > 0) ng = -ng;  // facing the ray
+    h.normal = ng;
+    return h;
+  }
+  return std::nullopt;
+}
+
+}  // namespace emu

@@ -1,0 +1,562 @@
+#include "emulator/world.hpp"
+
+#include <ode/ode.h>
+
+#include <algorithm>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <unordered_set>
+
+#include "ray_mirror.hpp"
+
+namespace emu {
+
+const char* body_type_name(BodyType t) {
+  switch (t) {
+    case BodyType::Static: return "static";
+    case BodyType::Kinematic: return "kinematic";
+    case BodyType::Dynamic: return "dynamic";
+  }
+  return "?";
+}
+
+bool parse_body_type(const std::string& s, BodyType& out) {
+  if (s == "static") out = BodyType::Static;
+  else if (s == "kinematic") out = BodyType::Kinematic;
+  else if (s == "dynamic") out = BodyType::Dynamic;
+  else return false;
+  return true;
+}
+
+bool Region::contains(const Vec3& w) const {
+  Vec3 l = pose.inverse() * w;
+  return (l.cwiseAbs().array() <= (size / 2).array()).all();
+}
+
+namespace {
+
+// Collision categories. ODE tests a pair when either side's collide bits match the other's
+// category, so static-static, kinematic-static and sensor-sensor pairs are never even tested.
+enum : unsigned long {
+  kCatStatic = 1, kCatDynamic = 2, kCatKinematic = 4, kCatSensor = 8, kCatListen = 16,
+  kCatAll = 31,
+};
+
+struct GeomTag {
+  EntityId id;
+  unsigned long cat;
+  double friction, restitution, rolling;
+};
+
+std::uint64_t pair_key(EntityId a, EntityId b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(a) << 32) | b;
+}
+
+void ode_init_once() {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+}
+
+void to_ode(const Quat& q, dQuaternion out) { out[0] = q.w(); out[1] = q.x(); out[2] = q.y(); out[3] = q.z(); }
+
+}  // namespace
+
+struct World::Impl {
+  dWorldID world = nullptr;
+  dSpaceID moving = nullptr;   // dynamic, kinematic, sensors, and anything that rides on them
+  dSpaceID statics = nullptr;  // never-moving geometry, in a quadtree that is not rebuilt per step
+  dJointGroupID contacts = nullptr;
+  int max_contacts = 8;
+
+  struct Physics {
+    dBodyID body = nullptr;
+    std::vector<dGeomID> geoms;
+    std::vector<std::unique_ptr<GeomTag>> tags;
+    Vec3 com = Vec3::Zero();     // body origin in the entity frame (dynamic: centre of mass)
+    bool velocity_driven = false;  // kinematic with a velocity: ODE moves it
+  };
+  std::unordered_map<EntityId, Physics> phys;
+  std::unordered_map<const TriMesh*, dTriMeshDataID> mesh_data;
+  std::vector<std::shared_ptr<TriMesh>> meshes_kept;
+  std::vector<EntityId> dynamic_ids;  // sorted by id, for a deterministic sync order
+  std::unordered_set<std::uint64_t> touching, touching_before;
+  std::unordered_map<EntityId, std::set<EntityId>> overlap;
+  std::vector<PairEvent> pending;
+
+  static void near(void* data, dGeomID a, dGeomID b) {
+    auto* self = static_cast<Impl*>(data);
+    if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+      dSpaceCollide2(a, b, data, &Impl::near);
+      return;
+    }
+    self->collide_pair(a, b);
+  }
+
+  void collide_pair(dGeomID a, dGeomID b) {
+    auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
+    auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
+    if (ta->id == tb->id) return;
+    const unsigned long both = ta->cat | tb->cat;
+    const bool record = both & (kCatSensor | kCatListen);
+    const bool dyn = (ta->cat | tb->cat) & kCatDynamic;
+    const bool physical = dyn && !(both & kCatSensor);
+    if (!record && !physical) return;
+    dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
+    bool awake_a = ba && dBodyIsEnabled(ba), awake_b = bb && dBodyIsEnabled(bb);
+    if (physical && !record && !awake_a && !awake_b) return;  // sleeping on something still
+    dContact c[64];
+    const int want = physical ? std::min(max_contacts, 64) : 1;
+    const int n = dCollide(a, b, want, &c[0].geom, sizeof(dContact));
+    if (n <= 0) return;
+    if (record) touching.insert(pair_key(ta->id, tb->id));
+    if (!physical) return;
+    // A moving kinematic body wakes what it touches; ODE does not do it for kinematic bodies.
+    if (ba && !awake_a && (tb->cat & kCatKinematic)) dBodyEnable(ba);
+    if (bb && !awake_b && (ta->cat & kCatKinematic)) dBodyEnable(bb);
+    for (int i = 0; i < n; ++i) {
+      c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+      c[i].surface.mu = std::min(ta->friction, tb->friction);
+      c[i].surface.soft_erp = 0.2;
+      c[i].surface.soft_cfm = 1e-5;
+      const double rho = std::max(ta->rolling, tb->rolling);
+      if (rho > 0) {
+        c[i].surface.mode |= dContactRolling;
+        c[i].surface.rho = c[i].surface.rho2 = rho;
+        c[i].surface.rhoN = 0;
+      }
+      double e = std::max(ta->restitution, tb->restitution);
+      if (e > 0) {
+        c[i].surface.mode |= dContactBounce;
+        c[i].surface.bounce = e;
+        c[i].surface.bounce_vel = 0.05;
+      }
+      dJointID j = dJointCreateContact(world, contacts, &c[i]);
+      dJointAttach(j, ba, bb);
+    }
+  }
+};
+
+World::World(const PhysicsSettings& s) : settings_(s), impl_(new Impl), rays_(new RayMirror) {
+  ode_init_once();
+  impl_->world = dWorldCreate();
+  dWorldSetGravity(impl_->world, s.gravity.x(), s.gravity.y(), s.gravity.z());
+  dWorldSetERP(impl_->world, s.erp);
+  dWorldSetCFM(impl_->world, s.cfm);
+  dWorldSetContactSurfaceLayer(impl_->world, 0.0005);
+  dWorldSetContactMaxCorrectingVel(impl_->world, 1.0);
+  dWorldSetQuickStepNumIterations(impl_->world, 20);
+  if (s.auto_disable) {
+    dWorldSetAutoDisableFlag(impl_->world, 1);
+    dWorldSetAutoDisableLinearThreshold(impl_->world, 0.01);
+    dWorldSetAutoDisableAngularThreshold(impl_->world, 0.01);
+    dWorldSetAutoDisableSteps(impl_->world, 20);
+  }
+  impl_->moving = dHashSpaceCreate(nullptr);
+  dHashSpaceSetLevels(impl_->moving, -4, 6);
+  dVector3 c = {0, 0, 0, 0}, ext = {2 * s.static_extent, 2 * s.static_extent, 2 * s.static_extent, 0};
+  impl_->statics = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
+  impl_->contacts = dJointGroupCreate(0);
+  impl_->max_contacts = s.max_contacts;
+}
+
+World::~World() {
+  for (auto& [id, ph] : impl_->phys)
+    for (dGeomID g : ph.geoms) dGeomDestroy(g);
+  for (auto& [m, d] : impl_->mesh_data) dGeomTriMeshDataDestroy(d);
+  dJointGroupDestroy(impl_->contacts);
+  dSpaceDestroy(impl_->moving);
+  dSpaceDestroy(impl_->statics);
+  dWorldDestroy(impl_->world);
+}
+
+std::string World::name_of(EntityId id) const {
+  const Entity* e = get(id);
+  return e ? e->name() : std::string();
+}
+
+Entity& World::mut(EntityId id) {
+  auto f = entities_.find(id);
+  if (f == entities_.end()) throw std::invalid_argument("no entity with id " + std::to_string(id));
+  return *f->second;
+}
+
+const Entity* World::get(EntityId id) const {
+  auto f = entities_.find(id);
+  return f == entities_.end() ? nullptr : f->second.get();
+}
+
+const Entity* World::find(const std::string& name) const {
+  auto f = by_name_.find(name);
+  return f == by_name_.end() ? nullptr : get(f->second);
+}
+
+EntityId World::id_of(const std::string& name) const {
+  auto f = by_name_.find(name);
+  return f == by_name_.end() ? kNoEntity : f->second;
+}
+
+
+void World::for_each(const std::function<void(const Entity&)>& f) const {
+  for (EntityId id : order_) f(*entities_.at(id));
+}
+
+EntityId World::add(const EntitySpec& spec_in) {
+  EntitySpec spec = spec_in;
+  const std::string what = "entity '" + spec.name + "'";
+  if (spec.name.empty()) throw std::invalid_argument("an entity needs a name");
+  if (by_name_.count(spec.name)) throw std::invalid_argument(what + ": the name is taken");
+  if (!spec.pose.finite()) throw std::invalid_argument(what + ": pose is not finite");
+  if (spec.sensor && spec.body == BodyType::Dynamic) throw std::invalid_argument(what + ": a sensor cannot be dynamic");
+  if (spec.body == BodyType::Dynamic && spec.shapes.empty()) throw std::invalid_argument(what + ": a dynamic body needs shapes");
+  if (spec.body == BodyType::Dynamic && !(spec.mass > 0)) throw std::invalid_argument(what + ": mass must be positive");
+  EntityId parent = kNoEntity;
+  if (!spec.parent.empty()) {
+    parent = id_of(spec.parent);
+    if (!parent) throw std::invalid_argument(what + ": no parent entity '" + spec.parent + "'");
+  }
+  auto e = std::make_unique<Entity>();
+  e->id = next_id_++;
+  e->parent = parent;
+  e->local = spec.pose;
+  Pose parent_world = parent ? entities_.at(parent)->world : Pose();
+  e->world = parent_world * spec.pose;
+  if (spec.body == BodyType::Dynamic && parent) {
+    // Physics owns a dynamic body's pose: it starts where the parent put it, then is free.
+    e->parent = kNoEntity;
+    e->local = e->world;
+    spec.parent.clear();
+  }
+  e->static_chain = spec.body == BodyType::Static && (!e->parent || entities_.at(e->parent)->static_chain);
+  e->spec = std::move(spec);
+  Entity& ent = *e;
+  if (ent.parent) entities_.at(ent.parent)->children.push_back(ent.id);
+  by_name_[ent.spec.name] = ent.id;
+  order_.push_back(ent.id);
+  if (!ent.static_chain) moving_.push_back(ent.id);  // ids only grow: stays sorted
+  entities_[ent.id] = std::move(e);
+  ++structure_version_;
+
+  // Physics side.
+  auto& ph = impl_->phys[ent.id];
+  const bool own_body = ent.spec.body == BodyType::Dynamic || (ent.spec.body == BodyType::Kinematic && !ent.spec.sensor);
+  unsigned long cat, collide;
+  if (ent.spec.sensor) { cat = kCatSensor; collide = kCatDynamic | kCatKinematic; }
+  else if (ent.spec.body == BodyType::Dynamic) { cat = kCatDynamic; collide = kCatAll; }
+  else if (ent.static_chain) { cat = kCatStatic; collide = kCatDynamic; }
+  else { cat = kCatKinematic; collide = kCatDynamic | kCatSensor; }
+  if (ent.spec.contact_events) {
+    cat |= kCatListen;
+    if (!ent.spec.sensor) collide = kCatAll;  // sensors sense what moves, never static geometry
+  }
+  dSpaceID space = ent.static_chain && !ent.spec.sensor ? impl_->statics : impl_->moving;
+
+  if (own_body) {
+    ph.body = dBodyCreate(impl_->world);
+    if (ent.spec.body == BodyType::Dynamic) {
+      dMass total;
+      dMassSetZero(&total);
+      double vol = 0;
+      for (const auto& s : ent.spec.shapes) vol += s.volume();
+      const double density = ent.spec.mass / std::max(vol, 1e-12);
+      for (const auto& s : ent.spec.shapes) {
+        dMass m;
+        switch (s.kind) {
+          case Shape::Kind::Box: dMassSetBox(&m, density, s.size.x(), s.size.y(), s.size.z()); break;
+          case Shape::Kind::Sphere: dMassSetSphere(&m, density, s.radius); break;
+          case Shape::Kind::Cylinder: dMassSetCylinder(&m, density, 3, s.radius, s.length); break;
+          case Shape::Kind::Capsule: dMassSetCapsule(&m, density, 3, s.radius, s.length); break;
+          case Shape::Kind::Mesh: {
+            Vec3 lo, hi;
+            s.mesh->bounds(lo, hi);
+            Vec3 d = (hi - lo).cwiseMax(Vec3::Constant(1e-4));
+            dMassSetBox(&m, density, d.x(), d.y(), d.z());
+            Vec3 mid = s.offset.q * ((lo + hi) / 2);
+            dMassTranslate(&m, mid.x(), mid.y(), mid.z());
+            break;
+          }
+        }
+        dMatrix3 R;
+        dQuaternion q;
+        to_ode(s.offset.q, q);
+        dRfromQ(R, q);
+        dMassRotate(&m, R);
+        dMassTranslate(&m, s.offset.p.x(), s.offset.p.y(), s.offset.p.z());
+        dMassAdd(&total, &m);
+      }
+      ph.com = Vec3(total.c[0], total.c[1], total.c[2]);
+      dMassTranslate(&total, -ph.com.x(), -ph.com.y(), -ph.com.z());  // ODE wants the body origin at the COM
+      dMassAdjust(&total, ent.spec.mass);
+      dBodySetMass(ph.body, &total);
+      impl_->dynamic_ids.insert(std::upper_bound(impl_->dynamic_ids.begin(), impl_->dynamic_ids.end(), ent.id), ent.id);
+      dBodySetAutoDisableFlag(ph.body, settings_.auto_disable ? 1 : 0);
+    } else {
+      dBodySetKinematic(ph.body);
+    }
+    dBodySetData(ph.body, reinterpret_cast<void*>(static_cast<std::uintptr_t>(ent.id)));
+  }
+  for (const auto& s : ent.spec.shapes) {
+    dGeomID g = nullptr;
+    switch (s.kind) {
+      case Shape::Kind::Box: g = dCreateBox(space, s.size.x(), s.size.y(), s.size.z()); break;
+      case Shape::Kind::Sphere: g = dCreateSphere(space, s.radius); break;
+      case Shape::Kind::Cylinder: g = dCreateCylinder(space, s.radius, s.length); break;
+      case Shape::Kind::Capsule: g = dCreateCapsule(space, s.radius, s.length); break;
+      case Shape::Kind::Mesh: {
+        auto& data = impl_->mesh_data[s.mesh.get()];
+        if (!data) {
+          data = dGeomTriMeshDataCreate();
+          dGeomTriMeshDataBuildSingle(data, s.mesh->vertices.data(), 3 * sizeof(float),
+                                      int(s.mesh->vertex_count()), s.mesh->indices.data(),
+                                      int(s.mesh->indices.size()), 3 * sizeof(unsigned));
+          impl_->meshes_kept.push_back(s.mesh);
+        }
+        g = dCreateTriMesh(space, data, nullptr, nullptr, nullptr);
+        break;
+      }
+    }
+    auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, cat, ent.spec.material.friction, ent.spec.material.restitution,
+                                                            ent.spec.material.rolling_friction});
+    dGeomSetData(g, tag.get());
+    dGeomSetCategoryBits(g, cat);
+    dGeomSetCollideBits(g, collide);
+    if (ph.body) {
+      dGeomSetBody(g, ph.body);
+      const Pose rel = Pose(-ph.com, Quat::Identity()) * s.offset;
+      dGeomSetOffsetPosition(g, rel.p.x(), rel.p.y(), rel.p.z());
+      dQuaternion q;
+      to_ode(rel.q, q);
+      dGeomSetOffsetQuaternion(g, q);
+    }
+    ph.geoms.push_back(g);
+    ph.tags.push_back(std::move(tag));
+  }
+  place_in_physics(ent);
+  if (!ent.spec.sensor) rays_->add(ent.id, ent.spec.shapes, ent.world);
+  ent.moved_frame = frame_;
+  return ent.id;
+}
+
+void World::remove(EntityId id) {
+  Entity& e = mut(id);
+  for (EntityId c : std::vector<EntityId>(e.children)) remove(c);
+  if (e.parent) {
+    auto& sib = entities_.at(e.parent)->children;
+    sib.erase(std::remove(sib.begin(), sib.end(), id), sib.end());
+  }
+  auto f = impl_->phys.find(id);
+  if (f != impl_->phys.end()) {
+    for (dGeomID g : f->second.geoms) dGeomDestroy(g);
+    if (f->second.body) dBodyDestroy(f->second.body);
+    impl_->phys.erase(f);
+  }
+  auto& dyn = impl_->dynamic_ids;
+  auto it = std::lower_bound(dyn.begin(), dyn.end(), id);
+  if (it != dyn.end() && *it == id) dyn.erase(it);
+  // Whatever it touched stops touching it: report the ends now, sorted.
+  std::vector<std::uint64_t> gone;
+  for (auto key : impl_->touching_before)
+    if (EntityId(key >> 32) == id || EntityId(key & 0xffffffffu) == id) gone.push_back(key);
+  std::sort(gone.begin(), gone.end());
+  for (auto key : gone) {
+    impl_->touching_before.erase(key);
+    EntityId a = EntityId(key >> 32), b = EntityId(key & 0xffffffffu);
+    impl_->pending.push_back({false, a, b, name_of(a), name_of(b)});
+    impl_->overlap[a].erase(b);
+    impl_->overlap[b].erase(a);
+  }
+  impl_->overlap.erase(id);
+  rays_->remove(id);
+  by_name_.erase(e.spec.name);
+  order_.erase(std::find(order_.begin(), order_.end(), id));
+  auto mv = std::lower_bound(moving_.begin(), moving_.end(), id);
+  if (mv != moving_.end() && *mv == id) moving_.erase(mv);
+  entities_.erase(id);
+  ++structure_version_;
+}
+
+void World::place_in_physics(Entity& e) {
+  auto& ph = impl_->phys[e.id];
+  if (ph.body) {
+    const Vec3 p = e.world * ph.com;
+    dBodySetPosition(ph.body, p.x(), p.y(), p.z());
+    dQuaternion q;
+    to_ode(e.world.q, q);
+    dBodySetQuaternion(ph.body, q);
+    return;
+  }
+  for (size_t i = 0; i < ph.geoms.size(); ++i) {
+    const Pose w = e.world * e.spec.shapes[i].offset;
+    dGeomSetPosition(ph.geoms[i], w.p.x(), w.p.y(), w.p.z());
+    dQuaternion q;
+    to_ode(w.q, q);
+    dGeomSetQuaternion(ph.geoms[i], q);
+  }
+}
+
+void World::update_subtree(Entity& e, bool self_moved) {
+  if (self_moved) {
+    e.world = e.parent ? entities_.at(e.parent)->world * e.local : e.local;
+    place_in_physics(e);
+  }
+  rays_->move(e.id, e.world);
+  for (EntityId c : e.children) update_subtree(*entities_.at(c), true);
+}
+
+void World::set_local_pose(EntityId id, const Pose& local) {
+  Entity& e = mut(id);
+  if (!local.finite()) throw std::invalid_argument("entity '" + e.name() + "': pose is not finite");
+  if (e.spec.body == BodyType::Static)
+    throw std::invalid_argument("entity '" + e.name() + "' is static: make it kinematic to move it");
+  e.local = local;
+  e.moved_frame = frame_ + 1;  // seen by the next /tf publication
+  update_subtree(e, true);
+  auto& ph = impl_->phys[id];
+  if (ph.body && e.spec.body == BodyType::Dynamic) {
+    dBodyEnable(ph.body);
+  }
+}
+
+void World::set_world_pose(EntityId id, const Pose& w) {
+  Entity& e = mut(id);
+  const Pose parent = e.parent ? entities_.at(e.parent)->world : Pose();
+  set_local_pose(id, parent.inverse() * w);
+}
+
+const Pose& World::world_pose(EntityId id) const {
+  auto f = entities_.find(id);
+  if (f == entities_.end()) throw std::invalid_argument("no entity with id " + std::to_string(id));
+  return f->second->world;
+}
+
+void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
+  Entity& e = mut(id);
+  if (!lin.allFinite() || !ang.allFinite()) throw std::invalid_argument("entity '" + e.name() + "': velocity is not finite");
+  auto& ph = impl_->phys[id];
+  if (!ph.body) throw std::invalid_argument("entity '" + e.name() + "' has no body to give a velocity");
+  dBodySetLinearVel(ph.body, lin.x(), lin.y(), lin.z());
+  dBodySetAngularVel(ph.body, ang.x(), ang.y(), ang.z());
+  if (e.spec.body == BodyType::Dynamic) dBodyEnable(ph.body);
+  else ph.velocity_driven = lin.squaredNorm() > 0 || ang.squaredNorm() > 0;
+}
+
+Vec3 World::linear_velocity(EntityId id) const {
+  auto f = impl_->phys.find(id);
+  if (f == impl_->phys.end() || !f->second.body) return Vec3::Zero();
+  const dReal* v = dBodyGetLinearVel(f->second.body);
+  return Vec3(v[0], v[1], v[2]);
+}
+
+Vec3 World::angular_velocity(EntityId id) const {
+  auto f = impl_->phys.find(id);
+  if (f == impl_->phys.end() || !f->second.body) return Vec3::Zero();
+  const dReal* v = dBodyGetAngularVel(f->second.body);
+  return Vec3(v[0], v[1], v[2]);
+}
+
+bool World::is_awake(EntityId id) const {
+  auto f = impl_->phys.find(id);
+  return f != impl_->phys.end() && f->second.body && dBodyIsEnabled(f->second.body);
+}
+
+void World::step(int substeps, std::uint64_t frame) {
+  frame_ = frame;
+  impl_->touching.clear();
+  for (int i = 0; i < substeps; ++i) {
+    dSpaceCollide(impl_->moving, impl_.get(), &Impl::near);
+    dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->moving), reinterpret_cast<dGeomID>(impl_->statics),
+                   impl_.get(), &Impl::near);
+    dWorldQuickStep(impl_->world, settings_.physics_dt);
+    dJointGroupEmpty(impl_->contacts);
+  }
+  // Bring entities in line with their bodies.
+  auto sync = [&](EntityId id, Impl::Physics& ph) {
+    Entity& e = *entities_.at(id);
+    const dReal* p = dBodyGetPosition(ph.body);
+    const dReal* q = dBodyGetQuaternion(ph.body);
+    Quat rot(q[0], q[1], q[2], q[3]);
+    rot.normalize();
+    e.world = Pose(Vec3(p[0], p[1], p[2]) - rot * ph.com, rot);
+    if (e.parent) e.local = entities_.at(e.parent)->world.inverse() * e.world;
+    else e.local = e.world;
+    e.moved_frame = frame;
+    update_subtree(e, false);
+  };
+  for (EntityId id : impl_->dynamic_ids) {
+    auto& ph = impl_->phys[id];
+    if (dBodyIsEnabled(ph.body)) sync(id, ph);
+  }
+  for (auto& [id, ph] : impl_->phys)
+    if (ph.velocity_driven) sync(id, ph);
+  // Contact begin/end against the previous frame.
+  std::vector<std::uint64_t> begun, ended;
+  for (auto k : impl_->touching)
+    if (!impl_->touching_before.count(k)) begun.push_back(k);
+  for (auto k : impl_->touching_before)
+    if (!impl_->touching.count(k)) ended.push_back(k);
+  std::sort(begun.begin(), begun.end());
+  std::sort(ended.begin(), ended.end());
+  for (auto k : ended) {
+    EntityId a = EntityId(k >> 32), b = EntityId(k & 0xffffffffu);
+    impl_->pending.push_back({false, a, b, name_of(a), name_of(b)});
+    impl_->overlap[a].erase(b);
+    impl_->overlap[b].erase(a);
+  }
+  for (auto k : begun) {
+    EntityId a = EntityId(k >> 32), b = EntityId(k & 0xffffffffu);
+    impl_->pending.push_back({true, a, b, name_of(a), name_of(b)});
+    impl_->overlap[a].insert(b);
+    impl_->overlap[b].insert(a);
+  }
+  std::swap(impl_->touching, impl_->touching_before);
+}
+
+std::vector<World::PairEvent> World::take_pair_events() {
+  std::vector<PairEvent> out;
+  out.swap(impl_->pending);
+  return out;
+}
+
+std::vector<EntityId> World::overlaps(EntityId id) const {
+  auto f = impl_->overlap.find(id);
+  if (f == impl_->overlap.end()) return {};
+  return std::vector<EntityId>(f->second.begin(), f->second.end());
+}
+
+void World::set_contact_events(EntityId id, bool on) {
+  Entity& e = mut(id);
+  if (e.spec.contact_events == on) return;
+  e.spec.contact_events = on;
+  for (auto& tag : impl_->phys[id].tags) tag->cat = on ? (tag->cat | kCatListen) : (tag->cat & ~kCatListen);
+  for (dGeomID g : impl_->phys[id].geoms) {
+    auto* tag = static_cast<GeomTag*>(dGeomGetData(g));
+    dGeomSetCategoryBits(g, tag->cat);
+    if (on && !e.spec.sensor) dGeomSetCollideBits(g, kCatAll);
+  }
+}
+
+std::optional<RayHit> World::raycast(const Vec3& o, const Vec3& d, double max_distance, EntityId ignore) const {
+  return rays_->cast(o, d, max_distance, ignore);
+}
+
+std::vector<std::optional<RayHit>> World::raycast_batch(const std::vector<Vec3>& o, const std::vector<Vec3>& d,
+                                                         double max_distance) const {
+  if (o.size() != d.size()) throw std::invalid_argument("raycast_batch: origins and directions differ in count");
+  std::vector<std::optional<RayHit>> out(o.size());
+  for (size_t i = 0; i < o.size(); ++i) out[i] = rays_->cast(o[i], d[i], max_distance, kNoEntity);
+  return out;
+}
+
+void World::add_region(const Region& r) {
+  if (region(r.name)) throw std::invalid_argument("region '" + r.name + "': the name is taken");
+  regions_.push_back(r);
+}
+
+const Region* World::region(const std::string& name) const {
+  for (const auto& r : regions_)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+}  // namespace emu

@@ -1,0 +1,31 @@
+// The emulator's command line.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "emulator/pacer.hpp"
+
+namespace emu {
+
+struct CliOptions {
+  std::string scene;
+  PaceMode mode = PaceMode::Realtime;
+  double rate_factor = 1.0;
+  double duration = 0;       // sim seconds; 0: until stopped
+  std::string out_dir;
+  unsigned long seed = 0;
+  bool seed_given = false;
+  double tf_rate = -1;       // <0: the scene's
+  bool start_master = false;
+  bool no_ros = false;
+  bool keep_going = false;
+  bool list_devices = false;
+  bool help = false;
+  std::vector<std::string> python_paths;
+};
+
+// Throws std::invalid_argument with a message naming the bad option.
+CliOptions parse_cli(int argc, char** argv);
+const char* usage();
+
+}  // namespace emu

@@ -1,0 +1,155 @@
+// rosrun emulator emulator SCENE [options]: see cli.cpp for the options.
+#include <signal.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include <ros/ros.h>
+
+#include "cli.hpp"
+#include "emulator/emulator.hpp"
+#include "emulator/pacer.hpp"
+#include "emulator/plugin_loader.hpp"
+#include "emulator/python_host.hpp"
+#include "master.hpp"
+#include "ros_bridge.hpp"
+
+namespace {
+
+emu::Pacer* g_pacer = nullptr;
+volatile sig_atomic_t g_stop = 0;
+
+void on_signal(int) {
+  g_stop = 1;
+  if (g_pacer) g_pacer->stop_from_signal();
+}
+
+void install_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+void list_devices(const emu::DeviceRegistry& reg) {
+  std::printf("Device types (%zu):\n", reg.all().size());
+  for (const auto* t : reg.all()) {
+    std::printf("\n%s  -  %s\n  from %s%s\n", t->name.c_str(), t->doc.c_str(), t->origin.c_str(),
+                t->priority ? (" (priority " + std::to_string(t->priority) + ")").c_str() : "");
+    for (const auto& p : t->params)
+      std::printf("    %-22s %-15s %-18s %s\n", p.name.c_str(), emu::param_type_name(p.type),
+                  p.required() ? "(required)" : ("= " + p.default_yaml).c_str(), p.doc.c_str());
+    if (t->params.empty()) std::printf("    (no parameters)\n");
+  }
+  if (!reg.failures().empty()) {
+    std::printf("\nPlugins that failed to load (%zu):\n", reg.failures().size());
+    for (const auto& [origin, why] : reg.failures()) std::printf("  %s: %s\n", origin.c_str(), why.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  emu::CliOptions opt;
+  try {
+    opt = emu::parse_cli(argc, argv);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "emulator: %s\n", e.what());
+    return 2;
+  }
+  if (opt.help) {
+    std::fputs(emu::usage(), stdout);
+    return 0;
+  }
+
+  emu::Scene scene;
+  if (!opt.list_devices) {
+    try {
+      scene = emu::load_scene(opt.scene);
+    } catch (const emu::ConfigError& e) {
+      std::fprintf(stderr, "emulator: scene error:\n%s\n", e.what());
+      return 2;
+    }
+  }
+  emu::DeviceRegistry registry;
+  emu::load_native_plugins(registry, emu::native_plugin_dirs());
+  auto& python = emu::PythonHost::instance();
+  std::vector<std::string> pypaths = opt.python_paths;
+  pypaths.insert(pypaths.end(), scene.python_paths.begin(), scene.python_paths.end());
+  python.register_types(registry, emu::PythonHost::device_dirs(pypaths));
+  if (opt.list_devices) {
+    list_devices(registry);
+    return 0;
+  }
+
+  pid_t master = 0;
+  std::unique_ptr<emu::RosBridge> bridge;
+  if (!opt.no_ros) {
+    emu::prepare_master_env(opt.start_master);
+    ros::init(argc, argv, "emulator", ros::init_options::NoSigintHandler);
+    std::string why;
+    if (!emu::ensure_master(opt.start_master, why, master)) {
+      std::fprintf(stderr, "emulator: %s\n", why.c_str());
+      return 1;
+    }
+    ros::start();
+    ros::param::set("/use_sim_time", true);  // nodes that ask for time get the emulator's
+  }
+  install_signals();
+
+  int rc = 0;
+  {
+    emu::EmulatorOptions eo;
+    eo.seed = opt.seed;
+    eo.seed_given = opt.seed_given;
+    eo.keep_going = opt.keep_going;
+    eo.out_dir = opt.out_dir;
+    emu::Emulator emulator(scene, registry, eo);
+    emu::BridgeOptions bo;
+    bo.tf_rate = opt.tf_rate >= 0 ? opt.tf_rate : scene.settings.tf_rate;
+    bo.diagnostics_rate = scene.settings.diagnostics_rate;
+    if (!opt.no_ros) {
+      bridge = std::make_unique<emu::RosBridge>(emulator, bo);
+      emulator.add_hooks(bridge.get());
+      python.enable_ros(ros::this_node::getName().substr(1) + "_py");
+    }
+    emulator.add_hooks(&python);
+    try {
+      emulator.configure();
+    } catch (const emu::ConfigError& e) {
+      std::fprintf(stderr, "emulator: cannot start the scene:\n%s\n", e.what());
+      python.shutdown();
+      if (!opt.no_ros) ros::shutdown();
+      emu::stop_master(master);
+      return 2;
+    }
+    emu::Pacer pacer(emulator, opt.mode, opt.rate_factor);
+    g_pacer = &pacer;
+    if (g_stop) pacer.stop();
+    if (bridge) {
+      bridge->attach(pacer);
+      pacer.set_idle([&](double s) { bridge->idle(s); });
+    }
+    std::fprintf(stderr, "[emulator] scene '%s': %zu entities, %zu devices, %s mode, %.0f Hz frames x %d substeps%s%s\n",
+                 scene.settings.name.c_str(), emulator.world().entity_count(), emulator.device_count(),
+                 emu::pace_mode_name(opt.mode), scene.settings.frame_rate, scene.settings.substeps,
+                 opt.out_dir.empty() ? "" : ", output in ", opt.out_dir.c_str());
+    try {
+      pacer.run(opt.duration);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "emulator: stopped by an error in the frame loop: %s\n", e.what());
+      rc = 1;
+    }
+    g_pacer = nullptr;
+    std::fprintf(stderr, "[emulator] stopped at frame %llu, sim time %.3f s, %llu overruns\n",
+                 static_cast<unsigned long long>(emulator.frame()), emulator.sim_time(),
+                 static_cast<unsigned long long>(emulator.stats().overruns));
+    emulator.shutdown();
+    python.shutdown();
+    bridge.reset();
+  }
+  if (!opt.no_ros) ros::shutdown();
+  emu::stop_master(master);
+  return rc;
+}

@@ -1,0 +1,313 @@
+#include "ros_bridge.hpp"
+
+#include <chrono>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <emulator_msgs/Event.h>
+#include <emulator_msgs/Step.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <rosgraph_msgs/Clock.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
+
+namespace emu {
+namespace {
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+geometry_msgs::TransformStamped transform_of(const World& w, const Entity& e, const ros::Time& stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = e.parent ? w.get(e.parent)->name() : "world";
+  t.child_frame_id = e.name();
+  t.transform.translation.x = e.local.p.x();
+  t.transform.translation.y = e.local.p.y();
+  t.transform.translation.z = e.local.p.z();
+  t.transform.rotation.x = e.local.q.x();
+  t.transform.rotation.y = e.local.q.y();
+  t.transform.rotation.z = e.local.q.z();
+  t.transform.rotation.w = e.local.q.w();
+  return t;
+}
+
+std_msgs::ColorRGBA color_of(const std::map<std::string, std::string>& tags, BodyType body, bool sensor) {
+  static const std::map<std::string, std::array<float, 3>> named = {
+      {"red", {0.8f, 0.1f, 0.1f}},   {"green", {0.1f, 0.7f, 0.2f}}, {"blue", {0.1f, 0.3f, 0.8f}},
+      {"yellow", {0.9f, 0.8f, 0.1f}}, {"orange", {0.95f, 0.5f, 0.1f}}, {"grey", {0.5f, 0.5f, 0.5f}},
+      {"gray", {0.5f, 0.5f, 0.5f}},  {"white", {0.9f, 0.9f, 0.9f}}, {"black", {0.1f, 0.1f, 0.1f}}};
+  std_msgs::ColorRGBA c;
+  std::array<float, 3> rgb = body == BodyType::Dynamic ? std::array<float, 3>{0.9f, 0.5f, 0.1f}
+                             : body == BodyType::Kinematic ? std::array<float, 3>{0.2f, 0.4f, 0.8f}
+                                                           : std::array<float, 3>{0.6f, 0.6f, 0.6f};
+  auto f = tags.find("color");
+  if (f != tags.end() && named.count(f->second)) rgb = named.at(f->second);
+  c.r = rgb[0]; c.g = rgb[1]; c.b = rgb[2];
+  c.a = sensor ? 0.25f : 1.0f;
+  return c;
+}
+
+}  // namespace
+
+RosBridge::RosBridge(Emulator& emu, BridgeOptions opts) : emu_(emu), opts_(opts), nh_(), pnh_("~") {
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
+  tf_static_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf_static", 10, true);
+  diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("scene_markers", 1, true);
+  events_pub_ = pnh_.advertise<emulator_msgs::Event>("events", 1000);
+  emu_.events().add_sink([this](double t, std::uint64_t frame, const std::string& device, const std::string& what,
+                                const std::string& fields) {
+    emulator_msgs::Event e;
+    e.sim_time = t;
+    e.frame = frame;
+    e.device = device;
+    e.event = what;
+    e.fields_json = fields;
+    events_pub_.publish(e);
+  });
+}
+
+RosBridge::~RosBridge() {
+  if (control_spinner_) control_spinner_->stop();
+}
+
+void RosBridge::attach(Pacer& pacer) {
+  pacer_ = &pacer;
+  ros::NodeHandle ctl("~");
+  ctl.setCallbackQueue(&control_queue_);
+  // Runs on the control thread: it waits for the sim thread to run the frames.
+  control_services_.push_back(ctl.advertiseService<emulator_msgs::Step::Request, emulator_msgs::Step::Response>(
+      "step", [this](emulator_msgs::Step::Request& req, emulator_msgs::Step::Response& res) {
+        if (req.frames == 0) {
+          res.success = false;
+          res.message = "frames must be at least 1";
+          res.frame = emu_.frame();
+          res.sim_time = emu_.sim_time();
+          return true;
+        }
+        const double timeout = 60.0 + req.frames * 0.01;
+        res.success = pacer_->step(req.frames, timeout, res.frame, res.sim_time);
+        res.message = res.success ? "ok" : "the emulator stopped or timed out before the frames ran";
+        return true;
+      }));
+  control_services_.push_back(ctl.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "pause", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        pacer_->pause();
+        res.success = true;
+        res.message = "paused";
+        return true;
+      }));
+  control_services_.push_back(ctl.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "resume", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        if (pacer_->mode() == PaceMode::Step) {
+          res.success = false;
+          res.message = "step mode advances only on ~step";
+          return true;
+        }
+        pacer_->resume();
+        res.success = true;
+        res.message = "running";
+        return true;
+      }));
+  control_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &control_queue_);
+  control_spinner_->start();
+}
+
+ros::NodeHandle* RosBridge::device_node(const std::string& device) {
+  auto nh = std::make_unique<ros::NodeHandle>("/" + device);
+  nh->setCallbackQueue(&device_queue_);
+  device_nodes_.push_back(std::move(nh));
+  return device_nodes_.back().get();
+}
+
+void RosBridge::deliver() { device_queue_.callAvailable(); }
+
+void RosBridge::idle(double max_wait_s) { device_queue_.callAvailable(ros::WallDuration(max_wait_s)); }
+
+void RosBridge::publish(const StepInfo& info) {
+  const ros::Time stamp(info.sim_time);
+  rosgraph_msgs::Clock c;
+  c.clock = stamp;
+  clock_pub_.publish(c);
+  if (emu_.world().structure_version() != published_structure_) {
+    published_structure_ = emu_.world().structure_version();
+    publish_tf_static();
+    publish_markers();
+  }
+  if (opts_.tf_rate <= 0 || info.sim_time + 1e-9 >= next_tf_) {
+    if (opts_.tf_rate > 0) next_tf_ = std::max(next_tf_ + 1.0 / opts_.tf_rate, info.sim_time);
+    publish_tf(info);
+  }
+  if (info.sim_time + 1e-9 >= next_diag_) {
+    next_diag_ = std::max(next_diag_ + 1.0 / opts_.diagnostics_rate, info.sim_time);
+    publish_diagnostics(info);
+  }
+}
+
+void RosBridge::publish_tf(const StepInfo& info) {
+  if (tf_pub_.getNumSubscribers() == 0) {
+    last_tf_frame_ = info.frame;
+    return;  // nobody listens: do not even build the message
+  }
+  const World& w = emu_.world();
+  tf2_msgs::TFMessage msg;
+  const ros::Time stamp(info.sim_time);
+  for (EntityId id : w.moving()) {
+    const Entity* e = w.get(id);
+    if (e->spec.body == BodyType::Static || e->moved_frame <= last_tf_frame_) continue;
+    msg.transforms.push_back(transform_of(w, *e, stamp));
+  }
+  last_tf_frame_ = info.frame;
+  if (!msg.transforms.empty()) tf_pub_.publish(msg);
+}
+
+void RosBridge::publish_tf_static() {
+  // Static entities never move relative to their parent; new ones re-send the whole set, as
+  // tf2's static broadcaster does, because the latched message replaces the previous one.
+  const World& w = emu_.world();
+  tf2_msgs::TFMessage msg;
+  const ros::Time stamp(emu_.sim_time());
+  w.for_each([&](const Entity& e) {
+    if (e.spec.body == BodyType::Static) msg.transforms.push_back(transform_of(w, e, stamp));
+  });
+  tf_static_pub_.publish(msg);
+}
+
+void RosBridge::publish_markers() {
+  const World& w = emu_.world();
+  visualization_msgs::MarkerArray arr;
+  visualization_msgs::Marker clear;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  arr.markers.push_back(clear);
+  w.for_each([&](const Entity& e) {
+    int idx = 0;
+    for (const auto& s : e.spec.shapes) {
+      visualization_msgs::Marker m;
+      m.header.frame_id = e.name();
+      m.ns = e.name();
+      m.id = idx++;
+      m.frame_locked = true;  // rviz moves it with the entity's tf frame
+      m.action = visualization_msgs::Marker::ADD;
+      m.pose.position.x = s.offset.p.x();
+      m.pose.position.y = s.offset.p.y();
+      m.pose.position.z = s.offset.p.z();
+      m.pose.orientation.x = s.offset.q.x();
+      m.pose.orientation.y = s.offset.q.y();
+      m.pose.orientation.z = s.offset.q.z();
+      m.pose.orientation.w = s.offset.q.w();
+      m.color = color_of(e.spec.tags, e.spec.body, e.spec.sensor);
+      switch (s.kind) {
+        case Shape::Kind::Box:
+          m.type = visualization_msgs::Marker::CUBE;
+          m.scale.x = s.size.x(); m.scale.y = s.size.y(); m.scale.z = s.size.z();
+          break;
+        case Shape::Kind::Sphere:
+          m.type = visualization_msgs::Marker::SPHERE;
+          m.scale.x = m.scale.y = m.scale.z = 2 * s.radius;
+          break;
+        case Shape::Kind::Cylinder:
+        case Shape::Kind::Capsule:
+          m.type = visualization_msgs::Marker::CYLINDER;
+          m.scale.x = m.scale.y = 2 * s.radius;
+          m.scale.z = s.length + (s.kind == Shape::Kind::Capsule ? 2 * s.radius : 0);
+          break;
+        case Shape::Kind::Mesh: {
+          m.type = visualization_msgs::Marker::TRIANGLE_LIST;
+          m.scale.x = m.scale.y = m.scale.z = 1;
+          m.pose = geometry_msgs::Pose();
+          m.pose.orientation.w = 1;
+          std::vector<float> v;
+          std::vector<unsigned> ix;
+          tessellate(s, v, ix);
+          for (unsigned i : ix) {
+            geometry_msgs::Point p;
+            p.x = v[3 * i]; p.y = v[3 * i + 1]; p.z = v[3 * i + 2];
+            m.points.push_back(p);
+          }
+          break;
+        }
+      }
+      arr.markers.push_back(m);
+    }
+  });
+  int rid = 0;
+  for (const auto& r : w.regions()) {
+    visualization_msgs::Marker m;
+    m.header.frame_id = "world";
+    m.ns = "regions";
+    m.id = rid++;
+    m.type = visualization_msgs::Marker::CUBE;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.position.x = r.pose.p.x(); m.pose.position.y = r.pose.p.y(); m.pose.position.z = r.pose.p.z();
+    m.pose.orientation.x = r.pose.q.x(); m.pose.orientation.y = r.pose.q.y();
+    m.pose.orientation.z = r.pose.q.z(); m.pose.orientation.w = r.pose.q.w();
+    m.scale.x = r.size.x(); m.scale.y = r.size.y(); m.scale.z = r.size.z();
+    m.color = color_of(r.tags, BodyType::Static, true);
+    m.text = r.name;
+    arr.markers.push_back(m);
+  }
+  markers_pub_.publish(arr);
+}
+
+void RosBridge::publish_diagnostics(const StepInfo& info) {
+  using diagnostic_msgs::DiagnosticStatus;
+  using diagnostic_msgs::KeyValue;
+  auto kv = [](const std::string& k, const std::string& v) {
+    KeyValue x;
+    x.key = k;
+    x.value = v;
+    return x;
+  };
+  diagnostic_msgs::DiagnosticArray arr;
+  arr.header.stamp = ros::Time(info.sim_time);
+  auto& st = emu_.stats();
+  const double wall = wall_now();
+  DiagnosticStatus core;
+  core.name = "emulator: core";
+  core.hardware_id = "emulator";
+  core.level = DiagnosticStatus::OK;
+  core.message = "running";
+  const double frames = double(info.frame - last_diag_frame_);
+  const double rtf = (last_diag_wall_ > 0 && wall > last_diag_wall_) ? (info.sim_time - last_diag_time_) / (wall - last_diag_wall_) : 0;
+  core.values.push_back(kv("frame", std::to_string(info.frame)));
+  core.values.push_back(kv("sim_time", std::to_string(info.sim_time)));
+  core.values.push_back(kv("frame_ms_last", std::to_string(st.last_ms)));
+  core.values.push_back(kv("frame_ms_mean", std::to_string(st.frames ? st.sum_ms / st.frames : 0)));
+  core.values.push_back(kv("frame_ms_max", std::to_string(st.max_ms)));
+  core.values.push_back(kv("overruns", std::to_string(st.overruns)));
+  core.values.push_back(kv("real_time_factor", std::to_string(rtf)));
+  core.values.push_back(kv("frames_since_last_report", std::to_string(long(frames))));
+  core.values.push_back(kv("entities", std::to_string(emu_.world().entity_count())));
+  core.values.push_back(kv("moving_entities", std::to_string(emu_.world().moving_count())));
+  core.values.push_back(kv("devices", std::to_string(emu_.device_count())));
+  core.values.push_back(kv("events", std::to_string(emu_.events().count())));
+  if (st.overruns > 0) {
+    core.level = DiagnosticStatus::WARN;
+    core.message = std::to_string(st.overruns) + " overruns";
+  }
+  arr.status.push_back(core);
+  int faulted = 0;
+  for (auto& d : emu_.device_infos()) {
+    DiagnosticStatus s;
+    s.name = "emulator: " + d.name;
+    s.hardware_id = d.name;
+    s.level = d.faulted ? DiagnosticStatus::ERROR : DiagnosticStatus::OK;
+    s.message = d.faulted ? "faulted: " + d.fault : "ok";
+    faulted += d.faulted;
+    s.values.push_back(kv("type", d.type));
+    s.values.push_back(kv("calls", std::to_string(d.calls)));
+    s.values.push_back(kv("busy_ms", std::to_string(d.busy_ms)));
+    for (auto& [k, v] : d.values) s.values.push_back(kv(k, v));
+    arr.status.push_back(s);
+  }
+  if (faulted) arr.status[0].values.push_back(kv("faulted_devices", std::to_string(faulted)));
+  diag_pub_.publish(arr);
+  last_diag_frame_ = info.frame;
+  last_diag_time_ = info.sim_time;
+  last_diag_wall_ = wall;
+}
+
+}  // namespace emu

@@ -1,0 +1,55 @@
+// The ROS layer on top of the core: device node handles on one callback queue drained at frame
+// start, the control services (~step, ~pause, ~resume) on a thread of their own, and the
+// publications of phase 6: /clock, /tf, /tf_static, /diagnostics, scene markers, events.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+
+#include "emulator/emulator.hpp"
+#include "emulator/pacer.hpp"
+
+namespace emu {
+
+struct BridgeOptions {
+  double tf_rate = 50;          // per second of sim time; 0: every frame
+  double diagnostics_rate = 1;  // per second of sim time
+};
+
+class RosBridge final : public FrameHooks {
+ public:
+  RosBridge(Emulator& emu, BridgeOptions opts);
+  ~RosBridge() override;
+  void attach(Pacer& pacer);    // control services need the pacer
+  ros::NodeHandle* device_node(const std::string& device) override;
+  void deliver() override;
+  void publish(const StepInfo& info) override;
+  void idle(double max_wait_s);  // while paused: keep serving device calls
+
+ private:
+  void publish_tf(const StepInfo& info);
+  void publish_tf_static();
+  void publish_markers();
+  void publish_diagnostics(const StepInfo& info);
+
+  Emulator& emu_;
+  BridgeOptions opts_;
+  Pacer* pacer_ = nullptr;
+  ros::CallbackQueue device_queue_;
+  ros::CallbackQueue control_queue_;
+  std::unique_ptr<ros::AsyncSpinner> control_spinner_;
+  std::vector<std::unique_ptr<ros::NodeHandle>> device_nodes_;
+  ros::NodeHandle nh_, pnh_;
+  ros::Publisher clock_pub_, tf_pub_, tf_static_pub_, diag_pub_, markers_pub_, events_pub_;
+  std::vector<ros::ServiceServer> control_services_;
+  std::uint64_t last_tf_frame_ = 0;
+  double next_tf_ = 0, next_diag_ = 0;
+  std::uint64_t published_structure_ = ~0ull;
+  double last_diag_time_ = 0;
+  std::uint64_t last_diag_frame_ = 0;
+  double last_diag_wall_ = 0;
+};
+
+}  // namespace emu

@@ -1,0 +1,7 @@
+cmake_minimum_required(VERSION 3.16)
+project(emulator_msgs)
+find_package(catkin REQUIRED COMPONENTS message_generation geometry_msgs std_msgs)
+add_message_files(FILES Event.msg)
+add_service_files(FILES Step.srv Spawn.srv Remove.srv)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs std_msgs)

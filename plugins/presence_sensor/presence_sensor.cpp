@@ -1,0 +1,106 @@
+// presence_sensor: a sensing volume that says whether something is in it.
+// Publishes /<name>/presence (std_msgs/Bool, latched) when its occupancy changes.
+#include <ros/ros.h>
+#include <std_msgs/Bool.h>
+
+#include <set>
+
+#include "emulator/device.hpp"
+#include "emulator/world.hpp"
+
+namespace {
+
+using namespace emu;
+
+class PresenceSensor final : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const Params& p = ctx.params();
+    filter_tag_ = p.get_string("filter_tag");
+    for (const auto& n : p.get_strings("ignore")) ignore_.insert(n);
+    EntitySpec s;
+    s.name = ctx.name();
+    s.parent = ctx.parent();
+    World& w = ctx.world();
+    // Mounted on something that moves, the volume moves with it.
+    const Entity* parent = s.parent.empty() ? nullptr : w.find(s.parent);
+    s.body = parent && !parent->static_chain ? BodyType::Kinematic : BodyType::Static;
+    s.pose = parent ? w.world_pose(parent->id).inverse() * ctx.pose() : ctx.pose();
+    s.sensor = true;
+    const Vec3 size = p.get_vec3("size");
+    if ((size.array() <= 0).any()) throw ConfigError(p.where("size").str() + ": size must be positive");
+    s.shapes.push_back(Shape::box(size));
+    s.tags["device"] = ctx.name();
+    volume_ = w.add(s);
+    ctx.listen_contacts(volume_);
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      pub_ = nh->advertise<std_msgs::Bool>("presence", 1, /*latch=*/true);
+      publish();
+    }
+  }
+
+  void on_contact(const ContactEvent& e) override {
+    if (ignore_.count(e.other_name)) return;
+    if (!filter_tag_.empty()) {
+      const Entity* o = ctx_->world().get(e.other);
+      if (o && !o->spec.tags.count(filter_tag_)) return;
+      if (!o && !occupants_.count(e.other_name)) return;
+    }
+    if (e.kind == ContactEvent::Kind::Begin) occupants_.insert(e.other_name);
+    else occupants_.erase(e.other_name);
+    last_other_ = e.other_name;
+  }
+
+  void post_step(const StepInfo&) override {
+    const bool now = !occupants_.empty();
+    if (now == present_) return;
+    present_ = now;
+    ctx_->event("presence", JsonFields().add("value", present_).add("count", long(occupants_.size()))
+                                .add("entity", last_other_));
+    publish();
+  }
+
+  void reset() override {
+    occupants_.clear();
+    present_ = false;
+    publish();
+  }
+
+  void diagnostics(DiagnosticValues& out) const override {
+    out.emplace_back("present", present_ ? "true" : "false");
+    std::string list;
+    for (const auto& o : occupants_) list += (list.empty() ? "" : " ") + o;
+    out.emplace_back("occupants", list);
+  }
+
+ private:
+  void publish() {
+    if (!pub_) return;
+    std_msgs::Bool m;
+    m.data = present_;
+    pub_.publish(m);
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  EntityId volume_ = kNoEntity;
+  std::string filter_tag_;
+  std::set<std::string> ignore_;
+  std::set<std::string> occupants_;
+  std::string last_other_;
+  bool present_ = false;
+  ros::Publisher pub_;
+};
+
+}  // namespace
+
+EMULATOR_REGISTER_DEVICES(registry) {
+  registry.add({"presence_sensor",
+                "box sensing volume; publishes /<name>/presence (std_msgs/Bool, latched) when occupancy changes",
+                {
+                    {"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"},
+                    {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type); '' counts all"},
+                    {"ignore", ParamType::StringList, "[]", "entity names never counted (e.g. the structure the sensor is mounted on)"},
+                },
+                0, "", [] { return std::make_unique<PresenceSensor>(); }});
+}

@@ -1,0 +1,31 @@
+# Tests in layers (see test/README.md): unit (no roscore), integration (a world stepped headless),
+# rostest scenarios (the real ROS graph). Benchmarks live in test/bench and are never timed tests.
+set(EMULATOR_TEST_DEFS
+  EMULATOR_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  EMULATOR_MODELS_DIR="${EMULATOR_REPO_ROOT}/models"
+  EMULATOR_PLUGIN_BUILD_DIR="${EMULATOR_PLUGIN_DIR}")
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+
+  file(GLOB unit_sources "${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp")
+  catkin_add_gtest(emulator_unit_tests ${unit_sources})
+  target_link_libraries(emulator_unit_tests emulator_core gtest_main)
+  target_compile_definitions(emulator_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
+
+  file(GLOB integration_sources "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
+  catkin_add_gtest(emulator_integration_tests ${integration_sources})
+  target_link_libraries(emulator_integration_tests emulator_core emulator_python gtest_main)
+  target_compile_definitions(emulator_integration_tests PRIVATE ${EMULATOR_TEST_DEFS})
+  add_dependencies(emulator_integration_tests presence_sensor)
+
+  # rostest nodes are found by roslaunch in the package's devel lib folder.
+  file(GLOB rostest_nodes "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.py")
+  file(COPY ${rostest_nodes} DESTINATION "${CATKIN_DEVEL_PREFIX}/lib/emulator")
+  file(GLOB rostest_files "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.test")
+  foreach(t ${rostest_files})
+    add_rostest(${t} DEPENDENCIES emulator_node presence_sensor)
+  endforeach()
+endif()
+
+add_subdirectory(bench)

@@ -1,0 +1,86 @@
+// Ray casts through the Embree mirror, against geometry whose answer is known.
+#include <gtest/gtest.h>
+
+#include "emulator/world.hpp"
+
+using namespace emu;
+
+namespace {
+EntitySpec shape_entity(const std::string& name, const Shape& s, const Pose& pose, BodyType body = BodyType::Static) {
+  EntitySpec e;
+  e.name = name;
+  e.shapes.push_back(s);
+  e.pose = pose;
+  e.body = body;
+  return e;
+}
+Pose at(double x, double y, double z) { return Pose(Vec3(x, y, z), Quat::Identity()); }
+}  // namespace
+
+TEST(Rays, HitBoxSphereCylinderAtKnownDistances) {
+  World w;
+  EntityId b = w.add(shape_entity("box", Shape::box(Vec3(2, 2, 2)), at(10, 0, 0)));
+  EntityId s = w.add(shape_entity("ball", Shape::sphere(0.5), at(0, 10, 0)));
+  EntityId c = w.add(shape_entity("post", Shape::cylinder(0.5, 4), at(0, -10, 0)));
+  auto hb = w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 100);
+  ASSERT_TRUE(hb);
+  EXPECT_EQ(hb->entity, b);
+  EXPECT_NEAR(hb->distance, 9.0, 1e-5);
+  EXPECT_NEAR((hb->normal - Vec3(-1, 0, 0)).norm(), 0, 1e-5);
+  auto hs = w.raycast(Vec3::Zero(), Vec3(0, 2, 0), 100);  // direction need not be unit
+  ASSERT_TRUE(hs);
+  EXPECT_EQ(hs->entity, s);
+  EXPECT_NEAR(hs->distance, 9.5, 1e-5);  // spheres are exact
+  auto hc = w.raycast(Vec3::Zero(), Vec3(0, -1, 0), 100);
+  ASSERT_TRUE(hc);
+  EXPECT_EQ(hc->entity, c);
+  EXPECT_NEAR(hc->distance, 9.5, 0.5 * (1 - std::cos(M_PI / 32)) + 1e-5);  // 32-gon
+  EXPECT_FALSE(w.raycast(Vec3::Zero(), Vec3(0, 0, 1), 100));
+  EXPECT_FALSE(w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 5));  // beyond max distance
+  EXPECT_FALSE(w.raycast(Vec3::Zero(), Vec3(0, 0, 0), 5));  // no direction
+}
+
+TEST(Rays, RotatedAndMovedEntitiesAndIgnore) {
+  World w;
+  // a plate rotated 90 degrees about y stands up as a wall at x = 3
+  EntityId wall = w.add(shape_entity("wall", Shape::box(Vec3(4, 4, 0.2)), Pose::from_xyz_rpy(Vec3(3, 0, 0), Vec3(0, M_PI / 2, 0))));
+  EntityId cart = w.add(shape_entity("cart", Shape::box(Vec3(0.2, 0.2, 0.2)), at(1, 0, 0), BodyType::Kinematic));
+  auto h = w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 100);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->entity, cart);
+  EXPECT_NEAR(h->distance, 0.9, 1e-5);
+  h = w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 100, cart);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->entity, wall);
+  EXPECT_NEAR(h->distance, 2.9, 1e-5);
+  EXPECT_NEAR(std::abs(h->normal.x()), 1, 1e-5);
+  w.set_local_pose(cart, at(0, 5, 0));  // out of the way: the mirror follows
+  h = w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 100);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->entity, wall);
+  w.remove(wall);
+  EXPECT_FALSE(w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 100));
+}
+
+TEST(Rays, BatchMatchesSingleAndSkipsSensors) {
+  World w;
+  w.add(shape_entity("floor", Shape::box(Vec3(10, 10, 0.1)), at(0, 0, -0.05)));
+  EntitySpec sensor = shape_entity("gate", Shape::box(Vec3(1, 1, 1)), at(0, 0, 1));
+  sensor.sensor = true;
+  w.add(sensor);
+  std::vector<Vec3> o, d;
+  for (int i = 0; i < 50; ++i) {
+    o.push_back(Vec3(-2 + 0.08 * i, 0.3, 2));
+    d.push_back(Vec3(0.01 * i, 0, -1));
+  }
+  auto hits = w.raycast_batch(o, d, 10);
+  ASSERT_EQ(hits.size(), o.size());
+  for (size_t i = 0; i < o.size(); ++i) {
+    auto single = w.raycast(o[i], d[i], 10);
+    ASSERT_EQ(bool(hits[i]), bool(single));
+    ASSERT_TRUE(single);
+    EXPECT_EQ(w.get(single->entity)->name(), "floor");  // the sensor volume is invisible
+    EXPECT_NEAR(hits[i]->distance, single->distance, 1e-9);
+    EXPECT_NEAR(single->point.z(), 0, 1e-5);
+  }
+}

@@ -1,0 +1,149 @@
+// The world: poses and parenting, bodies on ODE, sensing volumes and contact begin/end.
+#include <gtest/gtest.h>
+
+#include "emulator/world.hpp"
+
+using namespace emu;
+
+namespace {
+
+EntitySpec box(const std::string& name, BodyType body, const Vec3& size, const Pose& pose, const std::string& parent = "") {
+  EntitySpec s;
+  s.name = name;
+  s.body = body;
+  s.shapes.push_back(Shape::box(size));
+  s.pose = pose;
+  s.parent = parent;
+  return s;
+}
+
+Pose at(double x, double y, double z) { return Pose(Vec3(x, y, z), Quat::Identity()); }
+
+void run(World& w, int frames, std::uint64_t& frame) {
+  for (int i = 0; i < frames; ++i) w.step(5, ++frame);
+}
+
+}  // namespace
+
+TEST(World, ParentingComposesPosesAndChildrenFollow) {
+  World w;
+  EntityId carrier = w.add(box("carrier", BodyType::Kinematic, Vec3(1, 1, 0.1), Pose::from_xyz_rpy(Vec3(1, 0, 0), Vec3(0, 0, M_PI / 2))));
+  EntityId hook = w.add(box("hook", BodyType::Static, Vec3(0.1, 0.1, 0.1), at(0.5, 0, 0), "carrier"));
+  EXPECT_NEAR((w.world_pose(hook).p - Vec3(1, 0.5, 0)).norm(), 0, 1e-12);
+  w.set_local_pose(carrier, at(3, 0, 0));
+  EXPECT_NEAR((w.world_pose(hook).p - Vec3(3.5, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_FALSE(w.get(hook)->static_chain);  // it rides on something that moves
+  EXPECT_EQ(w.moving_count(), 2u);
+  // a static entity cannot be moved, and says so
+  EntityId floor = w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
+  try {
+    w.set_local_pose(floor, at(1, 0, 0));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "entity 'floor' is static: make it kinematic to move it");
+  }
+  // removing a parent removes its children
+  w.remove(carrier);
+  EXPECT_EQ(w.find("hook"), nullptr);
+  EXPECT_EQ(w.entity_count(), 1u);
+}
+
+TEST(World, BadSpecsAreRefusedByName) {
+  World w;
+  w.add(box("a", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0)));
+  EXPECT_THROW(w.add(box("a", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0))), std::invalid_argument);
+  EXPECT_THROW(w.add(box("b", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0), "nobody")), std::invalid_argument);
+  EntitySpec nan = box("c", BodyType::Dynamic, Vec3(1, 1, 1), at(0, 0, NAN));
+  EXPECT_THROW(w.add(nan), std::invalid_argument);
+}
+
+TEST(World, DynamicBoxFallsAndRestsOnTheFloor) {
+  World w;
+  w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
+  EntitySpec s = box("crate", BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(0, 0, 1.0));
+  s.mass = 2;
+  EntityId crate = w.add(s);
+  std::uint64_t frame = 0;
+  run(w, 20, frame);  // 0.2 s of free fall: z = 1 - g t^2 / 2
+  EXPECT_NEAR(w.world_pose(crate).p.z(), 1.0 - 0.5 * 9.81 * 0.2 * 0.2, 0.01);
+  EXPECT_EQ(w.get(crate)->moved_frame, frame);
+  run(w, 200, frame);
+  EXPECT_NEAR(w.world_pose(crate).p.z(), 0.1, 0.003);  // resting on its face
+  EXPECT_NEAR(w.world_pose(crate).p.head<2>().norm(), 0, 1e-3);
+}
+
+TEST(World, CompoundCentreOfMassIsHandled) {
+  // A dumbbell whose shapes are off the entity origin: the entity pose must not jump at creation.
+  World w(PhysicsSettings{Vec3::Zero()});
+  EntitySpec s;
+  s.name = "dumbbell";
+  s.body = BodyType::Dynamic;
+  s.shapes = {Shape::sphere(0.1, at(1, 0, 0)), Shape::sphere(0.1, at(2, 0, 0))};
+  s.pose = at(0, 0, 5);
+  EntityId d = w.add(s);
+  std::uint64_t frame = 0;
+  run(w, 10, frame);
+  EXPECT_NEAR((w.world_pose(d).p - Vec3(0, 0, 5)).norm(), 0, 1e-9);
+}
+
+TEST(World, SensorReportsBeginAndEndWithoutPushing) {
+  World w;
+  w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
+  EntitySpec sensor = box("gate", BodyType::Static, Vec3(1, 1, 0.2), at(0, 0, 0.5));
+  sensor.sensor = true;
+  EntityId gate = w.add(sensor);
+  w.set_contact_events(gate, true);
+  EntityId crate = w.add(box("crate", BodyType::Dynamic, Vec3(0.1, 0.1, 0.1), at(0, 0, 1.0)));
+  std::uint64_t frame = 0;
+  std::uint64_t begin_frame = 0, end_frame = 0;
+  for (int i = 0; i < 100; ++i) {
+    w.step(5, ++frame);
+    for (const auto& e : w.take_pair_events()) {
+      EXPECT_TRUE((e.a == gate && e.b == crate) || (e.a == crate && e.b == gate));
+      if (e.begin) begin_frame = frame; else end_frame = frame;
+    }
+  }
+  // it falls through the volume (no contact force) and lands on the floor
+  ASSERT_GT(begin_frame, 0u);
+  ASSERT_GT(end_frame, begin_frame);
+  EXPECT_NEAR(w.world_pose(crate).p.z(), 0.05, 0.003);
+  EXPECT_TRUE(w.overlaps(gate).empty());
+  // the sensor does not sense the static floor although its events are on
+  EXPECT_TRUE(w.overlaps(gate).empty());
+}
+
+TEST(World, RemovedEntityEndsItsContacts) {
+  World w;
+  EntitySpec sensor = box("zone", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0));
+  sensor.sensor = true;
+  EntityId zone = w.add(sensor);
+  w.set_contact_events(zone, true);
+  EntityId k = w.add(box("cart", BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(0, 0, 0)));
+  std::uint64_t frame = 0;
+  w.step(1, ++frame);
+  auto ev = w.take_pair_events();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_TRUE(ev[0].begin);
+  EXPECT_EQ(w.overlaps(zone), std::vector<EntityId>{k});
+  w.remove(k);
+  ev = w.take_pair_events();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_FALSE(ev[0].begin);
+  EXPECT_EQ(ev[0].b_name, "cart");  // named although gone
+  EXPECT_TRUE(w.overlaps(zone).empty());
+}
+
+TEST(World, KinematicPushesDynamic) {
+  World w;
+  w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
+  EntityId pusher = w.add(box("pusher", BodyType::Kinematic, Vec3(0.1, 1, 0.3), at(-0.5, 0, 0.15)));
+  EntityId crate = w.add(box("crate", BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(0, 0, 0.1)));
+  std::uint64_t frame = 0;
+  run(w, 50, frame);  // settle; the crate may fall asleep
+  for (int i = 1; i <= 100; ++i) {
+    w.set_local_pose(pusher, at(-0.5 + 0.005 * i, 0, 0.15));
+    w.step(5, ++frame);
+  }
+  // the pusher's front face ends at x = 0.5 - 0.05 + 0.05 = 0.05 ... the crate's back must be ahead of it
+  EXPECT_GT(w.world_pose(crate).p.x() - 0.1, w.world_pose(pusher).p.x() + 0.05 - 0.01);
+}
