@@ -20,8 +20,13 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(emulator_integration_tests presence_sensor)
 
   # rostest nodes are found by roslaunch in the package's devel lib folder.
+  # Symbolic links, so that an edited test runs without a reconfigure.
   file(GLOB rostest_nodes "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.py")
-  file(COPY ${rostest_nodes} DESTINATION "${CATKIN_DEVEL_PREFIX}/lib/emulator")
+  file(MAKE_DIRECTORY "${CATKIN_DEVEL_PREFIX}/lib/emulator")
+  foreach(node ${rostest_nodes})
+    get_filename_component(node_name "${node}" NAME)
+    file(CREATE_LINK "${node}" "${CATKIN_DEVEL_PREFIX}/lib/emulator/${node_name}" SYMBOLIC)
+  endforeach()
   file(GLOB rostest_files "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.test")
   foreach(t ${rostest_files})
     add_rostest(${t} DEPENDENCIES emulator_node presence_sensor)

@@ -13,6 +13,7 @@ import yaml
 from .device import REQUIRED, Device
 
 _types = {}          # type name -> class
+_loaded = {}         # module __init__.py -> the type records it gave (imported once per process)
 _ros_ready = False
 _devices = []
 
@@ -44,6 +45,9 @@ def discover(dirs):
             if not os.path.isfile(init) or entry in seen:
                 continue
             seen.add(entry)
+            if init in _loaded:
+                found.extend(_loaded[init])
+                continue
             modname = "emulator_devices." + entry
             try:
                 spec = importlib.util.spec_from_file_location(modname, init, submodule_search_locations=[os.path.join(d, entry)])
@@ -65,6 +69,7 @@ def discover(dirs):
                        if inspect.isclass(c) and issubclass(c, Device) and c is not Device and c.__module__.startswith(modname)]
             if not classes:
                 failures.append((init, "defines no subclass of emulator.Device"))
+            records = []
             for cls in classes:
                 name = cls.TYPE or entry
                 if name in _types:
@@ -72,7 +77,9 @@ def discover(dirs):
                     continue
                 _types[name] = cls
                 params = [(p.name, p.type_name, _default_yaml(p), p.doc) for p in cls.PARAMS]
-                found.append((name, _doc_line(cls), params, int(cls.PRIORITY), init))
+                records.append((name, _doc_line(cls), params, int(cls.PRIORITY), init))
+            _loaded[init] = records
+            found.extend(records)
     return found, failures
 
 

@@ -1,0 +1,11 @@
+"""Shared pytest set-up: where the built emulator and the Python package are."""
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEVEL = os.path.join(ROOT, "catkin_ws", "devel")
+EMULATOR_BIN = os.path.join(DEVEL, "lib", "emulator", "emulator")
+MODELS = os.path.join(ROOT, "models")
+
+sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "emulator", "python"))
+sys.path.insert(0, os.path.join(ROOT, "python_devices"))

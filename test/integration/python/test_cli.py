@@ -1,0 +1,92 @@
+"""The emulator binary without ROS: help, device listing, scene errors, missing master,
+determinism, and logs that survive SIGTERM."""
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from conftest import EMULATOR_BIN, MODELS
+
+EXAMPLE = os.path.join(MODELS, "example.yaml")
+
+
+def run(*args, env=None, timeout=120):
+    e = dict(os.environ)
+    e.update(env or {})
+    return subprocess.run([EMULATOR_BIN, *args], capture_output=True, text=True, timeout=timeout, env=e)
+
+
+def test_help_and_bad_options():
+    r = run("--help")
+    assert r.returncode == 0 and "usage: rosrun emulator emulator SCENE" in r.stdout
+    r = run(EXAMPLE, "--mode", "turbo")
+    assert r.returncode == 2 and "--mode: 'turbo' is not realtime, free or step" in r.stderr
+    r = run(EXAMPLE, "--frobnicate")
+    assert r.returncode == 2 and "unknown option --frobnicate" in r.stderr
+    r = run()
+    assert r.returncode == 2 and "no scene file given" in r.stderr
+
+
+def test_list_devices_shows_every_type_with_parameters():
+    r = run("--list-devices")
+    assert r.returncode == 0, r.stderr
+    assert "presence_sensor  -  box sensing volume" in r.stdout
+    assert "entity_spawner  -  spawns entities" in r.stdout
+    for param in ("size", "filter_tag", "ignore", "rate", "lifetime", "max_entities"):
+        assert "    " + param + " " in r.stdout
+
+
+def test_scene_errors_name_file_line_device_and_key(tmp_path):
+    scene = tmp_path / "bad.yaml"
+    scene.write_text("devices:\n  - type: presence_sensor\n    name: s1\n    params:\n      sise: [1, 1, 1]\n")
+    r = run(str(scene), "--no-ros")
+    assert r.returncode == 2
+    assert "%s:5: device 's1': parameter 'sise': unknown parameter" % scene in r.stderr
+    scene.write_text("devices:\n  - {type: conveyer, name: c}\n")
+    r = run(str(scene), "--no-ros")
+    assert r.returncode == 2 and "%s:2: device 'c': unknown device type 'conveyer'" % scene in r.stderr
+    r = run(str(tmp_path / "missing.yaml"), "--no-ros")
+    assert r.returncode == 2 and "missing.yaml: scene file not found" in r.stderr
+
+
+def test_no_master_is_a_clear_error():
+    # a port nobody listens on, on loopback
+    r = run(EXAMPLE, env={"ROS_MASTER_URI": "http://127.0.0.1:1", "ROS_IP": "127.0.0.1"}, timeout=60)
+    assert r.returncode == 1
+    assert "no ROS master is reachable at http://127.0.0.1:1" in r.stderr
+    assert "--start-master" in r.stderr
+
+
+def test_same_seed_same_event_log(tmp_path):
+    logs = []
+    for i in range(2):
+        out = tmp_path / ("run%d" % i)
+        r = run(EXAMPLE, "--no-ros", "--mode", "free", "--duration", "8", "--seed", "7", "--out", str(out))
+        assert r.returncode == 0, r.stderr
+        logs.append((out / "events.jsonl").read_text())
+    assert logs[0] == logs[1]
+    events = [json.loads(l) for l in logs[0].splitlines()]
+    assert events[0]["event"] == "start" and events[0]["seed"] == 7
+    assert sum(1 for e in events if e["event"] == "presence") >= 6
+    assert events[-1] == {"t": 8, "frame": 800, "device": "emulator", "event": "stop", "frames": 800, "overruns": 0}
+
+
+def test_sigterm_leaves_complete_logs(tmp_path):
+    out = tmp_path / "out"
+    p = subprocess.Popen([EMULATOR_BIN, EXAMPLE, "--no-ros", "--mode", "realtime", "--out", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 30
+    while time.time() < deadline and not (out / "perf.csv").exists():
+        time.sleep(0.1)
+    time.sleep(1.0)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == 0, err
+    events = [json.loads(l) for l in (out / "events.jsonl").read_text().splitlines()]
+    assert events[-1]["event"] == "stop"
+    rows = (out / "perf.csv").read_text().splitlines()
+    assert rows[0] == "frame,sim_time,frame_wall_ms,overruns,entities,moving_entities,devices"
+    assert len(rows) - 1 == events[-1]["frames"]  # one row per frame, none lost

@@ -1,0 +1,70 @@
+"""The Python device API without the emulator: parameter declarations and module discovery."""
+import os
+import textwrap
+
+import pytest
+
+from emulator import Device, Param, REQUIRED
+from emulator import _host
+
+
+def write_module(tmp_path, name, text):
+    d = tmp_path / name
+    d.mkdir()
+    (d / "__init__.py").write_text(textwrap.dedent(text))
+    return str(d / "__init__.py")
+
+
+def test_param_types_and_defaults():
+    assert Param("rate", float, 2.0).type_name == "double"
+    assert Param("names", (str,), []).type_name == "list of string"
+    assert Param("port", int).default is REQUIRED
+    with pytest.raises(TypeError, match="unsupported type"):
+        Param("x", dict, {})
+
+
+def test_discover_reports_types_params_and_failures(tmp_path):
+    good = write_module(tmp_path, "good_device", '''
+        from emulator import Device, Param
+        class Good(Device):
+            """does good things
+
+            more text that --list-devices does not show
+            """
+            PARAMS = [Param("speed", float, 0.5, "m/s"), Param("port", int, doc="required")]
+            PRIORITY = 3
+            def configure(self, ctx):
+                pass
+    ''')
+    broken = write_module(tmp_path, "broken_device", '''
+        from emulator import Device
+        import a_module_that_does_not_exist
+    ''')
+    empty = write_module(tmp_path, "empty_device", "X = 1\n")
+    found, failures = _host.discover([str(tmp_path)])
+    assert found == [("good_device", "does good things",
+                      [("speed", "double", "0.5", "m/s"), ("port", "int", "", "required")], 3, good)]
+    failures = dict(failures)
+    assert failures[broken].endswith("ModuleNotFoundError: No module named 'a_module_that_does_not_exist'")
+    assert failures[broken].startswith(broken + ":3: ")
+    assert failures[empty] == "defines no subclass of emulator.Device"
+    # a second discovery does not import again, and reports the same
+    again, _ = _host.discover([str(tmp_path)])
+    assert again == found
+
+
+def test_repository_devices_are_discoverable():
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    found, failures = _host.discover([os.path.join(root, "python_devices")])
+    assert failures == []
+    names = [f[0] for f in found]
+    assert "entity_spawner" in names
+    for name, doc, params, _prio, _origin in found:
+        assert doc, "%s has no one-line doc" % name
+        for pname, _type, _default, pdoc in params:
+            assert pdoc, "%s.%s has no doc" % (name, pname)
+
+
+def test_base_device_must_configure():
+    with pytest.raises(NotImplementedError):
+        Device().configure(None)
