@@ -1,3 +1,5 @@
-# Benchmark drivers (run by test/bench/run_benchmarks.py, which writes CSV and plots).
+# Benchmark drivers; test/bench/run_benchmarks.py runs them and writes CSV and plots.
 add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core emulator_core)
+add_executable(bench_tf bench_tf.cpp)
+target_link_libraries(bench_tf emulator_ros)

@@ -147,3 +147,45 @@ TEST(World, KinematicPushesDynamic) {
   // the pusher's front face ends at x = 0.5 - 0.05 + 0.05 = 0.05 ... the crate's back must be ahead of it
   EXPECT_GT(w.world_pose(crate).p.x() - 0.1, w.world_pose(pusher).p.x() + 0.05 - 0.01);
 }
+
+TEST(World, KinematicVelocityMovesItAndCarriesWhatRestsOnIt) {
+  World w;
+  EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 1, 0.1), at(0, 0, 0.5)));
+  EntityId crate = w.add(box("crate", BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(0, 0, 0.65)));
+  std::uint64_t frame = 0;
+  run(w, 50, frame);  // settle on the plate
+  const double x0 = w.world_pose(crate).p.x();
+  w.set_velocity(plate, Vec3(0.5, 0, 0), Vec3::Zero());
+  EXPECT_EQ(w.linear_velocity(plate), Vec3(0.5, 0, 0));
+  run(w, 100, frame);  // 1 s at 100 frames of 5 x 2 ms
+  EXPECT_NEAR(w.world_pose(plate).p.x(), 0.5, 1e-9);
+  EXPECT_NEAR(w.world_pose(crate).p.x() - x0, 0.5, 0.05);  // friction carried it along
+  EXPECT_NEAR(w.world_pose(crate).p.z(), 0.65, 0.01);
+  // a turning plate: 90 degrees in one second
+  w.set_velocity(plate, Vec3::Zero(), Vec3(0, 0, M_PI / 2));
+  run(w, 100, frame);
+  EXPECT_NEAR((w.world_pose(plate).q * Vec3::UnitX() - Vec3::UnitY()).norm(), 0, 1e-6);
+}
+
+TEST(World, SurfaceMotionHoldsWhicheverSpaceIsLarger) {
+  // ODE hands the pair over in an order that depends on which broad-phase space is larger:
+  // the drag must be right both ways.
+  for (int crates : {3, 1}) {
+    World w;
+    EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
+    for (int k = 0; k < 3 - crates + 1; ++k)
+      w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
+    std::vector<EntityId> ids;
+    for (int i = 0; i < crates; ++i) ids.push_back(w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
+    std::uint64_t frame = 0;
+    run(w, 30, frame);
+    std::vector<double> x0;
+    for (EntityId id : ids) x0.push_back(w.world_pose(id).p.x());
+    w.set_velocity(plate, Vec3(0, 0.4, 0), Vec3::Zero());
+    run(w, 100, frame);
+    for (size_t i = 0; i < ids.size(); ++i) {
+      EXPECT_NEAR(w.world_pose(ids[i]).p.y(), 0.4, 0.05) << crates << " crates";
+      EXPECT_NEAR(w.world_pose(ids[i]).p.x(), x0[i], 0.02);
+    }
+  }
+}

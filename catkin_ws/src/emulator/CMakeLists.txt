@@ -51,10 +51,13 @@ target_compile_definitions(emulator_python PRIVATE
 
 # --- the ROS node -------------------------------------------------------------------------------
 include_directories(include ${catkin_INCLUDE_DIRS})
-add_executable(emulator_node src/ros/main.cpp src/ros/ros_bridge.cpp src/ros/cli.cpp src/ros/master.cpp)
+add_library(emulator_ros SHARED src/ros/ros_bridge.cpp src/ros/master.cpp)
+target_include_directories(emulator_ros PUBLIC src/ros)
+target_link_libraries(emulator_ros PUBLIC emulator_core ${catkin_LIBRARIES})
+add_dependencies(emulator_ros ${catkin_EXPORTED_TARGETS})
+add_executable(emulator_node src/ros/main.cpp src/ros/cli.cpp)
 set_target_properties(emulator_node PROPERTIES OUTPUT_NAME emulator)
-target_link_libraries(emulator_node emulator_core emulator_python ${catkin_LIBRARIES})
-add_dependencies(emulator_node ${catkin_EXPORTED_TARGETS})
+target_link_libraries(emulator_node emulator_ros emulator_python)
 
 # --- device plugins: one folder per device family under plugins/ ------------------------------
 file(GLOB EMULATOR_PLUGIN_FOLDERS "${EMULATOR_REPO_ROOT}/plugins/*/CMakeLists.txt")

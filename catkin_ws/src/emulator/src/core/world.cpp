@@ -47,6 +47,8 @@ struct GeomTag {
   EntityId id;
   unsigned long cat;
   double friction, restitution, rolling;
+  const Entity* entity;       // stable: entities are held by unique_ptr
+  const Vec3* surface_velocity;  // kinematic: the velocity its device gave it (else null)
 };
 
 std::uint64_t pair_key(EntityId a, EntityId b) {
@@ -65,8 +67,12 @@ void to_ode(const Quat& q, dQuaternion out) { out[0] = q.w(); out[1] = q.x(); ou
 
 struct World::Impl {
   dWorldID world = nullptr;
-  dSpaceID moving = nullptr;   // dynamic, kinematic, sensors, and anything that rides on them
-  dSpaceID statics = nullptr;  // never-moving geometry, in a quadtree that is not rebuilt per step
+  // Three broad-phase spaces, so that each pair of kinds is tested only as often as it matters:
+  // dynamic bodies against everything every substep; kinematic entities and sensors among
+  // themselves once per frame; static geometry never against itself or against kinematics.
+  dSpaceID dynamic = nullptr;    // dynamic bodies
+  dSpaceID kinematic = nullptr;  // kinematic entities, sensors, and what rides on them
+  dSpaceID statics = nullptr;    // never-moving geometry, in a quadtree that is not rebuilt per step
   dJointGroupID contacts = nullptr;
   int max_contacts = 8;
 
@@ -75,12 +81,18 @@ struct World::Impl {
     std::vector<dGeomID> geoms;
     std::vector<std::unique_ptr<GeomTag>> tags;
     Vec3 com = Vec3::Zero();     // body origin in the entity frame (dynamic: centre of mass)
-    bool velocity_driven = false;  // kinematic with a velocity: ODE moves it
+    // Kinematic entities have no ODE body: ODE would integrate thousands of them every substep
+    // for nothing. A velocity given by its device moves it (integrated here, once per frame) and
+    // drags what rests on it through the contact's surface motion.
+    Vec3 lin = Vec3::Zero(), ang = Vec3::Zero();
+    bool velocity_driven = false;
   };
   std::unordered_map<EntityId, Physics> phys;
   std::unordered_map<const TriMesh*, dTriMeshDataID> mesh_data;
   std::vector<std::shared_ptr<TriMesh>> meshes_kept;
   std::vector<EntityId> dynamic_ids;  // sorted by id, for a deterministic sync order
+  std::set<EntityId> driven;          // kinematic entities with a velocity
+  std::uint64_t frame = 0;            // the frame being stepped
   std::unordered_set<std::uint64_t> touching, touching_before;
   std::unordered_map<EntityId, std::set<EntityId>> overlap;
   std::vector<PairEvent> pending;
@@ -105,16 +117,19 @@ struct World::Impl {
     if (!record && !physical) return;
     dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
     bool awake_a = ba && dBodyIsEnabled(ba), awake_b = bb && dBodyIsEnabled(bb);
-    if (physical && !record && !awake_a && !awake_b) return;  // sleeping on something still
+    // Something kinematic that moved this frame or the last counts as awake (it has no body).
+    const bool moving_a = (ta->cat & kCatKinematic) && ta->entity->moved_frame + 1 >= frame;
+    const bool moving_b = (tb->cat & kCatKinematic) && tb->entity->moved_frame + 1 >= frame;
+    if (physical && !record && !awake_a && !awake_b && !moving_a && !moving_b) return;  // asleep on something still
     dContact c[64];
     const int want = physical ? std::min(max_contacts, 64) : 1;
     const int n = dCollide(a, b, want, &c[0].geom, sizeof(dContact));
     if (n <= 0) return;
     if (record) touching.insert(pair_key(ta->id, tb->id));
     if (!physical) return;
-    // A moving kinematic body wakes what it touches; ODE does not do it for kinematic bodies.
-    if (ba && !awake_a && (tb->cat & kCatKinematic)) dBodyEnable(ba);
-    if (bb && !awake_b && (ta->cat & kCatKinematic)) dBodyEnable(bb);
+    // and wakes what it touches, which ODE cannot do without a body.
+    if (ba && !awake_a && moving_b) dBodyEnable(ba);
+    if (bb && !awake_b && moving_a) dBodyEnable(bb);
     for (int i = 0; i < n; ++i) {
       c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
       c[i].surface.mu = std::min(ta->friction, tb->friction);
@@ -131,6 +146,22 @@ struct World::Impl {
         c[i].surface.mode |= dContactBounce;
         c[i].surface.bounce = e;
         c[i].surface.bounce_vel = 0.05;
+      }
+      // A moving kinematic surface drags: its tangential velocity becomes the contact's surface
+      // motion (ODE's motion is of g2's surface relative to g1: measured, see the unit test
+      // KinematicVelocityMovesItAndCarriesWhatRestsOnIt).
+      const Vec3* sv = ta->surface_velocity ? ta->surface_velocity : tb->surface_velocity;
+      if (sv && !(ta->surface_velocity && tb->surface_velocity)) {
+        const Vec3 nrm(c[i].geom.normal[0], c[i].geom.normal[1], c[i].geom.normal[2]);
+        Vec3 vt = *sv - sv->dot(nrm) * nrm;
+        if (ta->surface_velocity) vt = -vt;
+        const double speed = vt.norm();
+        if (speed > 1e-9) {
+          const Vec3 dir = vt / speed;
+          c[i].surface.mode |= dContactFDir1 | dContactMotion1;
+          c[i].fdir1[0] = dir.x(); c[i].fdir1[1] = dir.y(); c[i].fdir1[2] = dir.z();
+          c[i].surface.motion1 = speed;
+        }
       }
       dJointID j = dJointCreateContact(world, contacts, &c[i]);
       dJointAttach(j, ba, bb);
@@ -153,8 +184,8 @@ World::World(const PhysicsSettings& s) : settings_(s), impl_(new Impl), rays_(ne
     dWorldSetAutoDisableAngularThreshold(impl_->world, 0.01);
     dWorldSetAutoDisableSteps(impl_->world, 20);
   }
-  impl_->moving = dHashSpaceCreate(nullptr);
-  dHashSpaceSetLevels(impl_->moving, -4, 6);
+  impl_->dynamic = dSweepAndPruneSpaceCreate(nullptr, dSAP_AXES_XYZ);
+  impl_->kinematic = dSweepAndPruneSpaceCreate(nullptr, dSAP_AXES_XYZ);
   dVector3 c = {0, 0, 0, 0}, ext = {2 * s.static_extent, 2 * s.static_extent, 2 * s.static_extent, 0};
   impl_->statics = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
   impl_->contacts = dJointGroupCreate(0);
@@ -166,7 +197,8 @@ World::~World() {
     for (dGeomID g : ph.geoms) dGeomDestroy(g);
   for (auto& [m, d] : impl_->mesh_data) dGeomTriMeshDataDestroy(d);
   dJointGroupDestroy(impl_->contacts);
-  dSpaceDestroy(impl_->moving);
+  dSpaceDestroy(impl_->dynamic);
+  dSpaceDestroy(impl_->kinematic);
   dSpaceDestroy(impl_->statics);
   dWorldDestroy(impl_->world);
 }
@@ -240,7 +272,7 @@ EntityId World::add(const EntitySpec& spec_in) {
 
   // Physics side.
   auto& ph = impl_->phys[ent.id];
-  const bool own_body = ent.spec.body == BodyType::Dynamic || (ent.spec.body == BodyType::Kinematic && !ent.spec.sensor);
+  const bool own_body = ent.spec.body == BodyType::Dynamic;
   unsigned long cat, collide;
   if (ent.spec.sensor) { cat = kCatSensor; collide = kCatDynamic | kCatKinematic; }
   else if (ent.spec.body == BodyType::Dynamic) { cat = kCatDynamic; collide = kCatAll; }
@@ -250,7 +282,9 @@ EntityId World::add(const EntitySpec& spec_in) {
     cat |= kCatListen;
     if (!ent.spec.sensor) collide = kCatAll;  // sensors sense what moves, never static geometry
   }
-  dSpaceID space = ent.static_chain && !ent.spec.sensor ? impl_->statics : impl_->moving;
+  dSpaceID space = ent.spec.body == BodyType::Dynamic ? impl_->dynamic
+                   : (ent.static_chain && !ent.spec.sensor) ? impl_->statics
+                                                             : impl_->kinematic;
 
   if (own_body) {
     ph.body = dBodyCreate(impl_->world);
@@ -291,8 +325,6 @@ EntityId World::add(const EntitySpec& spec_in) {
       dBodySetMass(ph.body, &total);
       impl_->dynamic_ids.insert(std::upper_bound(impl_->dynamic_ids.begin(), impl_->dynamic_ids.end(), ent.id), ent.id);
       dBodySetAutoDisableFlag(ph.body, settings_.auto_disable ? 1 : 0);
-    } else {
-      dBodySetKinematic(ph.body);
     }
     dBodySetData(ph.body, reinterpret_cast<void*>(static_cast<std::uintptr_t>(ent.id)));
   }
@@ -317,7 +349,8 @@ EntityId World::add(const EntitySpec& spec_in) {
       }
     }
     auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, cat, ent.spec.material.friction, ent.spec.material.restitution,
-                                                            ent.spec.material.rolling_friction});
+                                                            ent.spec.material.rolling_friction, &ent,
+                                                            ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr});
     dGeomSetData(g, tag.get());
     dGeomSetCategoryBits(g, cat);
     dGeomSetCollideBits(g, collide);
@@ -351,6 +384,7 @@ void World::remove(EntityId id) {
     if (f->second.body) dBodyDestroy(f->second.body);
     impl_->phys.erase(f);
   }
+  impl_->driven.erase(id);
   auto& dyn = impl_->dynamic_ids;
   auto it = std::lower_bound(dyn.begin(), dyn.end(), id);
   if (it != dyn.end() && *it == id) dyn.erase(it);
@@ -433,24 +467,33 @@ const Pose& World::world_pose(EntityId id) const {
 void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
   Entity& e = mut(id);
   if (!lin.allFinite() || !ang.allFinite()) throw std::invalid_argument("entity '" + e.name() + "': velocity is not finite");
+  if (e.spec.body == BodyType::Static) throw std::invalid_argument("entity '" + e.name() + "' is static and cannot move");
   auto& ph = impl_->phys[id];
-  if (!ph.body) throw std::invalid_argument("entity '" + e.name() + "' has no body to give a velocity");
-  dBodySetLinearVel(ph.body, lin.x(), lin.y(), lin.z());
-  dBodySetAngularVel(ph.body, ang.x(), ang.y(), ang.z());
-  if (e.spec.body == BodyType::Dynamic) dBodyEnable(ph.body);
-  else ph.velocity_driven = lin.squaredNorm() > 0 || ang.squaredNorm() > 0;
+  if (ph.body) {
+    dBodySetLinearVel(ph.body, lin.x(), lin.y(), lin.z());
+    dBodySetAngularVel(ph.body, ang.x(), ang.y(), ang.z());
+    dBodyEnable(ph.body);
+    return;
+  }
+  ph.lin = lin;
+  ph.ang = ang;
+  ph.velocity_driven = lin.squaredNorm() > 0 || ang.squaredNorm() > 0;
+  if (ph.velocity_driven) impl_->driven.insert(id);
+  else impl_->driven.erase(id);
 }
 
 Vec3 World::linear_velocity(EntityId id) const {
   auto f = impl_->phys.find(id);
-  if (f == impl_->phys.end() || !f->second.body) return Vec3::Zero();
+  if (f == impl_->phys.end()) return Vec3::Zero();
+  if (!f->second.body) return f->second.lin;
   const dReal* v = dBodyGetLinearVel(f->second.body);
   return Vec3(v[0], v[1], v[2]);
 }
 
 Vec3 World::angular_velocity(EntityId id) const {
   auto f = impl_->phys.find(id);
-  if (f == impl_->phys.end() || !f->second.body) return Vec3::Zero();
+  if (f == impl_->phys.end()) return Vec3::Zero();
+  if (!f->second.body) return f->second.ang;
   const dReal* v = dBodyGetAngularVel(f->second.body);
   return Vec3(v[0], v[1], v[2]);
 }
@@ -462,14 +505,21 @@ bool World::is_awake(EntityId id) const {
 
 void World::step(int substeps, std::uint64_t frame) {
   frame_ = frame;
+  impl_->frame = frame;
   impl_->touching.clear();
   for (int i = 0; i < substeps; ++i) {
-    dSpaceCollide(impl_->moving, impl_.get(), &Impl::near);
-    dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->moving), reinterpret_cast<dGeomID>(impl_->statics),
-                   impl_.get(), &Impl::near);
-    dWorldQuickStep(impl_->world, settings_.physics_dt);
-    dJointGroupEmpty(impl_->contacts);
+    if (!impl_->dynamic_ids.empty()) {
+      dSpaceCollide(impl_->dynamic, impl_.get(), &Impl::near);
+      dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->kinematic),
+                     impl_.get(), &Impl::near);
+      dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->statics),
+                     impl_.get(), &Impl::near);
+      dWorldQuickStep(impl_->world, settings_.physics_dt);
+      dJointGroupEmpty(impl_->contacts);
+    }
   }
+  // Kinematic entities and sensors among themselves: once per frame is what sensing needs.
+  dSpaceCollide(impl_->kinematic, impl_.get(), &Impl::near);
   // Bring entities in line with their bodies.
   auto sync = [&](EntityId id, Impl::Physics& ph) {
     Entity& e = *entities_.at(id);
@@ -487,8 +537,21 @@ void World::step(int substeps, std::uint64_t frame) {
     auto& ph = impl_->phys[id];
     if (dBodyIsEnabled(ph.body)) sync(id, ph);
   }
-  for (auto& [id, ph] : impl_->phys)
-    if (ph.velocity_driven) sync(id, ph);
+  // Kinematic entities with a velocity move on by one frame (in their parent's frame).
+  const double frame_dt = settings_.physics_dt * substeps;
+  for (EntityId id : impl_->driven) {
+    Entity& e = *entities_.at(id);
+    const auto& ph = impl_->phys[id];
+    const Quat parent_q = e.parent ? entities_.at(e.parent)->world.q : Quat::Identity();
+    e.local.p += parent_q.conjugate() * ph.lin * frame_dt;
+    const double angle = ph.ang.norm() * frame_dt;
+    if (angle > 0) {
+      const Vec3 axis = parent_q.conjugate() * ph.ang.normalized();
+      e.local.q = (Eigen::AngleAxisd(angle, axis) * e.local.q).normalized();
+    }
+    e.moved_frame = frame;
+    update_subtree(e, true);
+  }
   // Contact begin/end against the previous frame.
   std::vector<std::uint64_t> begun, ended;
   for (auto k : impl_->touching)
