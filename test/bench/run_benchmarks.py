@@ -37,6 +37,13 @@ def run(args, env=None):
     return out.stdout.strip().splitlines()[-1].split(",")
 
 
+def write_csv(path, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
 def best_of(n, fn):
     """The fastest of n runs: the least disturbed by the other tenants of a shared machine."""
     rows = [fn() for _ in range(n)]
@@ -52,10 +59,7 @@ def bench_frames(out, quick):
             r = best_of(3, lambda: run([os.path.join(BIN, "bench_core"), "frame", str(statics), str(k), str(frames)]))
             rows.append({"static": statics, "kinematic": k, "frames": frames, "us_per_frame": float(r[3])})
             print("frame cost: %5d static %5d kinematic: %9.2f us" % (statics, k, float(r[3])), flush=True)
-    with open(os.path.join(out, "core_frame.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(os.path.join(out, "core_frame.csv"), rows)
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     for statics, style in ((0, "o-"), (10000, "s--")):
         rs = [r for r in rows if r["static"] == statics and r["kinematic"] > 0]
@@ -125,10 +129,7 @@ def bench_tf(out, quick):
     finally:
         os.killpg(master.pid, signal.SIGINT)
         master.wait(timeout=20)
-    with open(os.path.join(out, "tf.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(os.path.join(out, "tf.csv"), rows)
     fig, ax = plt.subplots(figsize=(6, 4))
     for sub, style in ((0, "o-"), (1, "s--")):
         rs = [r for r in rows if r["tf_subscriber"] == sub]
@@ -151,10 +152,7 @@ def bench_jitter(out, quick):
            "max_us": float(r[4]), "overruns": int(r[5])}
     print("realtime pacing at 100 Hz: p50 %.1f us, p99 %.1f us, max %.1f us, %d overruns" %
           (row["p50_us"], row["p99_us"], row["max_us"], row["overruns"]), flush=True)
-    with open(os.path.join(out, "jitter.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(row))
-        w.writeheader()
-        w.writerow(row)
+    write_csv(os.path.join(out, "jitter.csv"), [row])
     return row
 
 

@@ -90,3 +90,32 @@ def test_sigterm_leaves_complete_logs(tmp_path):
     rows = (out / "perf.csv").read_text().splitlines()
     assert rows[0] == "frame,sim_time,frame_wall_ms,overruns,entities,moving_entities,devices"
     assert len(rows) - 1 == events[-1]["frames"]  # one row per frame, none lost
+
+
+def free_port():
+    import socket
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def test_start_master_starts_one_on_loopback_and_stops_it(tmp_path):
+    port = free_port()
+    env = {"ROS_MASTER_URI": "http://127.0.0.1:%d" % port, "ROS_IP": "127.0.0.1", "ROS_HOME": str(tmp_path)}
+    r = run(EXAMPLE, "--start-master", "--mode", "free", "--duration", "2", "--out", str(tmp_path / "o"), env=env, timeout=90)
+    assert r.returncode == 0, r.stderr
+    assert "started a ROS master at http://127.0.0.1:%d" % port in r.stderr
+    # it is gone again: a second run without --start-master finds none
+    r = run(EXAMPLE, "--duration", "1", env=env, timeout=60)
+    assert r.returncode == 1 and "no ROS master is reachable" in r.stderr
+
+
+def test_a_broken_native_plugin_fails_alone(tmp_path):
+    (tmp_path / "libbroken_device.so").write_bytes(b"this is not an ELF file")
+    r = run("--list-devices", env={"EMULATOR_PLUGIN_PATH": str(tmp_path)})
+    assert r.returncode == 0, r.stderr
+    assert "presence_sensor  -  " in r.stdout  # the others load
+    assert "Plugins that failed to load (1):" in r.stdout
+    assert str(tmp_path / "libbroken_device.so") + ":" in r.stdout

@@ -11,6 +11,8 @@
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "emulator/ros_conversions.hpp"
+
 namespace emu {
 namespace {
 
@@ -23,13 +25,7 @@ geometry_msgs::TransformStamped transform_of(const World& w, const Entity& e, co
   t.header.stamp = stamp;
   t.header.frame_id = e.parent ? w.get(e.parent)->name() : "world";
   t.child_frame_id = e.name();
-  t.transform.translation.x = e.local.p.x();
-  t.transform.translation.y = e.local.p.y();
-  t.transform.translation.z = e.local.p.z();
-  t.transform.rotation.x = e.local.q.x();
-  t.transform.rotation.y = e.local.q.y();
-  t.transform.rotation.z = e.local.q.z();
-  t.transform.rotation.w = e.local.q.w();
+  t.transform = to_transform_msg(e.local);
   return t;
 }
 
@@ -191,13 +187,7 @@ void RosBridge::publish_markers() {
       m.id = idx++;
       m.frame_locked = true;  // rviz moves it with the entity's tf frame
       m.action = visualization_msgs::Marker::ADD;
-      m.pose.position.x = s.offset.p.x();
-      m.pose.position.y = s.offset.p.y();
-      m.pose.position.z = s.offset.p.z();
-      m.pose.orientation.x = s.offset.q.x();
-      m.pose.orientation.y = s.offset.q.y();
-      m.pose.orientation.z = s.offset.q.z();
-      m.pose.orientation.w = s.offset.q.w();
+      m.pose = to_msg(s.offset);
       m.color = color_of(e.spec.tags, e.spec.body, e.spec.sensor);
       switch (s.kind) {
         case Shape::Kind::Box:
@@ -217,8 +207,7 @@ void RosBridge::publish_markers() {
         case Shape::Kind::Mesh: {
           m.type = visualization_msgs::Marker::TRIANGLE_LIST;
           m.scale.x = m.scale.y = m.scale.z = 1;
-          m.pose = geometry_msgs::Pose();
-          m.pose.orientation.w = 1;
+          m.pose = to_msg(Pose());
           std::vector<float> v;
           std::vector<unsigned> ix;
           tessellate(s, v, ix);
@@ -241,9 +230,7 @@ void RosBridge::publish_markers() {
     m.id = rid++;
     m.type = visualization_msgs::Marker::CUBE;
     m.action = visualization_msgs::Marker::ADD;
-    m.pose.position.x = r.pose.p.x(); m.pose.position.y = r.pose.p.y(); m.pose.position.z = r.pose.p.z();
-    m.pose.orientation.x = r.pose.q.x(); m.pose.orientation.y = r.pose.q.y();
-    m.pose.orientation.z = r.pose.q.z(); m.pose.orientation.w = r.pose.q.w();
+    m.pose = to_msg(r.pose);
     m.scale.x = r.size.x(); m.scale.y = r.size.y(); m.scale.z = r.size.z();
     m.color = color_of(r.tags, BodyType::Static, true);
     m.text = r.name;
