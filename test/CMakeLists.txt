@@ -13,6 +13,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(emulator_unit_tests emulator_core gtest_main)
   target_compile_definitions(emulator_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
 
+  file(GLOB conveyor_sources "${CMAKE_CURRENT_SOURCE_DIR}/unit/conveyor/test_*.cpp")
+  catkin_add_gtest(conveyor_unit_tests ${conveyor_sources})
+  target_link_libraries(conveyor_unit_tests pnf_line gtest_main)
+
   file(GLOB integration_sources "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
   catkin_add_gtest(emulator_integration_tests ${integration_sources})
   target_link_libraries(emulator_integration_tests emulator_core emulator_python gtest_main)

@@ -1,0 +1,451 @@
+// The power-and-free conveyor's device types: pnf_chain (track, chain drive and its trolleys),
+// pnf_stop, pnf_presence_sensor and pnf_diverter. They share one Line per chain; the chain runs
+// first in each frame (priority -10), so stops and sensors see where the trolleys went.
+#include <emulator_msgs/PnfStopState.h>
+#include <emulator_msgs/SetRoute.h>
+#include <ros/ros.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/String.h>
+#include <std_srvs/SetBool.h>
+#include <std_srvs/Trigger.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "emulator/device.hpp"
+#include "emulator/scene.hpp"
+#include "emulator/world.hpp"
+#include "line.hpp"
+
+namespace pnf {
+namespace {
+
+using emu::ConfigError;
+using emu::DeviceContext;
+using emu::EntitySpec;
+using emu::JsonFields;
+using emu::StepInfo;
+
+// The lines of the chains configured in each world, for the stops, sensors and diverters.
+std::map<std::pair<const emu::World*, std::string>, Line*>& lines() {
+  static std::map<std::pair<const emu::World*, std::string>, Line*> m;
+  return m;
+}
+
+Line& line_of(DeviceContext& ctx) {
+  const std::string chain = ctx.params().get_string("chain");
+  auto f = lines().find({&ctx.world(), chain});
+  if (f == lines().end())
+    throw ConfigError(ctx.params().where("chain").str() + ": device '" + ctx.name() + "': no pnf_chain named '" + chain +
+                      "' in this scene");
+  return *f->second;
+}
+
+int segment_of(DeviceContext& ctx, const Line& line) {
+  const std::string name = ctx.params().get_string("segment");
+  const int s = name.empty() ? 0 : line.network().find(name);
+  if (s < 0) throw ConfigError(ctx.params().where("segment").str() + ": device '" + ctx.name() + "': the track has no segment '" + name + "'");
+  return s;
+}
+
+EventFn events_of(DeviceContext& ctx) {
+  return [&ctx](const std::string& what, const JsonFields& f) { ctx.event(what, f); };
+}
+
+emu::Vec3 vec3_of(const YAML::Node& n, const emu::SourceLoc& where, const std::string& what) {
+  return emu::parse_vec3(n, emu::loc_of(n, where.file), what);
+}
+
+// ---------------------------------------------------------------------------------------------
+class Chain final : public emu::Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const auto& p = ctx.params();
+    const emu::SourceLoc where = p.where("track");
+    Network net = parse_track(p.get_yaml("track"), where);
+    try {
+      line_ = std::make_unique<Line>(std::move(net), p.get_double("trolley_length"), p.get_double("dog_pitch"));
+    } catch (const TrackError& e) {
+      throw ConfigError(where.str() + ": device '" + ctx.name() + "': " + e.what());
+    }
+    Result r = line_->set_speed(p.get_double("speed"));
+    if (!r.ok) throw ConfigError(p.where("speed").str() + ": device '" + ctx.name() + "': " + r.message);
+    line_->set_trolley_events(events_of(ctx));
+    add_trolleys();
+    lines()[{&ctx.world(), ctx.name()}] = line_.get();
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      speed_pub_ = nh->advertise<std_msgs::Float64>("speed", 1, true);
+      speed_sub_ = nh->subscribe<std_msgs::Float64>("set_speed", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_speed(m->data); });
+      publish_speed();
+    }
+  }
+
+  void pre_step(const StepInfo& info) override {
+    line_->step(info.dt);
+    emu::World& w = ctx_->world();
+    const auto& ts = line_->trolleys();
+    for (size_t i = 0; i < ts.size(); ++i) {
+      if (!ts[i].moved) continue;
+      const auto [seg, s] = line_->centre(ts[i]);
+      w.set_local_pose(entities_[i], line_->network().segment(seg).pose(s));
+    }
+  }
+
+  void shutdown() override { lines().erase({&ctx_->world(), ctx_->name()}); }
+
+  void diagnostics(emu::DiagnosticValues& out) const override {
+    size_t blocked = 0;
+    for (const auto& t : line_->trolleys()) blocked += !t.subscribed;
+    out.emplace_back("speed", std::to_string(line_->speed()));
+    out.emplace_back("trolleys", std::to_string(line_->trolleys().size()));
+    out.emplace_back("unsubscribed", std::to_string(blocked));
+    out.emplace_back("chain_travel", std::to_string(line_->chain_travel()));
+    if (!last_error_.empty()) out.emplace_back("last_error", last_error_);
+  }
+
+ private:
+  void set_speed(double v) {
+    Result r = line_->set_speed(v);
+    if (!r.ok) {
+      last_error_ = r.message;
+      ctx_->event("bad_command", JsonFields().add("command", "set_speed").add("error", r.message));
+      return;
+    }
+    ctx_->event("speed", JsonFields().add("value", v));
+    publish_speed();
+  }
+  void publish_speed() {
+    std_msgs::Float64 m;
+    m.data = line_->speed();
+    speed_pub_.publish(m);
+  }
+
+  Network parse_track(const YAML::Node& n, const emu::SourceLoc& where) {
+    auto fail = [&](const YAML::Node& at, const std::string& msg) -> ConfigError {
+      return ConfigError(emu::loc_of(at, where.file).str() + ": device '" + ctx_->name() + "': track: " + msg);
+    };
+    if (!n.IsMap() || !n["segments"] || !n["segments"].IsSequence())
+      throw fail(n, "needs segments: a list of {name, points, closed | next}");
+    const double radius = n["corner_radius"] ? n["corner_radius"].as<double>() : 0.0;
+    Network net;
+    std::vector<std::pair<int, YAML::Node>> nexts;
+    for (const auto& s : n["segments"]) {
+      if (!s["name"] || !s["points"] || !s["points"].IsSequence()) throw fail(s, "a segment needs a name and points");
+      std::vector<emu::Vec3> pts;
+      for (const auto& p : s["points"]) pts.push_back(vec3_of(p, where, "track point"));
+      const bool closed = s["closed"] && s["closed"].as<bool>();
+      try {
+        const int i = net.add(Segment(s["name"].as<std::string>(), pts, closed, radius));
+        if (closed && !s["next"]) net.connect(i, i);
+        else if (!s["next"]) throw fail(s, "segment '" + s["name"].as<std::string>() + "' needs next (or closed: true)");
+        else nexts.emplace_back(i, s["next"]);
+      } catch (const TrackError& e) {
+        throw fail(s, e.what());
+      }
+    }
+    for (auto& [i, nx] : nexts) {
+      for (const auto& name : nx) {
+        const int j = net.find(name.as<std::string>());
+        if (j < 0) throw fail(name, "no segment '" + name.as<std::string>() + "'");
+        try {
+          net.connect(i, j);
+        } catch (const TrackError& e) {
+          throw fail(name, e.what());
+        }
+      }
+    }
+    try {
+      net.validate();
+    } catch (const TrackError& e) {
+      throw fail(n, e.what());
+    }
+    return net;
+  }
+
+  void add_trolleys() {
+    const auto& p = ctx_->params();
+    struct Want { std::string name; int seg; double at; emu::SourceLoc where; };
+    std::vector<Want> want;
+    const emu::SourceLoc tw = p.where("trolleys");
+    for (const auto& t : p.get_yaml("trolleys")) {
+      const std::string seg = t["segment"] ? t["segment"].as<std::string>() : line_->network().segment(0).name();
+      const int si = line_->network().find(seg);
+      if (si < 0 || !t["name"] || !t["at"])
+        throw ConfigError(emu::loc_of(t, tw.file).str() + ": device '" + ctx_->name() + "': a trolley needs name, at and an existing segment");
+      want.push_back({t["name"].as<std::string>(), si, t["at"].as<double>(), emu::loc_of(t, tw.file)});
+    }
+    const YAML::Node fleet = p.get_yaml("fleet");
+    if (fleet.IsMap() && fleet["count"]) {
+      const int count = fleet["count"].as<int>();
+      const double spacing = fleet["spacing"] ? fleet["spacing"].as<double>() : 2 * p.get_double("trolley_length");
+      const int si = fleet["segment"] ? line_->network().find(fleet["segment"].as<std::string>()) : 0;
+      double at = fleet["first"] ? fleet["first"].as<double>() : line_->network().segment(si).length();
+      for (int i = 0; i < count; ++i, at -= spacing)
+        want.push_back({"trolley_" + std::to_string(i + 1), si, at, p.where("fleet")});
+    }
+    emu::World& w = ctx_->world();
+    const YAML::Node carrier = p.get_yaml("carrier");
+    const emu::Pose carrier_pose(p.get_vec3("carrier_offset"), emu::Quat::Identity());
+    for (const auto& t : want) {
+      try {
+        line_->add_trolley(t.name, t.seg, t.at);
+      } catch (const TrackError& e) {
+        throw ConfigError(t.where.str() + ": device '" + ctx_->name() + "': " + e.what());
+      }
+      const Trolley& tr = line_->trolleys().back();
+      const auto [seg, s] = line_->centre(tr);
+      EntitySpec e;
+      e.name = ctx_->name() + "/" + t.name;
+      e.body = emu::BodyType::Kinematic;
+      e.pose = line_->network().segment(seg).pose(s);
+      e.tags["device"] = ctx_->name();
+      e.tags["trolley"] = t.name;
+      entities_.push_back(w.add(e));
+      if (carrier.IsSequence() && carrier.size() > 0) add_carrier(e.name, carrier, carrier_pose, p.where("carrier"));
+    }
+  }
+
+  // The carrier hangs below its trolley; its hooks are frames a robot can hang workpieces on.
+  void add_carrier(const std::string& trolley, const YAML::Node& shapes, const emu::Pose& pose, const emu::SourceLoc& where) {
+    emu::World& w = ctx_->world();
+    EntitySpec c;
+    c.name = trolley + "/carrier";
+    c.parent = trolley;
+    c.pose = pose;
+    c.body = emu::BodyType::Static;  // static relative to its trolley: it rides along
+    c.tags["color"] = "red";
+    for (const auto& s : shapes) c.shapes.push_back(emu::parse_shape(s, emu::loc_of(s, where.file), "."));
+    w.add(c);
+    int k = 0;
+    for (const auto& h : ctx_->params().get_yaml("hooks")) {
+      EntitySpec hook;
+      hook.name = c.name + "/hook_" + std::to_string(++k);
+      hook.parent = c.name;
+      hook.pose = emu::Pose(vec3_of(h, where, "hook"), emu::Quat::Identity());
+      hook.tags["hook"] = "true";
+      w.add(hook);
+    }
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  std::unique_ptr<Line> line_;
+  std::vector<emu::EntityId> entities_;
+  ros::Publisher speed_pub_;
+  ros::Subscriber speed_sub_;
+  std::string last_error_;
+};
+
+// ---------------------------------------------------------------------------------------------
+class StopDevice final : public emu::Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    line_ = &line_of(ctx);
+    const int seg = segment_of(ctx, *line_);
+    try {
+      stop_ = line_->add_stop(ctx.name(), seg, ctx.params().get_double("at"), events_of(ctx));
+    } catch (const TrackError& e) {
+      throw ConfigError(ctx.params().where("at").str() + ": device '" + ctx.name() + "': " + e.what());
+    }
+    const emu::Pose at = line_->network().segment(seg).pose(ctx.params().get_double("at"));
+    EntitySpec b;
+    b.name = ctx.name() + "/beam";
+    b.body = emu::BodyType::Kinematic;
+    b.pose = at;
+    b.shapes.push_back(emu::Shape::box(emu::Vec3(0.04, 0.3, 0.08)));
+    b.tags["color"] = "yellow";
+    beam_in_pose_ = at;
+    beam_out_pose_ = emu::Pose(at.p + emu::Vec3(0, 0, 0.25), at.q);
+    beam_ = ctx.world().add(b);
+    // sensors configure before stops (priority), so the one named here exists already
+    const std::string sensor = ctx.params().get_string("sensor");
+    if (!sensor.empty()) {
+      const int z = line_->find_zone(sensor);
+      if (z < 0)
+        throw ConfigError(ctx.params().where("sensor").str() + ": device '" + ctx.name() + "': no pnf_presence_sensor '" + sensor +
+                          "' on chain '" + ctx.params().get_string("chain") + "'");
+      line_->link_zone(stop_, z);
+    }
+    if (ctx.params().get_bool("start_blocked")) line_->block(stop_, true);
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      state_pub_ = nh->advertise<emulator_msgs::PnfStopState>("state", 1, true);
+      services_.push_back(nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+          "block", [this](std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
+            Result res = line_->block(stop_, q.data);
+            r.success = res.ok;
+            r.message = res.message;
+            return true;
+          }));
+      services_.push_back(nh->advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+          "release_one", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) {
+            Result res = line_->release_one(stop_);
+            r.success = res.ok;
+            r.message = res.message;
+            if (!res.ok) ctx_->event("bad_command", JsonFields().add("command", "release_one").add("error", res.message));
+            return true;
+          }));
+    }
+  }
+
+  void post_step(const StepInfo&) override {
+    Stop& st = line_->stop(stop_);
+    if (!st.changed) return;
+    st.changed = false;
+    ctx_->world().set_local_pose(beam_, st.inserted ? beam_in_pose_ : beam_out_pose_);
+    if (!state_pub_) return;
+    emulator_msgs::PnfStopState m;
+    m.beam_in = st.inserted;
+    m.insert_pending = st.pending_insert;
+    m.holding = st.held >= 0;
+    m.held_trolley = st.held >= 0 ? line_->trolley(st.held).name : "";
+    m.releasing = st.releasing >= 0;
+    m.releases = st.releases;
+    state_pub_.publish(m);
+  }
+
+  void diagnostics(emu::DiagnosticValues& out) const override {
+    Stop& st = line_->stop(stop_);
+    out.emplace_back("beam_in", st.inserted ? "true" : "false");
+    out.emplace_back("held", st.held >= 0 ? line_->trolley(st.held).name : "");
+  }
+
+ private:
+  DeviceContext* ctx_ = nullptr;
+  Line* line_ = nullptr;
+  int stop_ = -1;
+  emu::EntityId beam_ = emu::kNoEntity;
+  emu::Pose beam_in_pose_, beam_out_pose_;
+  ros::Publisher state_pub_;
+  std::vector<ros::ServiceServer> services_;
+};
+
+// ---------------------------------------------------------------------------------------------
+class PresenceDevice final : public emu::Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    line_ = &line_of(ctx);
+    const int seg = segment_of(ctx, *line_);
+    try {
+      zone_ = line_->add_zone(ctx.name(), seg, ctx.params().get_double("at"), ctx.params().get_double("length"), events_of(ctx));
+    } catch (const TrackError& e) {
+      throw ConfigError(ctx.params().where("at").str() + ": device '" + ctx.name() + "': " + e.what());
+    }
+    EntitySpec f;
+    f.name = ctx.name();
+    f.pose = line_->network().segment(seg).pose(ctx.params().get_double("at"));
+    ctx.world().add(f);
+    if (ros::NodeHandle* nh = ctx.ros()) pub_ = nh->advertise<std_msgs::Bool>("presence", 1, true);
+  }
+  void post_step(const StepInfo&) override {
+    Zone& z = line_->zone(zone_);
+    if (!z.changed) return;
+    z.changed = false;
+    if (!pub_) return;
+    std_msgs::Bool m;
+    m.data = z.occupied;
+    pub_.publish(m);
+  }
+  void diagnostics(emu::DiagnosticValues& out) const override {
+    out.emplace_back("present", line_->zone(zone_).occupied ? "true" : "false");
+  }
+
+ private:
+  Line* line_ = nullptr;
+  int zone_ = -1;
+  ros::Publisher pub_;
+};
+
+// ---------------------------------------------------------------------------------------------
+class DiverterDevice final : public emu::Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    line_ = &line_of(ctx);
+    const int seg = segment_of(ctx, *line_);
+    try {
+      div_ = line_->add_diverter(ctx.name(), seg, events_of(ctx));
+    } catch (const TrackError& e) {
+      throw ConfigError(ctx.params().where("segment").str() + ": device '" + ctx.name() + "': " + e.what());
+    }
+    const std::string route = ctx.params().get_string("route");
+    if (!route.empty()) {
+      Result r = line_->set_route(div_, route);
+      if (!r.ok) throw ConfigError(ctx.params().where("route").str() + ": device '" + ctx.name() + "': " + r.message);
+    }
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      pub_ = nh->advertise<std_msgs::String>("route", 1, true);
+      srv_ = nh->advertiseService<emulator_msgs::SetRoute::Request, emulator_msgs::SetRoute::Response>(
+          "set_route", [this](emulator_msgs::SetRoute::Request& q, emulator_msgs::SetRoute::Response& r) {
+            Result res = line_->set_route(div_, q.segment);
+            r.success = res.ok;
+            r.message = res.message;
+            publish();
+            return true;
+          });
+      publish();
+    }
+  }
+
+ private:
+  void publish() {
+    const Diverter& d = line_->diverter(div_);
+    std_msgs::String m;
+    m.data = line_->network().segment(line_->network().next(d.seg)[d.route]).name();
+    pub_.publish(m);
+  }
+  Line* line_ = nullptr;
+  int div_ = -1;
+  ros::Publisher pub_;
+  ros::ServiceServer srv_;
+};
+
+}  // namespace
+}  // namespace pnf
+
+using emu::ParamType;
+
+EMULATOR_REGISTER_DEVICES(registry) {
+  registry.add({"pnf_chain",
+                "power-and-free chain drive: the track, its trolleys and carriers; /<name>/set_speed (std_msgs/Float64)",
+                {
+                    {"track", ParamType::Yaml, "", "{corner_radius, segments: [{name, points, closed | next: [..]}]}"},
+                    {"speed", ParamType::Double, "0.2", "chain speed (m/s)"},
+                    {"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"},
+                    {"trolley_length", ParamType::Double, "0.5", "length of a trolley's collision volume along the track (m)"},
+                    {"trolleys", ParamType::Yaml, "[]", "list of {name, segment, at}: the front of each trolley"},
+                    {"fleet", ParamType::Yaml, "{}", "{count, spacing, segment, first}: many trolleys named trolley_N"},
+                    {"carrier", ParamType::Yaml, "[]", "shapes of the carrier under each trolley (scene shape entries)"},
+                    {"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"},
+                    {"hooks", ParamType::Yaml, "[]", "list of [x, y, z]: hook frames in the carrier frame"},
+                },
+                -10, "", [] { return std::make_unique<pnf::Chain>(); }});
+  registry.add({"pnf_stop",
+                "power-and-free stop: /<name>/block (SetBool), /<name>/release_one (Trigger), /<name>/state (latched)",
+                {
+                    {"chain", ParamType::String, "", "the pnf_chain it stands on"},
+                    {"segment", ParamType::String, "''", "track segment ('' : the first)"},
+                    {"at", ParamType::Double, "", "beam position along the segment (m)"},
+                    {"sensor", ParamType::String, "''", "pnf_presence_sensor that tells when a released trolley is fully past"},
+                    {"start_blocked", ParamType::Bool, "false", "beam in at start"},
+                },
+                0, "", [] { return std::make_unique<pnf::StopDevice>(); }});
+  registry.add({"pnf_presence_sensor",
+                "presence of a trolley on a stretch of track: /<name>/presence (std_msgs/Bool, latched, on change)",
+                {
+                    {"chain", ParamType::String, "", "the pnf_chain it watches"},
+                    {"segment", ParamType::String, "''", "track segment ('' : the first)"},
+                    {"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"},
+                    {"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"},
+                },
+                -5, "", [] { return std::make_unique<pnf::PresenceDevice>(); }});
+  registry.add({"pnf_diverter",
+                "track switch: /<name>/set_route (emulator_msgs/SetRoute) picks the successor segment; /<name>/route latched",
+                {
+                    {"chain", ParamType::String, "", "the pnf_chain it belongs to"},
+                    {"segment", ParamType::String, "", "the segment with two successors"},
+                    {"route", ParamType::String, "''", "successor at start ('' : the first listed)"},
+                },
+                -5, "", [] { return std::make_unique<pnf::DiverterDevice>(); }});
+}
