@@ -8,16 +8,16 @@ set(EMULATOR_TEST_DEFS
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
-  file(GLOB unit_sources "${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp")
+  file(GLOB unit_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp")
   catkin_add_gtest(emulator_unit_tests ${unit_sources})
   target_link_libraries(emulator_unit_tests emulator_core gtest_main)
   target_compile_definitions(emulator_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
 
-  file(GLOB conveyor_sources "${CMAKE_CURRENT_SOURCE_DIR}/unit/conveyor/test_*.cpp")
+  file(GLOB conveyor_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/conveyor/test_*.cpp")
   catkin_add_gtest(conveyor_unit_tests ${conveyor_sources})
   target_link_libraries(conveyor_unit_tests pnf_line gtest_main)
 
-  file(GLOB integration_sources "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
+  file(GLOB integration_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
   catkin_add_gtest(emulator_integration_tests ${integration_sources})
   target_link_libraries(emulator_integration_tests emulator_core emulator_python gtest_main)
   target_compile_definitions(emulator_integration_tests PRIVATE ${EMULATOR_TEST_DEFS})
@@ -25,13 +25,13 @@ if(CATKIN_ENABLE_TESTING)
 
   # rostest nodes are found by roslaunch in the package's devel lib folder.
   # Symbolic links, so that an edited test runs without a reconfigure.
-  file(GLOB rostest_nodes "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.py")
+  file(GLOB rostest_nodes CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.py")
   file(MAKE_DIRECTORY "${CATKIN_DEVEL_PREFIX}/lib/emulator")
   foreach(node ${rostest_nodes})
     get_filename_component(node_name "${node}" NAME)
     file(CREATE_LINK "${node}" "${CATKIN_DEVEL_PREFIX}/lib/emulator/${node_name}" SYMBOLIC)
   endforeach()
-  file(GLOB rostest_files "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.test")
+  file(GLOB rostest_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rostest/*.test")
   foreach(t ${rostest_files})
     add_rostest(${t} DEPENDENCIES emulator_node presence_sensor)
   endforeach()

@@ -61,10 +61,13 @@ class CoreScenario(unittest.TestCase):
         self.assertNotIn("ball", {t.child_frame_id for t in self.tf_static.msgs[-1].transforms})
 
     def test_3_presence_toggles_when_a_box_falls_in(self):
-        # latched False at start, True when a dropped box lands in the bin, False when it is removed
-        ok = self.presence.wait_for(lambda m: [x.data for x in m][:1] == [False] and True in [x.data for x in m]
-                                    and False in [x.data for x in m[[x.data for x in m].index(True):]], timeout=60)
-        self.assertTrue(ok, [x.data for x in self.presence.msgs])
+        # latched: the state now on connecting; then True when a dropped box lands in the bin and
+        # False when it is removed again
+        def toggled(msgs):
+            values = [x.data for x in msgs][1:]  # after the latched one
+            return True in values and False in values[values.index(True):]
+        self.assertTrue(self.presence.wait_for(lambda m: len(m) > 0), "nothing latched on /bin_sensor/presence")
+        self.assertTrue(self.presence.wait_for(toggled, timeout=60), [x.data for x in self.presence.msgs])
 
     def test_4_spawn_service_makes_a_falling_body(self):
         r = self.spawn(spawn_request(name="crate", pose=Pose(position=self._point(2, 2, 1.0))))

@@ -141,6 +141,12 @@ void Emulator::configure() {
       d->device = d->type->create();
       d->device->configure(*d);
       events_.write(d->spec.name, "configured", JsonFields().add("type", d->spec.type));
+    } catch (const ConfigError& e) {
+      // a device's own configuration error names its file and line already
+      errors.push_back(e.what());
+      d->faulted = true;
+      d->fault_reason = e.what();
+      events_.write(d->spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", std::string(e.what())));
     } catch (const std::exception& e) {
       std::string msg = d->spec.where.str() + ": device '" + d->spec.name + "' (" + d->spec.type + "): configure failed: " + e.what();
       errors.push_back(msg);

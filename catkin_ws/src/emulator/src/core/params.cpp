@@ -87,7 +87,7 @@ ParamValue convert(const ParamSpec& s, const YAML::Node& n, std::string& why) {
       }
       break;
     case ParamType::Yaml:
-      return YAML::Clone(n);
+      return n;  // not cloned: a clone loses the line marks that devices' errors point at
   }
   if (why.empty()) why = std::string("expected ") + param_type_name(s.type);
   throw ConfigError(why);

@@ -1,0 +1,102 @@
+#!/usr/bin/python3
+"""The power-and-free conveyor's cost per trolley per frame (issue: conveyor benchmark).
+
+  test/bench/bench_conveyor.py [--out DIR] [--quick]
+
+A 2 x (n * 1.6) m loop carries n = 10 ... 10,000 trolleys past 100 stops, every other one
+blocking, so that queues form and break; the emulator runs each scene headless in free mode
+(no ROS) and its perf.csv gives the frame times. Two series: bare trolleys (frames on tf only)
+and trolleys with a carrier (a box, which the broad phase then carries too). Writes
+conveyor.csv and conveyor.png (amortized cycle time per trolley against trolley count, as the
+paper plots its experiments). Measures; asserts nothing.
+"""
+import argparse
+import csv
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import yaml  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
+
+
+def scene(n, carriers):
+    length = max(200.0, n * 1.6)  # the loop's long side
+    chain = {
+        "speed": 0.5, "dog_pitch": 2.0, "trolley_length": 0.5,
+        "track": {"corner_radius": 0.5, "segments": [
+            {"name": "loop", "closed": True, "points": [[0, 0, 3], [length, 0, 3], [length, 2, 3], [0, 2, 3]]}]},
+        "fleet": {"count": n, "spacing": 1.5, "first": length / 2 + n * 1.5 / 2 + 1},
+    }
+    if carriers:
+        chain["carrier"] = [{"box": [0.4, 0.05, 0.6]}]
+    devices = [{"type": "pnf_chain", "name": "pnf", "params": chain}]
+    perimeter = 2 * length + 4
+    for i in range(100):
+        devices.append({"type": "pnf_stop", "name": "stop_%d" % i,
+                        "params": {"chain": "pnf", "at": round(perimeter * (i + 0.5) / 100, 3), "start_blocked": i % 2 == 0}})
+    return {"scene": {"name": "pnf_bench_%d" % n, "frame_rate": 100, "substeps": 1}, "devices": devices}
+
+
+def measure(n, carriers, seconds, tmp):
+    path = os.path.join(tmp, "pnf_%d_%d.yaml" % (n, carriers))
+    with open(path, "w") as f:
+        yaml.safe_dump(scene(n, carriers), f)
+    out = os.path.join(tmp, "out_%d_%d" % (n, carriers))
+    r = subprocess.run([EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(seconds), "--out", out],
+                       capture_output=True, text=True, timeout=3600)
+    if r.returncode != 0:
+        sys.exit("emulator failed on %d trolleys: %s" % (n, r.stderr))
+    rows = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
+    ms = [float(x["frame_wall_ms"]) for x in rows[len(rows) // 5:]]  # after warm-up
+    return statistics.median(ms), statistics.mean(ms)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
+    ap.add_argument("--quick", action="store_true")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    counts = [10, 100, 1000, 10000] if a.quick else [10, 30, 100, 300, 1000, 3000, 10000]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for carriers in (False, True):
+            for n in counts:
+                med, mean = measure(n, carriers, 5 if n >= 3000 else 10, tmp)
+                rows.append({"trolleys": n, "carriers": int(carriers), "frame_ms_median": med, "frame_ms_mean": mean,
+                             "us_per_trolley": 1000 * med / n})
+                print("%5d trolleys, carriers %-5s: frame %.3f ms, %.3f us per trolley" % (n, carriers, med, 1000 * med / n),
+                      flush=True)
+    with open(os.path.join(a.out, "conveyor.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for carriers, style in ((0, "o-"), (1, "s--")):
+        rs = [r for r in rows if r["carriers"] == carriers]
+        label = "with carriers" if carriers else "bare trolleys"
+        ax[0].loglog([r["trolleys"] for r in rs], [r["frame_ms_median"] for r in rs], style, label=label)
+        ax[1].semilogx([r["trolleys"] for r in rs], [r["us_per_trolley"] for r in rs], style, label=label)
+    ax[0].set_ylabel("frame time (ms), 100 stops")
+    ax[1].set_ylabel("amortized cycle time per trolley (us)")
+    ax[1].axhline(1.0, color="grey", lw=0.8, ls=":")
+    for x in ax:
+        x.set_xlabel("trolleys")
+        x.grid(True, which="both", alpha=0.3)
+        x.legend()
+    fig.suptitle("power-and-free conveyor, free mode, no ROS")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "conveyor.png"), dpi=110)
+
+
+if __name__ == "__main__":
+    main()
