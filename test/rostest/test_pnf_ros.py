@@ -52,6 +52,13 @@ class PnfScenario(unittest.TestCase):
                 return
         self.fail("never happened: " + what)
 
+    def frames_moving_over(self, frames):
+        """The tf frames that moved during the next `frames` frames (after `frames` to settle)."""
+        self.advance(frames)
+        n = len(self.tf.msgs)
+        self.advance(frames)
+        return {t.child_frame_id for m in self.tf.msgs[n:] for t in m.transforms}
+
     def last_state(self):
         self.assertTrue(self.state.wait_for(lambda m: len(m) > 0))
         return self.state.msgs[-1]
@@ -76,10 +83,7 @@ class PnfScenario(unittest.TestCase):
         self.step_until(lambda: ("t2", "trolley t1") in self.trolley_events("unsubscribed"), "(5-6) t2 blocked by t1")
         self.assertTrue(self.presence.wait_for(lambda m: m and m[-1].data is False))
         # both stand still: their frames are no longer on /tf
-        self.advance(50)
-        n = len(self.tf.msgs)
-        self.advance(50)
-        moved = {t.child_frame_id for m in self.tf.msgs[n:] for t in m.transforms}
+        moved = self.frames_moving_over(50)
         self.assertNotIn("pnf/t1", moved)
         self.assertNotIn("pnf/t2", moved)
         # (7) production control orders release of one trolley; (8) the beam retracts
@@ -102,10 +106,7 @@ class PnfScenario(unittest.TestCase):
         self.step_until(lambda: ("t2", "stop stop_1") in self.trolley_events("unsubscribed"), "(15-16) t2 blocked by the beam")
         self.wait_state(lambda s: s.holding and s.held_trolley == "t2" and s.releases == 1, "(16) t2 held")
         # final: the first trolley moves on downstream, the second is held at the stop
-        self.advance(100)
-        n = len(self.tf.msgs)
-        self.advance(20)
-        moved = {t.child_frame_id for m in self.tf.msgs[n:] for t in m.transforms}
+        moved = self.frames_moving_over(50)
         self.assertIn("pnf/t1", moved)
         self.assertNotIn("pnf/t2", moved)
 
