@@ -33,7 +33,7 @@ set(EMULATOR_PYTHON_PACKAGE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/python")
 add_library(emulator_core SHARED
   src/core/pose.cpp src/core/shape.cpp src/core/mesh_io.cpp src/core/params.cpp src/core/scene.cpp
   src/core/world.cpp src/core/ray_mirror.cpp src/core/event_log.cpp src/core/perf_log.cpp
-  src/core/emulator.cpp src/core/plugin_loader.cpp src/core/pacer.cpp)
+  src/core/emulator.cpp src/core/plugin_loader.cpp src/core/pacer.cpp src/core/workpieces.cpp)
 target_include_directories(emulator_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_include_directories(emulator_core PUBLIC ${EMBREE_INCLUDE_DIRS})
 target_link_libraries(emulator_core PUBLIC yaml-cpp PkgConfig::ODE ${EMBREE_LIBRARIES} dl pthread)
@@ -60,7 +60,7 @@ set_target_properties(emulator_node PROPERTIES OUTPUT_NAME emulator)
 target_link_libraries(emulator_node emulator_ros emulator_python)
 
 # --- device plugins: one folder per device family under plugins/ ------------------------------
-file(GLOB EMULATOR_PLUGIN_FOLDERS "${EMULATOR_REPO_ROOT}/plugins/*/CMakeLists.txt")
+file(GLOB EMULATOR_PLUGIN_FOLDERS CONFIGURE_DEPENDS "${EMULATOR_REPO_ROOT}/plugins/*/CMakeLists.txt")
 foreach(plugin_cmake ${EMULATOR_PLUGIN_FOLDERS})
   get_filename_component(plugin_dir "${plugin_cmake}" DIRECTORY)
   get_filename_component(plugin_name "${plugin_dir}" NAME)

@@ -20,6 +20,7 @@ class NodeHandle;
 namespace emu {
 
 class World;
+class WorkpieceManager;
 
 // Passed by value to every hook. Devices never read the wall clock for emulation logic.
 struct StepInfo {
@@ -37,6 +38,7 @@ class DeviceContext {
   virtual const std::string& parent() const = 0;    // entity the device is mounted on, or ""
   virtual const SourceLoc& where() const = 0;       // the scene line that declared it
   virtual World& world() = 0;
+  virtual WorkpieceManager& workpieces() = 0;
   virtual void event(const std::string& what, const JsonFields& fields = {}) = 0;
   virtual void event_json(const std::string& what, const std::string& fields_json) = 0;  // fields as a JSON object
   virtual std::mt19937_64& rng() = 0;               // seeded from --seed and the device name

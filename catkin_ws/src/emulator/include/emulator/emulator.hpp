@@ -14,6 +14,7 @@
 #include "emulator/event_log.hpp"
 #include "emulator/perf_log.hpp"
 #include "emulator/scene.hpp"
+#include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 
 namespace emu {
@@ -58,6 +59,7 @@ class Emulator {
   void shutdown();  // devices' shutdown(), closes logs; idempotent
 
   World& world() { return *world_; }
+  WorkpieceManager& workpieces() { return *workpieces_; }
   EventLog& events() { return events_; }
   const Scene& scene() const { return scene_; }
   std::uint64_t frame() const { return frame_; }
@@ -89,6 +91,7 @@ class Emulator {
   const DeviceRegistry& registry_;
   EmulatorOptions options_;
   std::unique_ptr<World> world_;
+  std::unique_ptr<WorkpieceManager> workpieces_;
   EventLog events_;
   PerfLog perf_;
   std::vector<std::unique_ptr<DeviceState>> devices_;  // in call order

@@ -32,7 +32,9 @@ struct EntitySpec {
   std::string parent;                  // empty: the world
   Pose pose;                           // relative to the parent
   BodyType body = BodyType::Static;
-  std::vector<Shape> shapes;
+  std::vector<Shape> shapes;           // collision geometry
+  std::vector<Shape> visual;           // what rays and pictures see, if not the shapes
+  bool visible = true;                 // seen by rays and pictures at all
   double mass = 1.0;                   // dynamic bodies: total mass, spread by volume
   Material material;
   bool sensor = false;                 // overlap only, no contact forces, invisible to rays

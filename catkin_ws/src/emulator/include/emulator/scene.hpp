@@ -8,6 +8,7 @@
 
 #include "emulator/entity.hpp"
 #include "emulator/params.hpp"
+#include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 
 namespace emu {
@@ -20,6 +21,7 @@ struct SceneSettings {
   double diagnostics_rate = 1; // /diagnostics publications per second of sim time
   unsigned long seed = 0;      // overridden by --seed
   PhysicsSettings physics;     // physics_dt is derived: 1 / (frame_rate * substeps)
+  WorkpieceSettings workpieces;
   double frame_period() const { return 1.0 / frame_rate; }
 };
 
@@ -39,6 +41,8 @@ struct Scene {
   std::vector<SourceLoc> entity_where;
   std::vector<Region> regions;
   std::vector<DeviceSpec> devices;
+  std::vector<WorkpieceType> workpiece_types;
+  std::vector<SourceLoc> workpiece_where;
   std::vector<std::string> files;       // the scene file and every include, absolute
   std::vector<std::string> python_paths;  // extra directories for Python devices (scene key)
 };

@@ -59,6 +59,13 @@ class World {
   Vec3 linear_velocity(EntityId id) const;
   Vec3 angular_velocity(EntityId id) const;
   bool is_awake(EntityId id) const;  // dynamic bodies: not put to sleep by ODE
+  // A dynamic body out of service (a pooled body): no dynamics, no collisions, not synced.
+  void set_active(EntityId id, bool active);
+  bool is_active(EntityId id) const;
+  // What its shapes touch right now, by a collision query (no physics step needed).
+  std::vector<EntityId> touching_now(EntityId id) const;
+  // Called before an entity (and its subtree) is removed.
+  void add_remove_listener(std::function<void(EntityId)> f) { remove_listeners_.push_back(std::move(f)); }
 
   // Physics: collision detection and `substeps` ODE steps; marks what moved with `frame`.
   void step(int substeps, std::uint64_t frame);
@@ -103,6 +110,7 @@ class World {
   std::unordered_map<std::string, EntityId> by_name_;
   std::vector<EntityId> order_;  // creation order, for deterministic iteration
   std::vector<EntityId> moving_;
+  std::vector<std::function<void(EntityId)>> remove_listeners_;
   std::vector<Region> regions_;
   EntityId next_id_ = 1;
   std::uint64_t frame_ = 0;

@@ -85,6 +85,7 @@ def discover(dirs):
 
 class Context:
     """What a Python device sees: ``ctx.name``, ``ctx.params``, ``ctx.pose``, ``ctx.world``,
+    ``ctx.workpieces``,
     ``ctx.event(...)``, ``ctx.rng``, ``ctx.listen_contacts(entity)`` and ``ctx.ros`` (None when
     the emulator runs without ROS)."""
 
@@ -96,6 +97,7 @@ class Context:
         self.parent = handle.parent
         self.where = handle.where
         self.world = handle.world
+        self.workpieces = handle.workpieces
         self.rng = random.Random(handle.seed)
         self.ros = None
         self.faulted = False

@@ -58,6 +58,7 @@ struct DeviceState final : DeviceContext {
   const std::string& parent() const override { return spec.parent; }
   const SourceLoc& where() const override { return spec.where; }
   World& world() override { return *emu->world_; }
+  WorkpieceManager& workpieces() override { return *emu->workpieces_; }
   void event(const std::string& what, const JsonFields& fields) override { emu->events_.write(spec.name, what, fields); }
   void event_json(const std::string& what, const std::string& fields_json) override {
     emu->events_.write_json(spec.name, what, fields_json);
@@ -95,6 +96,14 @@ void Emulator::configure() {
     }
   }
   for (const auto& r : scene_.regions) world_->add_region(r);
+  workpieces_ = std::make_unique<WorkpieceManager>(*world_, events_, scene_.settings.workpieces);
+  for (size_t i = 0; i < scene_.workpiece_types.size(); ++i) {
+    try {
+      workpieces_->add_type(scene_.workpiece_types[i]);
+    } catch (const std::exception& e) {
+      throw ConfigError(scene_.workpiece_where[i].str() + ": " + e.what());
+    }
+  }
   events_.set_time(0, 0);
   events_.write("emulator", "start",
                 JsonFields().add("scene", scene_.settings.name).add("seed", long(seed))
@@ -229,6 +238,7 @@ StepInfo Emulator::step() {
   for (auto& [d, info] : due) run_hook(*d, "pre_step", [&, i = info, dev = d] { dev->device->pre_step(i); });
   // 3. physics
   world_->step(scene_.settings.substeps, frame_);
+  workpieces_->update(dt);  // settled bodies freeze and go back to the pool
   // 4. contact events
   dispatch_contacts();
   // 5. post_step

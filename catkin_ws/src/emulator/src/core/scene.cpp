@@ -99,7 +99,7 @@ struct Loader {
     }
     SourceLoc at{file, 1};
     if (root.IsNull()) { open_files.erase(file); return; }
-    check_keys(root, at, "scene file", {"scene", "include", "python_paths", "entities", "regions", "devices"});
+    check_keys(root, at, "scene file", {"scene", "include", "python_paths", "entities", "regions", "devices", "workpiece_types"});
     const std::string dir = abs.parent_path().string();
     if (root["scene"]) {
       if (!top) fail(loc_of(root["scene"], file), "scene settings belong in the top scene file, not in an include");
@@ -120,6 +120,10 @@ struct Loader {
       if (!es.IsSequence()) fail(loc_of(es, file), "entities must be a list");
       for (const auto& e : es) entity(e, file, dir);
     }
+    if (auto ws = root["workpiece_types"]) {
+      if (!ws.IsSequence()) fail(loc_of(ws, file), "workpiece_types must be a list");
+      for (const auto& w : ws) workpiece_type(w, file, dir);
+    }
     if (auto rs = root["regions"]) {
       if (!rs.IsSequence()) fail(loc_of(rs, file), "regions must be a list");
       for (const auto& r : rs) region(r, file);
@@ -134,7 +138,8 @@ struct Loader {
   void settings(const YAML::Node& n, const std::string& file) {
     SourceLoc at = loc_of(n, file);
     check_keys(n, at, "scene", {"name", "frame_rate", "substeps", "gravity", "tf_rate", "diagnostics_rate",
-                                "seed", "erp", "cfm", "max_contacts", "auto_disable", "static_extent"});
+                                "seed", "erp", "cfm", "max_contacts", "auto_disable", "static_extent",
+                                "settle_speed", "settle_spin", "settle_time", "freeze_workpieces", "max_bodies"});
     auto& s = scene.settings;
     if (n["name"]) s.name = get_string(n["name"], at, "scene.name");
     if (n["frame_rate"]) s.frame_rate = get_positive(n["frame_rate"], at, "scene.frame_rate");
@@ -152,6 +157,11 @@ struct Loader {
     if (n["max_contacts"]) s.physics.max_contacts = int(get_positive(n["max_contacts"], at, "scene.max_contacts"));
     if (n["auto_disable"]) s.physics.auto_disable = get_bool(n["auto_disable"], at, "scene.auto_disable");
     if (n["static_extent"]) s.physics.static_extent = get_positive(n["static_extent"], at, "scene.static_extent");
+    if (n["settle_speed"]) s.workpieces.settle_speed = get_positive(n["settle_speed"], at, "scene.settle_speed");
+    if (n["settle_spin"]) s.workpieces.settle_spin = get_positive(n["settle_spin"], at, "scene.settle_spin");
+    if (n["settle_time"]) s.workpieces.settle_time = get_positive(n["settle_time"], at, "scene.settle_time");
+    if (n["freeze_workpieces"]) s.workpieces.freeze = get_bool(n["freeze_workpieces"], at, "scene.freeze_workpieces");
+    if (n["max_bodies"]) s.workpieces.max_bodies = int(get_positive(n["max_bodies"], at, "scene.max_bodies"));
     if (s.tf_rate < 0) fail(loc_of(n["tf_rate"], file), "scene.tf_rate: must be 0 (every frame) or positive");
     s.physics.physics_dt = 1.0 / (s.frame_rate * s.substeps);
   }
@@ -164,6 +174,37 @@ struct Loader {
       fail(loc_of(n["parent"], file), "entity '" + e.name + "': parent '" + e.parent + "' is not an entity declared before it");
     scene.entities.push_back(e);
     scene.entity_where.push_back(at);
+  }
+
+  void workpiece_type(const YAML::Node& n, const std::string& file, const std::string& dir) {
+    SourceLoc at = loc_of(n, file);
+    check_keys(n, at, "workpiece type", {"name", "mass", "friction", "restitution", "rolling_friction", "color", "pool", "skin", "body"});
+    if (!n["name"]) fail(at, "workpiece type without a name");
+    WorkpieceType t;
+    t.name = get_name(n["name"], at, "workpiece type name");
+    for (const auto& o : scene.workpiece_types)
+      if (o.name == t.name) fail(loc_of(n["name"], file), "duplicate workpiece type '" + t.name + "'");
+    const std::string what = "workpiece type '" + t.name + "'";
+    if (n["mass"]) t.mass = get_positive(n["mass"], at, what + ": mass");
+    if (n["friction"]) t.material.friction = get_double(n["friction"], at, what + ": friction");
+    if (n["restitution"]) t.material.restitution = get_double(n["restitution"], at, what + ": restitution");
+    if (n["rolling_friction"]) t.material.rolling_friction = get_double(n["rolling_friction"], at, what + ": rolling_friction");
+    if (n["color"]) t.color = get_string(n["color"], at, what + ": color");
+    if (n["pool"]) t.pool = int(get_double(n["pool"], at, what + ": pool"));
+    auto shapes = [&](const char* key, std::vector<Shape>& out) {
+      const YAML::Node sh = n[key];
+      if (!sh) return;
+      if (!sh.IsSequence()) fail(loc_of(sh, file), what + ": " + key + " must be a list of shapes");
+      for (const auto& s : sh) out.push_back(parse_shape(s, loc_of(s, file), dir));
+    };
+    shapes("body", t.body);
+    shapes("skin", t.skin);
+    if (t.body.empty()) fail(at, what + ": needs body: a list of convex shapes (box, sphere, cylinder, capsule)");
+    for (const auto& s : t.body)
+      if (s.kind == Shape::Kind::Mesh) fail(at, what + ": body shapes must be convex primitives; give the mesh as skin");
+    if (t.pool < 0) fail(at, what + ": pool must be >= 0");
+    scene.workpiece_types.push_back(t);
+    scene.workpiece_where.push_back(at);
   }
 
   void region(const YAML::Node& n, const std::string& file) {

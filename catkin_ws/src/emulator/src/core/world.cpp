@@ -366,12 +366,15 @@ EntityId World::add(const EntitySpec& spec_in) {
     ph.tags.push_back(std::move(tag));
   }
   place_in_physics(ent);
-  if (!ent.spec.sensor) rays_->add(ent.id, ent.spec.shapes, ent.world);
+  if (!ent.spec.sensor && ent.spec.visible)
+    rays_->add(ent.id, ent.spec.visual.empty() ? ent.spec.shapes : ent.spec.visual, ent.world);
   ent.moved_frame = frame_;
   return ent.id;
 }
 
 void World::remove(EntityId id) {
+  for (auto& f : remove_listeners_) f(id);
+  if (!entities_.count(id)) return;  // a listener removed it already
   Entity& e = mut(id);
   for (EntityId c : std::vector<EntityId>(e.children)) remove(c);
   if (e.parent) {
@@ -447,9 +450,7 @@ void World::set_local_pose(EntityId id, const Pose& local) {
   e.moved_frame = frame_ + 1;  // seen by the next /tf publication
   update_subtree(e, true);
   auto& ph = impl_->phys[id];
-  if (ph.body && e.spec.body == BodyType::Dynamic) {
-    dBodyEnable(ph.body);
-  }
+  if (ph.body && is_active(id)) dBodyEnable(ph.body);  // a pooled body stays out of service
 }
 
 void World::set_world_pose(EntityId id, const Pose& w) {
@@ -496,6 +497,64 @@ Vec3 World::angular_velocity(EntityId id) const {
   if (!f->second.body) return f->second.ang;
   const dReal* v = dBodyGetAngularVel(f->second.body);
   return Vec3(v[0], v[1], v[2]);
+}
+
+void World::set_active(EntityId id, bool active) {
+  Entity& e = mut(id);
+  auto& ph = impl_->phys[id];
+  if (!ph.body) throw std::invalid_argument("entity '" + e.name() + "' is not a dynamic body");
+  auto& dyn = impl_->dynamic_ids;
+  auto it = std::lower_bound(dyn.begin(), dyn.end(), id);
+  const bool listed = it != dyn.end() && *it == id;
+  if (active) {
+    for (dGeomID g : ph.geoms) dGeomEnable(g);
+    dBodySetLinearVel(ph.body, 0, 0, 0);
+    dBodySetAngularVel(ph.body, 0, 0, 0);
+    dBodyEnable(ph.body);
+    if (!listed) dyn.insert(it, id);
+  } else {
+    for (dGeomID g : ph.geoms) dGeomDisable(g);
+    dBodyDisable(ph.body);
+    if (listed) dyn.erase(it);
+  }
+}
+
+bool World::is_active(EntityId id) const {
+  auto& dyn = impl_->dynamic_ids;
+  return std::binary_search(dyn.begin(), dyn.end(), id);
+}
+
+std::vector<EntityId> World::touching_now(EntityId id) const {
+  struct Query {
+    EntityId self;
+    std::set<EntityId> found;
+    static void cb(void* data, dGeomID a, dGeomID b) {
+      auto* q = static_cast<Query*>(data);
+      if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+        dSpaceCollide2(a, b, data, &Query::cb);
+        return;
+      }
+      auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
+      auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
+      if (ta->id == tb->id || (ta->cat & kCatSensor) || (tb->cat & kCatSensor)) return;
+      dContactGeom c;
+      if (dCollide(a, b, 1, &c, sizeof c) > 0) q->found.insert(ta->id == q->self ? tb->id : ta->id);
+    }
+  };
+  Query q{id, {}};
+  auto f = impl_->phys.find(id);
+  if (f == impl_->phys.end()) return {};
+  for (dGeomID g : f->second.geoms) {
+    const bool was = dGeomIsEnabled(g);
+    dGeomEnable(g);
+    for (dSpaceID s : {impl_->dynamic, impl_->kinematic, impl_->statics}) {
+      dSpaceClean(s);  // geoms added or moved since the last step are not yet in its lists
+      dSpaceCollide2(g, reinterpret_cast<dGeomID>(s), &q, &Query::cb);
+    }
+    if (!was) dGeomDisable(g);
+  }
+  q.found.erase(id);
+  return std::vector<EntityId>(q.found.begin(), q.found.end());
 }
 
 bool World::is_awake(EntityId id) const {

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "emulator/scene.hpp"
+#include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 
 namespace py = pybind11;
@@ -61,6 +62,21 @@ py::object hit_to_py(const World& w, const std::optional<RayHit>& h) {
 
 struct PyDevice {
   DeviceContext* ctx;
+};
+
+struct PyWorkpieces {
+  WorkpieceManager* m;
+  World* w;
+  std::string owner;
+  const WorkpieceManager::Workpiece& need(std::uint32_t id) const {
+    const auto* p = m->get(id);
+    if (!p) throw py::key_error("no workpiece " + std::to_string(id));
+    return *p;
+  }
+  std::string name_of(EntityId e) const {
+    const Entity* ent = e ? w->get(e) : nullptr;
+    return ent ? ent->name() : "";
+  }
 };
 
 }  // namespace
@@ -193,6 +209,72 @@ PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
         return v;
       });
 
+  py::class_<PyWorkpieces>(m, "Workpieces")
+      .def("types", [](const PyWorkpieces& p) { return p.m->type_names(); })
+      .def("create", [](PyWorkpieces& p, const std::string& type, py::handle xyz, py::object quat) {
+        Pose pose(vec3_of(xyz, "xyz"), quat.is_none() ? Quat::Identity() : quat_of(quat));
+        try {
+          return p.m->create(type, pose, p.owner);
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(e.what());
+        }
+      }, py::arg("type"), py::arg("xyz"), py::arg("quat") = py::none(),
+         "A new workpiece of `type` at the pose (world): the paper's steps 2 to 11. Returns its id.")
+      .def("destroy", [](PyWorkpieces& p, std::uint32_t id, const std::string& reason) {
+        p.need(id);
+        p.m->destroy(id, reason);
+      }, py::arg("id"), py::arg("reason") = "")
+      .def("info", [](const PyWorkpieces& p, std::uint32_t id) {
+        const auto& w = p.need(id);
+        py::dict d;
+        d["id"] = w.id;
+        d["type"] = w.type;
+        d["state"] = workpiece_state_name(w.state);
+        d["entity"] = p.name_of(w.skin);
+        d["body"] = p.name_of(w.body);
+        d["support"] = w.state == WorkpieceManager::State::Frozen ? (w.support ? p.name_of(w.support) : "world") : "";
+        return d;
+      })
+      .def("ids", [](const PyWorkpieces& p, const std::string& type) {
+        std::vector<std::uint32_t> v;
+        for (auto id : p.m->ids())
+          if (type.empty() || p.m->get(id)->type == type) v.push_back(id);
+        return v;
+      }, py::arg("type") = "")
+      .def("of_entity", [](const PyWorkpieces& p, const std::string& name) {
+        return p.m->of_entity(p.w->id_of(name));
+      }, "The workpiece whose skin or body this entity is, or 0.")
+      .def("freeze", [](PyWorkpieces& p, std::uint32_t id, const std::string& onto) {
+        p.need(id);
+        EntityId e = onto.empty() || onto == "world" ? kNoEntity : p.w->id_of(onto);
+        if (!onto.empty() && onto != "world" && !e) throw py::key_error("no entity '" + onto + "'");
+        p.m->freeze(id, e);
+      })
+      .def("sample_points", [](const PyWorkpieces& p, std::uint32_t id) {
+        // Points on the workpiece, in the world: each body shape's centre and points towards its
+        // extremes (80 % out), for visibility tests.
+        const auto& w = p.need(id);
+        const Pose wp = p.w->world_pose(w.skin);
+        std::vector<std::array<double, 3>> pts;
+        auto add = [&](const Vec3& v) { pts.push_back({v.x(), v.y(), v.z()}); };
+        for (const Shape& s : p.m->type(w.type)->body) {
+          const Pose sp = wp * s.offset;
+          add(sp.p);
+          if (s.kind == Shape::Kind::Box) {
+            for (int k = 0; k < 8; ++k)
+              add(sp * Vec3((k & 1 ? 0.4 : -0.4) * s.size.x(), (k & 2 ? 0.4 : -0.4) * s.size.y(), (k & 4 ? 0.4 : -0.4) * s.size.z()));
+          } else if (s.kind == Shape::Kind::Capsule || s.kind == Shape::Kind::Cylinder) {
+            add(sp * Vec3(0, 0, 0.4 * s.length));
+            add(sp * Vec3(0, 0, -0.4 * s.length));
+          }
+        }
+        return pts;
+      })
+      .def("unfreeze", [](PyWorkpieces& p, std::uint32_t id) {
+        p.need(id);
+        p.m->unfreeze(id);
+      });
+
   py::class_<PyDevice>(m, "DeviceHandle")
       .def_property_readonly("name", [](const PyDevice& d) { return d.ctx->name(); })
       .def_property_readonly("pose", [](const PyDevice& d) { return to_py(d.ctx->pose()); })
@@ -200,6 +282,9 @@ PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
       .def_property_readonly("where", [](const PyDevice& d) { return d.ctx->where().str(); })
       .def_property_readonly("seed", [](const PyDevice& d) { return d.ctx->rng()(); })
       .def_property_readonly("world", [](const PyDevice& d) { return PyWorld{&d.ctx->world(), d.ctx->name()}; })
+      .def_property_readonly("workpieces", [](const PyDevice& d) {
+        return PyWorkpieces{&d.ctx->workpieces(), &d.ctx->world(), d.ctx->name()};
+      })
       .def("event", [](const PyDevice& d, const std::string& what, const std::string& fields_json) {
         // Routed through the core's log so Python and C++ events interleave in frame order.
         d.ctx->event_json(what, fields_json);

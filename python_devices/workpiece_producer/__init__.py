@@ -1,0 +1,73 @@
+"""workpiece_producer: creates workpieces of a type at its pose, on order or at a rate."""
+import math
+
+from emulator import BadRequest, Device, Param
+from emulator.production import Site
+
+
+class WorkpieceProducer(Device):
+    """creates workpieces at its pose: /<name>/produce (emulator_msgs/Produce) or `rate` per second"""
+
+    TYPE = "workpiece_producer"
+    PARAMS = [
+        Param("type", str, "", "what rate mode makes ('' : rate mode off)"),
+        Param("rate", float, 0.0, "workpieces per second of sim time; 0: only on order"),
+        Param("types", (str,), [], "types it may make on order ([] : any defined)"),
+        Param("clearance", float, 0.0, "m round the outlet that must be clear before the next (0: no check)"),
+        Param("max_alive", int, 0, "rate mode pauses while this many of its workpieces exist (0: no cap)"),
+    ]
+
+    def configure(self, ctx):
+        self.ctx = ctx
+        p = ctx.params
+        if p["rate"] < 0:
+            raise ValueError("%s: device '%s': rate must be >= 0" % (ctx.where, ctx.name))
+        self.site = Site(ctx, p["types"], p["clearance"])
+        if p["type"]:
+            try:
+                self.site.check_type(p["type"])
+            except BadRequest as e:
+                raise ValueError("%s: device '%s': param 'type': %s" % (ctx.where, ctx.name, e))
+        self.rate = p["rate"]
+        self.next_due = 0.0
+        self.mine = []
+        if ctx.ros is not None:
+            from emulator_msgs.srv import Produce, ProduceResponse
+            from std_msgs.msg import Float64
+            self._Response = ProduceResponse
+            ctx.ros.service("produce", Produce, self.on_produce)
+            ctx.ros.subscriber("set_rate", Float64, lambda m: self.set_rate(m.data))
+
+    def set_rate(self, rate):
+        if not math.isfinite(rate) or rate < 0:
+            self.ctx.event("bad_command", command="set_rate", error="rate must be finite and >= 0, not %r" % rate)
+            return
+        self.rate = rate
+        self.ctx.event("rate", value=rate)
+
+    def pre_step(self, info):
+        p = self.ctx.params
+        if self.rate <= 0 or not p["type"] or info.sim_time < self.next_due:
+            return
+        self.next_due = info.sim_time + 1.0 / self.rate
+        alive = set(self.ctx.workpieces.ids())
+        self.mine = [w for w in self.mine if w in alive]
+        if p["max_alive"] and len(self.mine) >= p["max_alive"]:
+            return
+        if self.site.outlet_blocked():
+            return
+        self.mine.append(self.site.make(p["type"]))
+
+    def on_produce(self, req):
+        try:
+            if self.site.outlet_blocked():
+                raise BadRequest("the outlet of %s is blocked" % self.ctx.name)
+            wid = self.site.make(req.workpiece_type, req.order_id)
+        except BadRequest as e:
+            self.ctx.event("order_refused", type=req.workpiece_type, order=req.order_id, why=str(e))
+            return self._Response(accepted=False, message=str(e), workpiece_id=0)
+        self.mine.append(wid)
+        return self._Response(accepted=True, message="made", workpiece_id=wid)
+
+    def diagnostics(self):
+        return {"made": self.site.made, "rate": self.rate}
