@@ -45,10 +45,10 @@ class CncMachine(Device):
                               workpiece_id=0)
 
     def accept(self, wtype, order_id):
+        self.site.check_type(wtype)  # a bad order is bad whether or not the machine is busy
         if self.state != "idle":
             raise BadRequest("%s is %s (order %r); it takes one order at a time" % (self.ctx.name, self.state.replace("_", " "),
                                                                                   self.order[1]))
-        self.site.check_type(wtype)
         self.order = (wtype, order_id)
         self.remaining = self.ctx.params["machining_time"]
         self.set_state("machining")

@@ -32,3 +32,29 @@ class Collector:
 def wait_service(name, srv_class, timeout=30.0):
     rospy.wait_for_service(name, timeout=timeout)
     return rospy.ServiceProxy(name, srv_class, persistent=False)
+
+
+def event_fields(e):
+    import json
+    return json.loads(e.fields_json)
+
+
+def wait_events(collector, pred, timeout=30.0):
+    """Waits until pred(list of (device, event, fields)) holds."""
+    def view(msgs):
+        return pred([(m.device, m.event, event_fields(m)) for m in msgs])
+    return collector.wait_for(view, timeout)
+
+
+def world_pose(buffer, frame, timeout=10.0):
+    """(xyz, quat xyzw) of `frame` in world, from tf."""
+    import rospy
+    t = buffer.lookup_transform("world", frame, rospy.Time(0), rospy.Duration(timeout))
+    tr, q = t.transform.translation, t.transform.rotation
+    return (tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w)
+
+
+def angle_between(q1, q2):
+    import math
+    d = abs(sum(a * b for a, b in zip(q1, q2)))
+    return 2 * math.acos(min(1.0, d))

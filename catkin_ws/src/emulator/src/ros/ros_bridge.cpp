@@ -151,9 +151,14 @@ void RosBridge::publish_tf(const StepInfo& info) {
   const World& w = emu_.world();
   tf2_msgs::TFMessage msg;
   const ros::Time stamp(info.sim_time);
+  // What moved since the last publication; and, once a second of sim time, everything that can
+  // move, so that a listener that joins late (or a tf buffer that forgot) knows where the
+  // stationary ones are.
+  const bool refresh = info.sim_time + 1e-9 >= next_tf_refresh_;
+  if (refresh) next_tf_refresh_ = info.sim_time + 1.0;
   for (EntityId id : w.moving()) {
     const Entity* e = w.get(id);
-    if (e->spec.body == BodyType::Static || e->moved_frame <= last_tf_frame_) continue;
+    if (e->spec.body == BodyType::Static || (!refresh && e->moved_frame <= last_tf_frame_)) continue;
     msg.transforms.push_back(transform_of(w, *e, stamp));
   }
   last_tf_frame_ = info.frame;

@@ -45,7 +45,7 @@ class RosBridge final : public FrameHooks {
   ros::Publisher clock_pub_, tf_pub_, tf_static_pub_, diag_pub_, markers_pub_, events_pub_;
   std::vector<ros::ServiceServer> control_services_;
   std::uint64_t last_tf_frame_ = 0;
-  double next_tf_ = 0, next_diag_ = 0;
+  double next_tf_ = 0, next_diag_ = 0, next_tf_refresh_ = 0;
   std::uint64_t published_structure_ = ~0ull;
   double last_diag_time_ = 0;
   std::uint64_t last_diag_frame_ = 0;
