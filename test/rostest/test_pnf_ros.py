@@ -53,11 +53,17 @@ class PnfScenario(unittest.TestCase):
         self.fail("never happened: " + what)
 
     def frames_moving_over(self, frames):
-        """The tf frames that moved during the next `frames` frames (after `frames` to settle)."""
+        """The tf frames whose transform changed during the next `frames` frames (after `frames`
+        to settle). Stationary frames are on /tf too, refreshed once a second."""
         self.advance(frames)
         n = len(self.tf.msgs)
         self.advance(frames)
-        return {t.child_frame_id for m in self.tf.msgs[n:] for t in m.transforms}
+        seen = {}
+        for m in self.tf.msgs[n:]:
+            for t in m.transforms:
+                v = t.transform.translation
+                seen.setdefault(t.child_frame_id, set()).add((round(v.x, 9), round(v.y, 9), round(v.z, 9)))
+        return {f for f, poses in seen.items() if len(poses) > 1}
 
     def last_state(self):
         self.assertTrue(self.state.wait_for(lambda m: len(m) > 0))

@@ -46,8 +46,8 @@ class WorkpiecesScenario(unittest.TestCase):
         # falls into the box, settles and freezes onto it
         ok = wait_events(self.events, lambda ev: any(e == "frozen" for _, e, _ in ev), timeout=60)
         self.assertTrue(ok, [(m.device, m.event) for m in self.events.msgs])
-        seq = [(d, e) for d, e, f in ((m.device, m.event, None) for m in self.events.msgs)
-               if d in ("cnc_1", "workpieces")]
+        seq = [(m.device, m.event) for m in self.events.msgs
+               if m.device in ("cnc_1", "workpieces") and m.event != "configured"]
         self.assertEqual(seq, [("cnc_1", "order_accepted"), ("cnc_1", "order_refused"), ("cnc_1", "order_refused"),
                                ("cnc_1", "machined"), ("workpieces", "created"), ("workpieces", "dynamic"),
                                ("cnc_1", "produced"), ("cnc_1", "dropped"), ("workpieces", "frozen")])
