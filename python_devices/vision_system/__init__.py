@@ -1,10 +1,11 @@
 """vision_system: a camera that localizes the workpieces it sees in its frustum."""
 import math
+import time
 
 import numpy as np
 
 from emulator import BadRequest, Device, Param
-from emulator.geometry import compose, inverse, rotate
+from emulator.geometry import compose, inverse
 
 
 class VisionSystem(Device):
@@ -29,6 +30,7 @@ class VisionSystem(Device):
         self.apex, self.q = ctx.pose  # the optical axis is the device frame's z (ROS optical convention)
         self.calls = 0
         self.now = 0.0
+        self.last_ms = self.max_ms = self.sum_ms = 0.0
         if ctx.ros is not None:
             from emulator_msgs.msg import LocatedWorkpiece
             from emulator_msgs.srv import Locate, LocateResponse
@@ -36,14 +38,15 @@ class VisionSystem(Device):
             self._msgs = (LocatedWorkpiece, LocateResponse, Pose, Point, Quaternion)
             ctx.ros.service("locate", Locate, self.on_locate)
 
-    def in_frustum(self, p):
-        c = rotate((-self.q[0], -self.q[1], -self.q[2], self.q[3]), tuple(p[i] - self.apex[i] for i in range(3)))
-        z = c[2]
-        p_ = self.ctx.params
-        return p_["near"] <= z <= p_["far"] and abs(c[0]) <= z * self.tan_h and abs(c[1]) <= z * self.tan_v
+    def _rotation(self):
+        x, y, z, w = self.q
+        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
     def locate(self, wtype="", frame="world"):
         """[(id, type, entity, pose in `frame`, visible fraction)] of the workpieces seen."""
+        t0 = time.perf_counter()  # for diagnostics only: emulation logic never reads the clock
         wp = self.ctx.workpieces
         if wtype and wtype not in wp.types():
             raise BadRequest("unknown workpiece type %r (known: %s)" % (wtype, ", ".join(wp.types())))
@@ -51,36 +54,52 @@ class VisionSystem(Device):
         if frame != "world" and not self.ctx.world.exists(frame):
             raise BadRequest("unknown frame %r: give 'world' or an entity's name" % frame)
         self.calls += 1
-        # candidates: sample points in the frustum; then one batch of rays for all of them
-        cands, points = [], []
-        for wid in wp.ids(wtype):
-            inside = [pt for pt in wp.sample_points(wid) if self.in_frustum(pt)]
-            if inside:
-                cands.append((wid, len(points), len(inside), len(wp.sample_points(wid))))
-                points.extend(inside)
-        if not points:
-            return []
-        targets = np.asarray(points, dtype=float)
-        origins = np.repeat(np.asarray([self.apex], dtype=float), len(points), axis=0)
-        names, dist = self.ctx.world.raycast_batch(origins, targets - origins, self.ctx.params["far"] * 2)
+        ids = wp.ids(wtype)
+        pts, owner = [], []
+        for k, wid in enumerate(ids):
+            sp = wp.sample_points(wid)
+            pts.extend(sp)
+            owner.extend([k] * len(sp))
+        if not pts:
+            return self._done(t0, [])
+        P = np.asarray(pts, dtype=float)
+        owner = np.asarray(owner)
+        apex = np.asarray(self.apex, dtype=float)
+        C = (P - apex) @ self._rotation()  # in the camera frame: optical axis z
+        p_ = self.ctx.params
+        z = C[:, 2]
+        inside = (z >= p_["near"]) & (z <= p_["far"]) & (np.abs(C[:, 0]) <= z * self.tan_h) & (np.abs(C[:, 1]) <= z * self.tan_v)
+        idx = np.nonzero(inside)[0]
+        if len(idx) == 0:
+            return self._done(t0, [])
+        targets = P[idx]
+        origins = np.repeat(apex[None, :], len(idx), axis=0)
+        names, dist = self.ctx.world.raycast_batch(origins, targets - origins, p_["far"] * 2)
         to_target = np.linalg.norm(targets - origins, axis=1)
+        totals = np.bincount(owner, minlength=len(ids))
+        seen = np.zeros(len(ids))
+        skins = ["workpiece_%d" % wid for wid in ids]
+        for j, k in enumerate(idx):
+            o = owner[k]
+            # seen when the first thing the ray meets is the workpiece, or nothing before it
+            if names[j] == skins[o] or names[j] is None or dist[j] >= to_target[j] - 1e-3:
+                seen[o] += 1
         frame_inv = inverse(self.ctx.world.pose(frame)) if frame != "world" else None
         found = []
-        for wid, first, n_in, n_all in cands:
+        for o in np.nonzero(seen / np.maximum(totals, 1) >= p_["min_visible"])[0]:
+            wid = ids[o]
             info = wp.info(wid)
-            skin = info["entity"]
-            seen = 0
-            for k in range(first, first + n_in):
-                # seen when the first thing the ray meets is the workpiece, or nothing before it
-                if names[k] == skin or names[k] is None or dist[k] >= to_target[k] - 1e-3:
-                    seen += 1
-            fraction = seen / float(n_all)
-            if fraction < self.ctx.params["min_visible"]:
-                continue
-            pose = self.ctx.world.pose(skin)
+            pose = self.ctx.world.pose(info["entity"])
             if frame_inv is not None:
                 pose = compose(frame_inv, pose)
-            found.append((wid, info["type"], skin, pose, fraction))
+            found.append((wid, info["type"], info["entity"], pose, float(seen[o] / totals[o])))
+        return self._done(t0, found)
+
+    def _done(self, t0, found):
+        ms = (time.perf_counter() - t0) * 1000
+        self.last_ms = ms
+        self.max_ms = max(self.max_ms, ms)
+        self.sum_ms += ms
         return found
 
     def on_locate(self, req):
@@ -104,4 +123,5 @@ class VisionSystem(Device):
         self.now = info.sim_time
 
     def diagnostics(self):
-        return {"locate_calls": self.calls}
+        return {"locate_calls": self.calls, "locate_ms_last": "%.3f" % self.last_ms,
+                "locate_ms_mean": "%.3f" % (self.sum_ms / max(self.calls, 1)), "locate_ms_max": "%.3f" % self.max_ms}

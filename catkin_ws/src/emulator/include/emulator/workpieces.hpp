@@ -7,6 +7,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,8 @@ class WorkpieceManager {
   std::map<std::string, Pool> pools_;
   std::map<std::uint32_t, Workpiece> pieces_;
   std::map<EntityId, std::uint32_t> by_entity_;  // skins and active bodies
+  std::set<std::uint32_t> active_;               // dynamic or waiting: what update() looks at
+  void set_state(Workpiece& w, State s);
   std::uint32_t next_id_ = 1;
   bool removing_ = false;
   EntityId going_ = kNoEntity;  // an entity being removed: nothing freezes onto it

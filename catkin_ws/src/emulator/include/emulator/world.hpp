@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -108,7 +109,7 @@ class World {
   std::unique_ptr<RayMirror> rays_;
   std::unordered_map<EntityId, std::unique_ptr<Entity>> entities_;
   std::unordered_map<std::string, EntityId> by_name_;
-  std::vector<EntityId> order_;  // creation order, for deterministic iteration
+  std::set<EntityId> order_;  // ids grow, so this is creation order, for deterministic iteration
   std::vector<EntityId> moving_;
   std::vector<std::function<void(EntityId)>> remove_listeners_;
   std::vector<Region> regions_;

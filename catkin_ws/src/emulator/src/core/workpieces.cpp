@@ -93,6 +93,7 @@ std::uint32_t WorkpieceManager::create(const std::string& type_name, const Pose&
   by_entity_[w.skin] = w.id;
   events_.write("workpieces", "created", JsonFields().add("workpiece", long(w.id)).add("type", type_name).add("by", by));
   auto& ref = pieces_[w.id] = w;
+  active_.insert(w.id);
   // (4) the skin reports to the manager, which has the pool attach a body
   attach(ref);
   return ref.id;
@@ -103,7 +104,7 @@ void WorkpieceManager::attach(Workpiece& w) {
   // (5)-(6) the pool allocates a free body of the right type (more are made while under the cap)
   if (pool.free.empty()) {
     if (int(pool.all.size()) >= settings_.max_bodies) {
-      w.state = State::Waiting;
+      set_state(w, State::Waiting);
       return;  // it waits where it is; update() tries again when a body comes back
     }
     const WorkpieceType& t = types_.at(w.type);
@@ -145,7 +146,7 @@ void WorkpieceManager::attach(Workpiece& w) {
   w.skin = make_skin(w, pose, body, false);
   by_entity_[w.skin] = w.id;
   by_entity_[body] = w.id;
-  w.state = State::Dynamic;
+  set_state(w, State::Dynamic);
   w.still_for = 0;
   events_.write("workpieces", "dynamic", JsonFields().add("workpiece", long(w.id)).add("body", world_.get(body)->name()));
 }
@@ -182,7 +183,7 @@ void WorkpieceManager::freeze_onto(Workpiece& w, EntityId onto, const char* why)
   w.skin = make_skin(w, pose, onto, true);
   by_entity_[w.skin] = w.id;
   w.support = onto;
-  w.state = State::Frozen;
+  set_state(w, State::Frozen);
   events_.write("workpieces", "frozen", JsonFields().add("workpiece", long(w.id)).add("onto", onto ? world_.get(onto)->name() : "world")
                                             .add("why", why));
 }
@@ -216,6 +217,7 @@ void WorkpieceManager::destroy(std::uint32_t id, const std::string& reason) {
   if (f == pieces_.end()) throw std::invalid_argument("no workpiece " + std::to_string(id));
   Workpiece w = f->second;
   pieces_.erase(f);
+  active_.erase(id);
   by_entity_.erase(w.skin);
   if (world_.get(w.skin)) world_.remove(w.skin);
   if (w.body) {
@@ -228,8 +230,11 @@ void WorkpieceManager::destroy(std::uint32_t id, const std::string& reason) {
 }
 
 void WorkpieceManager::update(double dt) {
+  // Only what moves or waits is looked at: frozen workpieces cost nothing per frame.
+  const std::vector<std::uint32_t> active(active_.begin(), active_.end());
   if (settings_.freeze) {
-    for (auto& [id, w] : pieces_) {
+    for (std::uint32_t id : active) {
+      Workpiece& w = pieces_.at(id);
       if (w.state != State::Dynamic) continue;
       const bool still = !world_.is_awake(w.body) ||
                          (world_.linear_velocity(w.body).norm() < settings_.settle_speed &&
@@ -238,8 +243,10 @@ void WorkpieceManager::update(double dt) {
       if (w.still_for >= settings_.settle_time) freeze_onto(w, support_of(w), "settled");
     }
   }
-  for (auto& [id, w] : pieces_)
-    if (w.state == State::Waiting && !pools_[w.type].free.empty()) attach(w);
+  for (std::uint32_t id : active) {
+    auto f = pieces_.find(id);
+    if (f != pieces_.end() && f->second.state == State::Waiting && !pools_[f->second.type].free.empty()) attach(f->second);
+  }
 }
 
 bool WorkpieceManager::in_subtree(EntityId x, EntityId root) const {
@@ -252,15 +259,23 @@ void WorkpieceManager::on_remove(EntityId e) {
   if (removing_) return;
   removing_ = true;
   // A support goes: what was frozen onto it (or onto what rides on it) falls again.
+  // Only e's subtree is looked at, so removing one thing costs what it carries, not the plant.
   std::vector<std::uint32_t> orphans;
-  for (auto& [id, w] : pieces_) {
-    if (w.state != State::Frozen || w.skin == e) continue;
-    for (EntityId p = world_.get(w.skin) ? world_.get(w.skin)->parent : kNoEntity; p; p = world_.get(p)->parent)
-      if (p == e) {
-        orphans.push_back(id);
-        break;
-      }
+  std::vector<EntityId> stack;
+  if (const Entity* root = world_.get(e)) stack = root->children;
+  while (!stack.empty()) {
+    const EntityId d = stack.back();
+    stack.pop_back();
+    const Entity* ent = world_.get(d);
+    if (!ent) continue;
+    auto f = by_entity_.find(d);
+    if (f != by_entity_.end()) {
+      const Workpiece& w = pieces_.at(f->second);
+      if (w.state == State::Frozen && w.skin == d) orphans.push_back(w.id);
+    }
+    stack.insert(stack.end(), ent->children.begin(), ent->children.end());
   }
+  std::sort(orphans.begin(), orphans.end());
   going_ = e;
   for (auto id : orphans) unfreeze(id);
   going_ = kNoEntity;
@@ -271,6 +286,7 @@ void WorkpieceManager::on_remove(EntityId e) {
     removing_ = false;
     Workpiece w = pieces_.at(id);
     pieces_.erase(id);
+    active_.erase(id);
     by_entity_.erase(e);
     if (w.body) {
       by_entity_.erase(w.body);
@@ -282,6 +298,12 @@ void WorkpieceManager::on_remove(EntityId e) {
     return;
   }
   removing_ = false;
+}
+
+void WorkpieceManager::set_state(Workpiece& w, State s) {
+  w.state = s;
+  if (s == State::Frozen) active_.erase(w.id);
+  else active_.insert(w.id);
 }
 
 const WorkpieceManager::Workpiece* WorkpieceManager::get(std::uint32_t id) const {

@@ -265,7 +265,7 @@ EntityId World::add(const EntitySpec& spec_in) {
   Entity& ent = *e;
   if (ent.parent) entities_.at(ent.parent)->children.push_back(ent.id);
   by_name_[ent.spec.name] = ent.id;
-  order_.push_back(ent.id);
+  order_.insert(ent.id);
   if (!ent.static_chain) moving_.push_back(ent.id);  // ids only grow: stays sorted
   entities_[ent.id] = std::move(e);
   ++structure_version_;
@@ -406,7 +406,7 @@ void World::remove(EntityId id) {
   impl_->overlap.erase(id);
   rays_->remove(id);
   by_name_.erase(e.spec.name);
-  order_.erase(std::find(order_.begin(), order_.end(), id));
+  order_.erase(id);
   auto mv = std::lower_bound(moving_.begin(), moving_.end(), id);
   if (mv != moving_.end() && *mv == id) moving_.erase(mv);
   entities_.erase(id);
@@ -506,14 +506,22 @@ void World::set_active(EntityId id, bool active) {
   auto& dyn = impl_->dynamic_ids;
   auto it = std::lower_bound(dyn.begin(), dyn.end(), id);
   const bool listed = it != dyn.end() && *it == id;
+  // Out of service, its geoms leave the broad phase altogether: a disabled geom is still
+  // walked by ODE's space queries, and a pool of parked bodies made every query pay for it.
   if (active) {
-    for (dGeomID g : ph.geoms) dGeomEnable(g);
+    for (dGeomID g : ph.geoms) {
+      if (!dGeomGetSpace(g)) dSpaceAdd(impl_->dynamic, g);
+      dGeomEnable(g);
+    }
     dBodySetLinearVel(ph.body, 0, 0, 0);
     dBodySetAngularVel(ph.body, 0, 0, 0);
     dBodyEnable(ph.body);
     if (!listed) dyn.insert(it, id);
   } else {
-    for (dGeomID g : ph.geoms) dGeomDisable(g);
+    for (dGeomID g : ph.geoms) {
+      dGeomDisable(g);
+      if (dGeomGetSpace(g)) dSpaceRemove(impl_->dynamic, g);
+    }
     dBodyDisable(ph.body);
     if (listed) dyn.erase(it);
   }
