@@ -17,6 +17,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(conveyor_unit_tests ${conveyor_sources})
   target_link_libraries(conveyor_unit_tests pnf_line gtest_main)
 
+  file(GLOB agv_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/agv/test_*.cpp")
+  catkin_add_gtest(agv_unit_tests ${agv_sources})
+  target_link_libraries(agv_unit_tests agv_drive gtest_main)
+
   file(GLOB integration_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
   catkin_add_gtest(emulator_integration_tests ${integration_sources})
   target_link_libraries(emulator_integration_tests emulator_core emulator_python gtest_main)

@@ -16,6 +16,7 @@
   <depend>visualization_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>tf2_msgs</depend>
+  <depend>nav_msgs</depend>
   <depend>emulator_msgs</depend>
   <test_depend>rostest</test_depend>
 </package>

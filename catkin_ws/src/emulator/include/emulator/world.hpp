@@ -103,6 +103,7 @@ class World {
   void place_in_physics(Entity& e);
   Entity& mut(EntityId id);
   std::string name_of(EntityId id) const;
+  bool space_is_kinematic(const Entity& e) const;  // its geoms are in the kinematic space
 
   PhysicsSettings settings_;
   std::unique_ptr<Impl> impl_;

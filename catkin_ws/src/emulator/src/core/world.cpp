@@ -92,6 +92,9 @@ struct World::Impl {
   std::vector<std::shared_ptr<TriMesh>> meshes_kept;
   std::vector<EntityId> dynamic_ids;  // sorted by id, for a deterministic sync order
   std::set<EntityId> driven;          // kinematic entities with a velocity
+  // Kinematic entities that asked for contact events also meet static geometry (an AGV's
+  // bumper against a wall): once per frame, each against the static quadtree.
+  std::set<EntityId> kinematic_listeners;
   std::uint64_t frame = 0;            // the frame being stepped
   std::unordered_set<std::uint64_t> touching, touching_before;
   std::unordered_map<EntityId, std::set<EntityId>> overlap;
@@ -203,6 +206,10 @@ World::~World() {
   dWorldDestroy(impl_->world);
 }
 
+bool World::space_is_kinematic(const Entity& e) const {
+  return e.spec.body != BodyType::Dynamic && !(e.static_chain && !e.spec.sensor) && !e.spec.sensor;
+}
+
 std::string World::name_of(EntityId id) const {
   const Entity* e = get(id);
   return e ? e->name() : std::string();
@@ -278,6 +285,7 @@ EntityId World::add(const EntitySpec& spec_in) {
   else if (ent.spec.body == BodyType::Dynamic) { cat = kCatDynamic; collide = kCatAll; }
   else if (ent.static_chain) { cat = kCatStatic; collide = kCatDynamic; }
   else { cat = kCatKinematic; collide = kCatDynamic | kCatSensor; }
+  if (ent.spec.contact_events && space_is_kinematic(ent)) impl_->kinematic_listeners.insert(ent.id);
   if (ent.spec.contact_events) {
     cat |= kCatListen;
     if (!ent.spec.sensor) collide = kCatAll;  // sensors sense what moves, never static geometry
@@ -388,6 +396,7 @@ void World::remove(EntityId id) {
     impl_->phys.erase(f);
   }
   impl_->driven.erase(id);
+  impl_->kinematic_listeners.erase(id);
   auto& dyn = impl_->dynamic_ids;
   auto it = std::lower_bound(dyn.begin(), dyn.end(), id);
   if (it != dyn.end() && *it == id) dyn.erase(it);
@@ -587,6 +596,8 @@ void World::step(int substeps, std::uint64_t frame) {
   }
   // Kinematic entities and sensors among themselves: once per frame is what sensing needs.
   dSpaceCollide(impl_->kinematic, impl_.get(), &Impl::near);
+  for (EntityId id : impl_->kinematic_listeners)
+    for (dGeomID g : impl_->phys[id].geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
   // Bring entities in line with their bodies.
   auto sync = [&](EntityId id, Impl::Physics& ph) {
     Entity& e = *entities_.at(id);
@@ -658,6 +669,8 @@ void World::set_contact_events(EntityId id, bool on) {
   Entity& e = mut(id);
   if (e.spec.contact_events == on) return;
   e.spec.contact_events = on;
+  if (on && space_is_kinematic(e) && !e.spec.sensor) impl_->kinematic_listeners.insert(id);
+  if (!on) impl_->kinematic_listeners.erase(id);
   for (auto& tag : impl_->phys[id].tags) tag->cat = on ? (tag->cat | kCatListen) : (tag->cat & ~kCatListen);
   for (dGeomID g : impl_->phys[id].geoms) {
     auto* tag = static_cast<GeomTag*>(dGeomGetData(g));

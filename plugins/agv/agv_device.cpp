@@ -1,0 +1,310 @@
+// agv: the low level of an automated guided vehicle (the paper's section 5.2): a velocity
+// controller (/<name>/cmd_vel) and a localizer (/<name>/pose, /<name>/odom), with a bumper and
+// docking-area detection. Everything above it (planning, following, traffic) runs outside.
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/String.h>
+
+#include <cmath>
+#include <deque>
+#include <random>
+#include <set>
+
+#include "drive.hpp"
+#include "emulator/device.hpp"
+#include "emulator/ros_conversions.hpp"
+#include "emulator/world.hpp"
+
+namespace agv {
+namespace {
+
+using namespace emu;
+
+DriveLimits limits_of(const Params& p, const std::string& name) {
+  DriveLimits l;
+  const Vec3 s = p.get_vec3("max_speed"), a = p.get_vec3("max_accel");
+  if ((s.array() <= 0).any() || (a.array() <= 0).any())
+    throw ConfigError(p.where("max_speed").str() + ": device '" + name + "': max_speed and max_accel must be positive");
+  l.max_speed = {s.x(), s.y(), s.z()};
+  l.max_accel = {a.x(), a.y(), a.z()};
+  l.cmd_timeout = p.get_double("cmd_timeout");
+  const std::string drive = p.get_string("drive");
+  if (drive != "omni" && drive != "differential")
+    throw ConfigError(p.where("drive").str() + ": device '" + name + "': drive must be omni or differential, not '" + drive + "'");
+  l.differential = drive == "differential";
+  return l;
+}
+
+class Agv final : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const Params& p = ctx.params();
+    drive_ = std::make_unique<Drive>(limits_of(p, ctx.name()));
+    const Pose start = ctx.pose();
+    x_ = start.p.x();
+    y_ = start.p.y();
+    z_ = start.p.z();
+    yaw_ = start.rpy().z();
+    odom_ = {x_, y_, yaw_};
+    footprint_ = p.get_vec3("footprint");
+    behaviour_ = p.get_string("behaviour");
+    if (behaviour_ != "none" && behaviour_ != "circle" && behaviour_ != "wander")
+      throw ConfigError(p.where("behaviour").str() + ": device '" + ctx.name() + "': behaviour must be none, circle or wander");
+    for (const auto& n : p.get_strings("bumper_ignore")) ignore_.insert(n);
+    EntitySpec e;
+    e.name = ctx.name();
+    e.body = BodyType::Kinematic;
+    e.pose = pose();
+    // the body clears the floor by a centimetre: the bumper is for obstacles, not the floor
+    e.shapes.push_back(Shape::box(footprint_, Pose(Vec3(0, 0, footprint_.z() / 2 + 0.01), Quat::Identity())));
+    e.material.friction = 1.0;  // the non-slip top plate
+    e.tags["color"] = p.get_string("color");
+    e.tags["agv"] = "true";
+    body_ = ctx.world().add(e);
+    ctx.listen_contacts(body_);
+    pose_period_ = 1.0 / p.get_double("pose_rate");
+    if (p.get_bool("noise")) noise_ = true;
+    if (ros::NodeHandle* nh = ctx.ros(); nh && p.get_bool("ros")) {
+      cmd_sub_ = nh->subscribe<geometry_msgs::Twist>("cmd_vel", 10, [this](const geometry_msgs::Twist::ConstPtr& m) { on_cmd(*m); });
+      pose_pub_ = nh->advertise<geometry_msgs::PoseStamped>("pose", 10);
+      odom_pub_ = nh->advertise<nav_msgs::Odometry>("odom", 10);
+      bumper_pub_ = nh->advertise<std_msgs::Bool>("bumper", 1, true);
+      docked_pub_ = nh->advertise<std_msgs::String>("docked", 1, true);
+      publish_bumper();
+      publish_docked();
+    }
+  }
+
+  void pre_step(const StepInfo& info) override {
+    now_ = info.sim_time;
+    if (behaviour_ != "none") behave(info);
+    if (!touching_.empty()) drive_->halt();  // a pressed bumper holds the drive: nothing moves it
+    const double ox = x_, oy = y_, oyaw = yaw_;
+    drive_->step(now_, info.dt, x_, y_, yaw_);
+    if (drive_->timed_out() && !timed_out_logged_ && had_command_) {
+      ctx_->event("cmd_timeout", JsonFields().add("after", drive_->limits().cmd_timeout));
+      timed_out_logged_ = true;
+    }
+    if (x_ != ox || y_ != oy || yaw_ != oyaw) {
+      ctx_->world().set_local_pose(body_, pose());
+      integrate_odometry(info.dt);
+    }
+  }
+
+  void on_contact(const ContactEvent& e) override {
+    if (bumper_ignores(e.other, e.other_name)) return;
+    if (e.kind == ContactEvent::Kind::Begin) {
+      if (touching_.insert(e.other_name).second && touching_.size() == 1) {
+        drive_->halt();
+        ctx_->event("bumper", JsonFields().add("value", true).add("with", e.other_name));
+        publish_bumper();
+      }
+    } else if (touching_.erase(e.other_name) && touching_.empty()) {
+      ctx_->event("bumper", JsonFields().add("value", false).add("with", e.other_name));
+      publish_bumper();
+    }
+  }
+
+  void post_step(const StepInfo& info) override {
+    update_docked();
+    if (!pose_pub_ || info.sim_time + 1e-9 < next_pose_) return;
+    next_pose_ = info.sim_time + pose_period_;
+    publish_pose(info.sim_time);
+  }
+
+  void reset() override {
+    const Pose start = ctx_->pose();
+    x_ = start.p.x();
+    y_ = start.p.y();
+    yaw_ = start.rpy().z();
+    drive_->halt();
+  }
+
+  void diagnostics(DiagnosticValues& out) const override {
+    const auto& v = drive_->velocity();
+    out.emplace_back("vx", std::to_string(v.vx));
+    out.emplace_back("wz", std::to_string(v.wz));
+    out.emplace_back("bumper", touching_.empty() ? "false" : "true");
+    out.emplace_back("docked", docked_);
+    if (!last_error_.empty()) out.emplace_back("last_error", last_error_);
+  }
+
+ private:
+  Pose pose() const {
+    return Pose(Vec3(x_, y_, z_), Quat(Eigen::AngleAxisd(yaw_, Vec3::UnitZ())));
+  }
+
+  void on_cmd(const geometry_msgs::Twist& m) {
+    bool clamped = false;
+    const std::string err = drive_->command({m.linear.x, m.linear.y, m.angular.z}, now_, clamped);
+    had_command_ = true;
+    timed_out_logged_ = false;
+    if (!err.empty()) {
+      last_error_ = err;
+      ctx_->event("bad_command", JsonFields().add("error", err));
+      return;
+    }
+    if (clamped && !clamped_logged_) {
+      ctx_->event("clamped", JsonFields().add("vx", m.linear.x).add("vy", m.linear.y).add("wz", m.angular.z));
+      clamped_logged_ = true;  // once, not at the command rate
+    }
+    if (!clamped) clamped_logged_ = false;
+  }
+
+  bool bumper_ignores(EntityId other, const std::string& name) const {
+    if (ignore_.count(name)) return true;
+    const World& w = ctx_->world();
+    for (const Entity* e = w.get(other); e; e = e->parent ? w.get(e->parent) : nullptr)
+      if (e->id == body_) return true;  // its own load
+    const Entity* o = w.get(other);
+    return o && (o->spec.tags.count("workpiece_type") || o->name().rfind("body_pool/", 0) == 0);
+  }
+
+  // Internally controlled AGVs (the paper's section 6.3): no ROS traffic per AGV.
+  void behave(const StepInfo& info) {
+    const double v = ctx_->params().get_double("behaviour_speed");
+    bool clamped;
+    if (behaviour_ == "circle") {
+      drive_->command({v, 0, v / 2.0}, now_, clamped);  // a 2 m radius
+      return;
+    }
+    if (now_ >= next_turn_) {
+      std::uniform_real_distribution<double> u(-1, 1);
+      wander_wz_ = u(ctx_->rng()) * v;
+      next_turn_ = now_ + 2.0 + 2.0 * (u(ctx_->rng()) + 1);
+    }
+    drive_->command({v, 0, wander_wz_}, now_, clamped);
+    (void)info;
+  }
+
+  void integrate_odometry(double dt) {
+    // Wheel odometry: what the drive believes it did, with a scale error and a yaw bias.
+    const auto& v = drive_->velocity();
+    const double scale = 1 + (noise_ ? ctx_->params().get_double("odom_drift") : 0.0);
+    const double bias = noise_ ? ctx_->params().get_double("odom_yaw_bias") : 0.0;
+    const double c = std::cos(odom_[2]), s = std::sin(odom_[2]);
+    odom_[0] += scale * (c * v.vx - s * v.vy) * dt;
+    odom_[1] += scale * (s * v.vx + c * v.vy) * dt;
+    odom_[2] = std::remainder(odom_[2] + (v.wz + bias) * dt, 2 * M_PI);
+  }
+
+  void publish_pose(double t) {
+    // The localizer: the true pose, or with noise and latency when the scene asks for them.
+    double px = x_, py = y_, pyaw = yaw_;
+    if (noise_) {
+      history_.push_back({t, x_, y_, yaw_});
+      const double latency = ctx_->params().get_double("latency");
+      while (history_.size() > 1 && history_[1][0] <= t - latency) history_.pop_front();
+      px = history_.front()[1];
+      py = history_.front()[2];
+      pyaw = history_.front()[3];
+      std::normal_distribution<double> n(0, 1);
+      px += n(ctx_->rng()) * ctx_->params().get_double("pos_sigma");
+      py += n(ctx_->rng()) * ctx_->params().get_double("pos_sigma");
+      pyaw += n(ctx_->rng()) * ctx_->params().get_double("yaw_sigma");
+    }
+    geometry_msgs::PoseStamped ps;
+    ps.header.stamp = ros::Time(t);
+    ps.header.frame_id = "world";
+    ps.pose = to_msg(Pose(Vec3(px, py, z_), Quat(Eigen::AngleAxisd(pyaw, Vec3::UnitZ()))));
+    pose_pub_.publish(ps);
+    nav_msgs::Odometry od;
+    od.header = ps.header;
+    od.header.frame_id = ctx_->name() + "/odom";
+    od.child_frame_id = ctx_->name();
+    od.pose.pose = to_msg(Pose(Vec3(odom_[0], odom_[1], z_), Quat(Eigen::AngleAxisd(odom_[2], Vec3::UnitZ()))));
+    const auto& v = drive_->velocity();
+    od.twist.twist.linear.x = v.vx;
+    od.twist.twist.linear.y = v.vy;
+    od.twist.twist.angular.z = v.wz;
+    odom_pub_.publish(od);
+  }
+
+  void update_docked() {
+    const auto& v = drive_->velocity();
+    std::string now;
+    if (std::abs(v.vx) + std::abs(v.vy) + std::abs(v.wz) < 1e-6) {
+      const double tol = ctx_->params().get_double("dock_tolerance");
+      const double ytol = ctx_->params().get_double("dock_yaw_tolerance");
+      for (const Region& r : ctx_->world().regions()) {
+        const Vec3 d = r.pose.inverse() * Vec3(x_, y_, r.pose.p.z());
+        if (std::abs(d.x()) > tol || std::abs(d.y()) > tol) continue;
+        const double dyaw = std::remainder(yaw_ - r.pose.rpy().z(), M_PI);  // either way round
+        if (std::abs(dyaw) <= ytol) {
+          now = r.name;
+          break;
+        }
+      }
+    }
+    if (now != docked_) {
+      docked_ = now;
+      ctx_->event("docked", JsonFields().add("region", docked_));
+      publish_docked();
+    }
+  }
+
+  void publish_bumper() {
+    if (!bumper_pub_) return;
+    std_msgs::Bool m;
+    m.data = !touching_.empty();
+    bumper_pub_.publish(m);
+  }
+  void publish_docked() {
+    if (!docked_pub_) return;
+    std_msgs::String m;
+    m.data = docked_;
+    docked_pub_.publish(m);
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  std::unique_ptr<Drive> drive_;
+  EntityId body_ = kNoEntity;
+  Vec3 footprint_;
+  double x_ = 0, y_ = 0, z_ = 0, yaw_ = 0, now_ = 0;
+  std::array<double, 3> odom_{};
+  std::string behaviour_;
+  double next_turn_ = 0, wander_wz_ = 0;
+  bool noise_ = false;
+  std::deque<std::array<double, 4>> history_;
+  double pose_period_ = 0.05, next_pose_ = 0;
+  std::set<std::string> touching_, ignore_;
+  std::string docked_, last_error_;
+  bool had_command_ = false, timed_out_logged_ = false, clamped_logged_ = false;
+  ros::Subscriber cmd_sub_;
+  ros::Publisher pose_pub_, odom_pub_, bumper_pub_, docked_pub_;
+};
+
+}  // namespace
+}  // namespace agv
+
+EMULATOR_REGISTER_DEVICES(registry) {
+  using emu::ParamType;
+  registry.add({"agv",
+                "AGV low level: /<name>/cmd_vel (Twist, watchdog), /<name>/pose, /<name>/odom, /<name>/bumper, /<name>/docked",
+                {
+                    {"footprint", ParamType::Vec3, "[0.9, 0.6, 0.3]", "length, width, height of the body (m); its top is the plate"},
+                    {"drive", ParamType::String, "omni", "omni (vx, vy, wz) or differential (vy is ignored)"},
+                    {"max_speed", ParamType::Vec3, "[1.0, 0.5, 1.0]", "limits of vx, vy (m/s) and wz (rad/s)"},
+                    {"max_accel", ParamType::Vec3, "[0.5, 0.5, 1.0]", "limits of their rates of change"},
+                    {"cmd_timeout", ParamType::Double, "0.5", "s without a cmd_vel: the drive stops"},
+                    {"pose_rate", ParamType::Double, "20", "Hz of /<name>/pose and /<name>/odom"},
+                    {"noise", ParamType::Bool, "false", "localization noise and latency, odometry drift (seeded)"},
+                    {"pos_sigma", ParamType::Double, "0.005", "m, localization noise (with noise)"},
+                    {"yaw_sigma", ParamType::Double, "0.003", "rad, localization noise (with noise)"},
+                    {"latency", ParamType::Double, "0.05", "s, localization latency (with noise)"},
+                    {"odom_drift", ParamType::Double, "0.01", "odometry scale error (with noise)"},
+                    {"odom_yaw_bias", ParamType::Double, "0.002", "rad/s odometry yaw drift (with noise)"},
+                    {"dock_tolerance", ParamType::Double, "0.05", "m from a region's centre that counts as docked"},
+                    {"dock_yaw_tolerance", ParamType::Double, "0.05", "rad from a region's axis (either way round)"},
+                    {"behaviour", ParamType::String, "none", "none, circle or wander: internal control, for fleets without ROS traffic"},
+                    {"behaviour_speed", ParamType::Double, "0.5", "m/s of the internal behaviour"},
+                    {"ros", ParamType::Bool, "true", "false: no ROS interfaces (internally controlled fleets)"},
+                    {"bumper_ignore", ParamType::StringList, "[]", "entities the bumper does not feel"},
+                    {"color", ParamType::String, "yellow", "for pictures"},
+                },
+                0, "", [] { return std::make_unique<agv::Agv>(); }});
+}
