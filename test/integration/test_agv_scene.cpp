@@ -1,45 +1,16 @@
 // The agv plugin from a scene, stepped headless: internal behaviour, the bumper, docking.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 
-#include "emulator/emulator.hpp"
-#include "emulator/plugin_loader.hpp"
+#include "plant.hpp"
 
 using namespace emu;
-namespace fs = std::filesystem;
 
 namespace {
-struct Floor {
-  DeviceRegistry reg;
-  std::unique_ptr<Emulator> emu;
-  fs::path dir;
-  explicit Floor(const std::string& devices_and_more) {
-    dir = fs::temp_directory_path() / ("emu_agv_" + std::to_string(::getpid()) + "_" + std::to_string(n()++));
-    fs::create_directories(dir);
-    std::ofstream(dir / "s.yaml") << "entities:\n  - {name: floor, shapes: [{box: [20, 20, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
-                                   << devices_and_more;
-    load_native_plugins(reg, {EMULATOR_PLUGIN_BUILD_DIR});
-    EmulatorOptions o;
-    o.out_dir = (dir / "out").string();
-    emu = std::make_unique<Emulator>(load_scene((dir / "s.yaml").string()), reg, o);
-    emu->configure();
-  }
-  ~Floor() {
-    emu.reset();
-    fs::remove_all(dir);
-  }
-  static int& n() { static int k = 0; return k; }
-  void run(double s) {
-    for (int i = 0; i < int(s * 100 + 0.5); ++i) emu->step();
-  }
-  Vec3 at(const std::string& e) { return emu->world().world_pose(emu->world().id_of(e)).p; }
-  std::string events() {
-    emu->events().flush();
-    std::ifstream f(dir / "out" / "events.jsonl");
-    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  }
+const std::string kFloor = "entities:\n  - {name: floor, shapes: [{box: [20, 20, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n";
+struct Floor : emu::testing::Plant {
+  explicit Floor(const std::string& more) : Plant(kFloor + more) {}
+  std::string events() { return events_text(); }
 };
 }  // namespace
 

@@ -2,42 +2,32 @@
 // carriers and hooks ride the trolleys, and scene errors name file, line, device and key.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 
-#include "emulator/emulator.hpp"
-#include "emulator/plugin_loader.hpp"
+#include "plant.hpp"
 
 using namespace emu;
-namespace fs = std::filesystem;
+
+using emu::testing::Plant;
 
 namespace {
-std::unique_ptr<Emulator> load(DeviceRegistry& reg, const std::string& file) {
-  load_native_plugins(reg, {EMULATOR_PLUGIN_BUILD_DIR});
-  auto emu = std::make_unique<Emulator>(load_scene(file), reg, EmulatorOptions());
-  emu->configure();
-  return emu;
-}
+// The error that configuring `yaml` gives, with the scene file's path written as s.yaml.
 std::string configure_error(const std::string& yaml) {
-  fs::path p = fs::temp_directory_path() / ("emu_pnf_" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << yaml;
-  DeviceRegistry reg;
-  std::string msg;
   try {
-    load(reg, p.string());
+    Plant p(yaml + "\n");
   } catch (const ConfigError& e) {
-    msg = e.what();
-    msg.replace(msg.find(p.string()), p.string().size(), "s.yaml");
+    std::string msg = e.what();
+    auto colon = msg.find(".yaml:");
+    auto slash = msg.rfind('/', colon);
+    if (colon != std::string::npos && slash != std::string::npos) msg.replace(0, colon + 5, "s.yaml");
+    return msg;
   }
-  fs::remove(p);
-  return msg;
+  return "";
 }
 }  // namespace
 
 TEST(ConveyorScene, TrolleysCarriersAndHooksRideTheTrack) {
-  DeviceRegistry reg;
-  auto emu = load(reg, EMULATOR_MODELS_DIR "/conveyor/pnf_two_trolleys.yaml");
-  World& w = emu->world();
+  Plant p(EMULATOR_MODELS_DIR "/conveyor/pnf_two_trolleys.yaml");
+  World& w = p.world();
   const Entity* t1 = w.find("pnf/t1");
   ASSERT_NE(t1, nullptr);
   ASSERT_NE(w.find("pnf/t1/carrier"), nullptr);
@@ -46,7 +36,7 @@ TEST(ConveyorScene, TrolleysCarriersAndHooksRideTheTrack) {
   // the corner is rounded: check it is on the loop's plane and moves along x first
   EXPECT_NEAR(w.world_pose(t1->id).p.z(), 3.0, 1e-9);
   Vec3 before = w.world_pose(t1->id).p;
-  for (int i = 0; i < 100; ++i) emu->step();  // 1 s at 0.5 m/s
+  p.run(1.0);  // 1 s at 0.5 m/s
   Vec3 after = w.world_pose(t1->id).p;
   EXPECT_NEAR((after - before).norm(), 0.5, 0.01);
   // the hook hangs 0.5 + 0.3 m below the trolley, and follows it

@@ -5,57 +5,16 @@
 #include <filesystem>
 #include <fstream>
 
-#include "emulator/emulator.hpp"
-#include "emulator/plugin_loader.hpp"
-#include "emulator/python_host.hpp"
+#include "plant.hpp"
 
 using namespace emu;
 namespace fs = std::filesystem;
 
-namespace {
-
-struct Plant {
-  DeviceRegistry registry;
-  std::unique_ptr<Emulator> emu;
-  fs::path out;
-
-  explicit Plant(const std::string& scene_file, std::vector<std::string> python_dirs = {}) {
-    load_native_plugins(registry, {EMULATOR_PLUGIN_BUILD_DIR});
-    PythonHost::instance().register_types(registry, PythonHost::device_dirs(python_dirs));
-    out = fs::temp_directory_path() / ("emu_int_" + std::to_string(::getpid()) + "_" + std::to_string(serial()++));
-    EmulatorOptions o;
-    o.out_dir = out.string();
-    emu = std::make_unique<Emulator>(load_scene(scene_file), registry, o);
-    emu->add_hooks(&PythonHost::instance());
-    emu->configure();
-  }
-  ~Plant() {
-    emu.reset();
-    fs::remove_all(out);
-  }
-  static int& serial() { static int s = 0; return s; }
-  std::vector<std::string> events() {
-    emu->events().flush();
-    std::ifstream f(out / "events.jsonl");
-    std::vector<std::string> v;
-    for (std::string l; std::getline(f, l);) v.push_back(l);
-    return v;
-  }
-  // Events of one frame, without the leading {"t":..,"frame":..
-  std::vector<std::string> events_of_frame(std::uint64_t frame) {
-    std::vector<std::string> v;
-    const std::string key = "\"frame\":" + std::to_string(frame) + ",";
-    for (const auto& l : events())
-      if (l.find(key) != std::string::npos) v.push_back(l.substr(l.find("\"device\"")));
-    return v;
-  }
-};
-
-}  // namespace
+using emu::testing::Plant;
 
 TEST(Headless, ExampleSceneFrameByFrame) {
   Plant p(EMULATOR_MODELS_DIR "/example.yaml");
-  World& w = p.emu->world();
+  World& w = p.world();
   ASSERT_EQ(p.emu->device_count(), 3u);
 
   // Frame 1: the Python spawner makes its first box at its pose, 1 m up.

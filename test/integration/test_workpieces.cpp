@@ -2,102 +2,59 @@
 // 5.1.2), release in collision, no creep once settled, riding a turntable, the body pool.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 
-#include "emulator/emulator.hpp"
-#include "emulator/plugin_loader.hpp"
-#include "emulator/python_host.hpp"
+#include "plant.hpp"
 
 using namespace emu;
-namespace fs = std::filesystem;
 using State = WorkpieceManager::State;
 
+using Cell = emu::testing::Plant;
+
 namespace {
-
-struct Cell {
-  DeviceRegistry registry;
-  std::unique_ptr<Emulator> emu;
-  fs::path out;
-  explicit Cell(const std::string& scene) {
-    load_native_plugins(registry, {EMULATOR_PLUGIN_BUILD_DIR});
-    PythonHost::instance().register_types(registry, PythonHost::device_dirs({}));
-    out = fs::temp_directory_path() / ("emu_wp_" + std::to_string(::getpid()) + "_" + std::to_string(serial()++));
-    EmulatorOptions o;
-    o.out_dir = out.string();
-    emu = std::make_unique<Emulator>(load_scene(scene), registry, o);
-    emu->add_hooks(&PythonHost::instance());
-    emu->configure();
-  }
-  ~Cell() {
-    emu.reset();
-    fs::remove_all(out);
-  }
-  static int& serial() { static int s = 0; return s; }
-  World& w() { return emu->world(); }
-  WorkpieceManager& wp() { return emu->workpieces(); }
-  void run(double seconds) {
-    for (int i = 0; i < int(seconds * 100 + 0.5); ++i) emu->step();
-  }
-  std::vector<std::string> workpiece_events() {
-    emu->events().flush();
-    std::ifstream f(out / "events.jsonl");
-    std::vector<std::string> v;
-    for (std::string l; std::getline(f, l);)
-      if (l.find("\"device\":\"workpieces\"") != std::string::npos) {
-        auto e = l.find("\"event\":");
-        v.push_back(l.substr(e + 9, l.find('"', e + 9) - e - 9));
-      }
-    return v;
-  }
-};
-
+// A scene with the demonstrator's workpiece types and more (YAML text).
 std::string scene_file(const std::string& text) {
-  fs::path p = fs::temp_directory_path() / ("emu_wps_" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << "include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\n" << text;
-  return p.string();
+  return "include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\n" + text;
 }
-
 }  // namespace
 
 TEST(Workpieces, TheElevenStepsOfANewWorkpiece) {
   Cell c(EMULATOR_MODELS_DIR "/cells/cnc_cell.yaml");
   const Pose outlet(Vec3(0.35, 0, 0.85), Quat::Identity());
-  const size_t bodies_before = c.wp().bodies("bracket");
+  const size_t bodies_before = c.workpieces().bodies("bracket");
   // (1)-(2) an order reaches the producer, which has the manager create a skin
-  const std::uint32_t id = c.wp().create("bracket", outlet, "test");
-  const auto* w = c.wp().get(id);
+  const std::uint32_t id = c.workpieces().create("bracket", outlet, "test");
+  const auto* w = c.workpieces().get(id);
   ASSERT_NE(w, nullptr);
   // (3) the skin exists, named and tagged
-  const Entity* skin = c.w().get(w->skin);
+  const Entity* skin = c.world().get(w->skin);
   ASSERT_NE(skin, nullptr);
   EXPECT_EQ(skin->name(), "workpiece_" + std::to_string(id));
   EXPECT_EQ(skin->spec.tags.at("workpiece_type"), "bracket");
   // (4)-(6) it reported to the manager; the pool allocated a free body of its type
   EXPECT_EQ(w->state, State::Dynamic);
   ASSERT_NE(w->body, kNoEntity);
-  EXPECT_EQ(c.w().get(w->body)->name(), "body_pool/bracket/1");
-  EXPECT_EQ(c.wp().bodies("bracket"), bodies_before);  // from the pool, none made
+  EXPECT_EQ(c.world().get(w->body)->name(), "body_pool/bracket/1");
+  EXPECT_EQ(c.workpieces().bodies("bracket"), bodies_before);  // from the pool, none made
   // (7)-(9) the body took the skin's pose; (10) the skin is parented to the body
-  EXPECT_NEAR((c.w().world_pose(w->body).p - outlet.p).norm(), 0, 1e-9);
+  EXPECT_NEAR((c.world().world_pose(w->body).p - outlet.p).norm(), 0, 1e-9);
   EXPECT_EQ(skin->parent, w->body);
-  EXPECT_NEAR((c.w().world_pose(w->skin).p - outlet.p).norm(), 0, 1e-9);
+  EXPECT_NEAR((c.world().world_pose(w->skin).p - outlet.p).norm(), 0, 1e-9);
   // (11) dynamics resume: it falls
-  EXPECT_TRUE(c.w().is_active(w->body));
+  EXPECT_TRUE(c.world().is_active(w->body));
   c.run(0.1);
-  EXPECT_LT(c.w().world_pose(c.wp().get(id)->skin).p.z(), 0.85 - 0.03);
+  EXPECT_LT(c.world().world_pose(c.workpieces().get(id)->skin).p.z(), 0.85 - 0.03);
   // then it lands in box_a, settles and freezes onto it; the body goes back to the pool
   c.run(3.0);
-  w = c.wp().get(id);
+  w = c.workpieces().get(id);
   EXPECT_EQ(w->state, State::Frozen);
-  EXPECT_EQ(c.w().get(w->support)->name(), "tt_1/box_a");
+  EXPECT_EQ(c.world().get(w->support)->name(), "tt_1/box_a");
   EXPECT_EQ(w->body, kNoEntity);
-  EXPECT_EQ(c.w().get(w->skin)->parent, w->support);
-  const Vec3 at = c.w().world_pose(w->skin).p;
+  EXPECT_EQ(c.world().get(w->skin)->parent, w->support);
+  const Vec3 at = c.world().world_pose(w->skin).p;
   EXPECT_NEAR(at.x(), 0.35, 0.15);
   EXPECT_LT(at.z(), 0.5 + 0.01 + 0.05);  // on the box floor (0.51), not in the air
-  EXPECT_FALSE(c.w().is_active(c.w().id_of("body_pool/bracket/1")));
-  EXPECT_EQ(c.workpiece_events(), (std::vector<std::string>{"created", "dynamic", "frozen"}));
+  EXPECT_FALSE(c.world().is_active(c.world().id_of("body_pool/bracket/1")));
+  EXPECT_EQ(c.event_names("workpieces"), (std::vector<std::string>{"created", "dynamic", "frozen"}));
 }
 
 TEST(Workpieces, ReleasedInCollisionFreezesAtOnceOntoWhatItTouches) {
@@ -113,17 +70,17 @@ entities:
     shapes: [{capsule: {radius: 0.005, length: 0.09}, pose: {rpy: [1.5707963, 0, 0]}}]  # ODE: capsules meet thin boxes reliably, cylinders do not
 )"));
   // a bracket hung with its plate across the hook
-  const std::uint32_t id = c.wp().create("bracket", Pose(Vec3(0.1, 0, 2 - 0.25 - 0.004), Quat::Identity()), "robot");
-  const auto* w = c.wp().get(id);
+  const std::uint32_t id = c.workpieces().create("bracket", Pose(Vec3(0.1, 0, 2 - 0.25 - 0.004), Quat::Identity()), "robot");
+  const auto* w = c.workpieces().get(id);
   EXPECT_EQ(w->state, State::Frozen);
-  EXPECT_EQ(c.w().get(w->support)->name(), "carrier/hook_1");
+  EXPECT_EQ(c.world().get(w->support)->name(), "carrier/hook_1");
   EXPECT_EQ(w->body, kNoEntity);
   // it rides with the carrier
-  const EntityId carrier = c.w().id_of("carrier");
-  c.w().set_local_pose(carrier, Pose(Vec3(1, 0, 2), Quat::Identity()));
+  const EntityId carrier = c.world().id_of("carrier");
+  c.world().set_local_pose(carrier, Pose(Vec3(1, 0, 2), Quat::Identity()));
   c.run(0.5);
-  EXPECT_NEAR(c.w().world_pose(w->skin).p.x(), 1.1, 1e-9);
-  EXPECT_EQ(c.workpiece_events(), (std::vector<std::string>{"created", "frozen"}));
+  EXPECT_NEAR(c.world().world_pose(w->skin).p.x(), 1.1, 1e-9);
+  EXPECT_EQ(c.event_names("workpieces"), (std::vector<std::string>{"created", "frozen"}));
 }
 
 TEST(Workpieces, SettledWorkpiecesDoNotCreep) {
@@ -135,57 +92,57 @@ entities:
     shapes: [{box: [1, 1, 0.02]}]
     friction: 0.8
 )"));
-  const std::uint32_t a = c.wp().create("plate", Pose(Vec3(0, 0, 0.56), Quat::Identity()), "test");
-  const std::uint32_t b = c.wp().create("bent_tube", Pose(Vec3(0.2, 0.2, 0.6), Quat::Identity()), "test");
+  const std::uint32_t a = c.workpieces().create("plate", Pose(Vec3(0, 0, 0.56), Quat::Identity()), "test");
+  const std::uint32_t b = c.workpieces().create("bent_tube", Pose(Vec3(0.2, 0.2, 0.6), Quat::Identity()), "test");
   c.run(3.0);
-  ASSERT_EQ(c.wp().get(a)->state, State::Frozen);
-  ASSERT_EQ(c.wp().get(b)->state, State::Frozen);
-  const Pose pa = c.w().world_pose(c.wp().get(a)->skin), pb = c.w().world_pose(c.wp().get(b)->skin);
+  ASSERT_EQ(c.workpieces().get(a)->state, State::Frozen);
+  ASSERT_EQ(c.workpieces().get(b)->state, State::Frozen);
+  const Pose pa = c.world().world_pose(c.workpieces().get(a)->skin), pb = c.world().world_pose(c.workpieces().get(b)->skin);
   c.run(60.0);
-  EXPECT_EQ(c.w().world_pose(c.wp().get(a)->skin).p, pa.p);  // exactly: frozen, not merely slow
-  EXPECT_EQ(c.w().world_pose(c.wp().get(a)->skin).q.coeffs(), pa.q.coeffs());
-  EXPECT_EQ(c.w().world_pose(c.wp().get(b)->skin).p, pb.p);
+  EXPECT_EQ(c.world().world_pose(c.workpieces().get(a)->skin).p, pa.p);  // exactly: frozen, not merely slow
+  EXPECT_EQ(c.world().world_pose(c.workpieces().get(a)->skin).q.coeffs(), pa.q.coeffs());
+  EXPECT_EQ(c.world().world_pose(c.workpieces().get(b)->skin).p, pb.p);
 }
 
 TEST(Workpieces, TheyTurnWithTheTurntable) {
   Cell c(EMULATOR_MODELS_DIR "/cells/cnc_cell.yaml");
   std::vector<std::uint32_t> ids;
   for (int i = 0; i < 3; ++i) {
-    ids.push_back(c.wp().create(i == 1 ? "bent_tube" : "bracket", Pose(Vec3(0.33 + 0.03 * i, 0.02 * i, 0.75 + 0.05 * i), Quat::Identity()), "test"));
+    ids.push_back(c.workpieces().create(i == 1 ? "bent_tube" : "bracket", Pose(Vec3(0.33 + 0.03 * i, 0.02 * i, 0.75 + 0.05 * i), Quat::Identity()), "test"));
     c.run(1.0);
   }
   c.run(2.0);
   for (auto id : ids) {
-    ASSERT_EQ(c.wp().get(id)->state, State::Frozen) << id;
-    EXPECT_GT(c.w().world_pose(c.wp().get(id)->skin).p.x(), 0.2);
+    ASSERT_EQ(c.workpieces().get(id)->state, State::Frozen) << id;
+    EXPECT_GT(c.world().world_pose(c.workpieces().get(id)->skin).p.x(), 0.2);
   }
   ASSERT_NE(c.emu->device("tt_1"), nullptr);
   // half a turn of the table (the device's /tt_1/rotate is ROS: the rostest drives that; here the
   // table entity is turned directly, which is all the workpieces can tell)
-  const EntityId table = c.w().id_of("tt_1");
+  const EntityId table = c.world().id_of("tt_1");
   for (int i = 0; i <= 314; ++i) {
-    c.w().set_local_pose(table, Pose(Vec3(0, 0, 0.5), Quat(Eigen::AngleAxisd(M_PI * i / 314.0, Vec3::UnitZ()))));
+    c.world().set_local_pose(table, Pose(Vec3(0, 0, 0.5), Quat(Eigen::AngleAxisd(M_PI * i / 314.0, Vec3::UnitZ()))));
     c.emu->step();
   }
   for (auto id : ids) {
-    const auto* w = c.wp().get(id);
+    const auto* w = c.workpieces().get(id);
     EXPECT_EQ(w->state, State::Frozen);
-    EXPECT_LT(c.w().world_pose(w->skin).p.x(), -0.2) << "workpiece " << id << " is in the robot-side box";
-    EXPECT_EQ(c.w().get(w->support)->name().rfind("tt_1/box_a", 0), 0u);  // on box_a, or on a workpiece in it
+    EXPECT_LT(c.world().world_pose(w->skin).p.x(), -0.2) << "workpiece " << id << " is in the robot-side box";
+    EXPECT_EQ(c.world().get(w->support)->name().rfind("tt_1/box_a", 0), 0u);  // on box_a, or on a workpiece in it
   }
 }
 
 TEST(Workpieces, PoolGrowsOnDemandAndBadInputIsRefused) {
   Cell c(scene_file("entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"));
-  for (int i = 0; i < 6; ++i) c.wp().create("plate", Pose(Vec3(0.1 * i, 0, 0.3), Quat::Identity()), "test");
-  EXPECT_EQ(c.wp().bodies("plate"), 6u);  // four in the pool, two more made
+  for (int i = 0; i < 6; ++i) c.workpieces().create("plate", Pose(Vec3(0.1 * i, 0, 0.3), Quat::Identity()), "test");
+  EXPECT_EQ(c.workpieces().bodies("plate"), 6u);  // four in the pool, two more made
   c.run(3.0);
-  EXPECT_EQ(c.wp().count(State::Frozen), 6u);
-  EXPECT_THROW(c.wp().create("gear", Pose(), "test"), std::invalid_argument);
-  EXPECT_THROW(c.wp().create("plate", Pose(Vec3(NAN, 0, 0), Quat::Identity()), "test"), std::invalid_argument);
+  EXPECT_EQ(c.workpieces().count(State::Frozen), 6u);
+  EXPECT_THROW(c.workpieces().create("gear", Pose(), "test"), std::invalid_argument);
+  EXPECT_THROW(c.workpieces().create("plate", Pose(Vec3(NAN, 0, 0), Quat::Identity()), "test"), std::invalid_argument);
   // the floor goes: what was frozen on it falls again
-  c.w().remove(c.w().id_of("floor"));
-  EXPECT_EQ(c.wp().count(State::Dynamic), 6u);
+  c.world().remove(c.world().id_of("floor"));
+  EXPECT_EQ(c.workpieces().count(State::Dynamic), 6u);
   c.run(0.5);
-  EXPECT_LT(c.w().world_pose(c.wp().get(c.wp().ids()[0])->skin).p.z(), -0.5);
+  EXPECT_LT(c.world().world_pose(c.workpieces().get(c.workpieces().ids()[0])->skin).p.z(), -0.5);
 }

@@ -60,6 +60,22 @@ set_target_properties(emulator_node PROPERTIES OUTPUT_NAME emulator)
 target_link_libraries(emulator_node emulator_ros emulator_python)
 
 # --- device plugins: one folder per device family under plugins/ ------------------------------
+# emulator_plugin(NAME n SOURCES a.cpp ... [LINK libs]): a MODULE library in the plugin folder.
+function(emulator_plugin)
+  cmake_parse_arguments(P "" "NAME" "SOURCES;LINK" ${ARGN})
+  add_library(${P_NAME} MODULE ${P_SOURCES})
+  target_link_libraries(${P_NAME} ${P_LINK} emulator_core ${catkin_LIBRARIES})
+  add_dependencies(${P_NAME} ${catkin_EXPORTED_TARGETS})
+  set_target_properties(${P_NAME} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${EMULATOR_PLUGIN_DIR}")
+endfunction()
+# emulator_plugin_logic(NAME n SOURCES ...): the ROS-free part of a plugin, for its unit tests.
+function(emulator_plugin_logic)
+  cmake_parse_arguments(P "" "NAME" "SOURCES" ${ARGN})
+  add_library(${P_NAME} STATIC ${P_SOURCES})
+  target_include_directories(${P_NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${P_NAME} PUBLIC emulator_core)
+  set_target_properties(${P_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
 file(GLOB EMULATOR_PLUGIN_FOLDERS CONFIGURE_DEPENDS "${EMULATOR_REPO_ROOT}/plugins/*/CMakeLists.txt")
 foreach(plugin_cmake ${EMULATOR_PLUGIN_FOLDERS})
   get_filename_component(plugin_dir "${plugin_cmake}" DIRECTORY)

@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""rostest: the AGV's velocity controller and localizer as a controller sees them."""
+import math
+import time
+import unittest
+
+import rospy
+import rostest
+from emulator_msgs.msg import Event
+from geometry_msgs.msg import PoseStamped, Twist, Vector3
+from nav_msgs.msg import Odometry
+from std_msgs.msg import String
+
+from ros_helpers import Collector, wait_events
+
+
+def yaw_of(q):
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+class AgvLowLevel(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("agv_test")
+        cls.pose = Collector("/agv_1/pose", PoseStamped)
+        cls.odom = Collector("/agv_1/odom", Odometry)
+        cls.docked = Collector("/agv_1/docked", String)
+        cls.events = Collector("/emulator/events", Event)
+        cls.cmd = rospy.Publisher("/agv_1/cmd_vel", Twist, queue_size=10)
+        assert cls.pose.wait_for(lambda m: len(m) > 2, 30)
+        deadline = time.time() + 10
+        while cls.cmd.get_num_connections() == 0 and time.time() < deadline:
+            time.sleep(0.05)
+
+    def drive(self, vx, vy, wz, seconds, rate=20):
+        for _ in range(int(seconds * rate)):
+            self.cmd.publish(Twist(linear=Vector3(vx, vy, 0), angular=Vector3(0, 0, wz)))
+            time.sleep(1.0 / rate)
+
+    def test_1_docked_at_start_then_drives_within_limits_and_stops_on_timeout(self):
+        self.assertTrue(self.docked.wait_for(lambda m: m and m[-1].data == "buffer_1", 10), [m.data for m in self.docked.msgs])
+        self.drive(5.0, 0, 0, 3.0)  # beyond the 1 m/s limit: clamped
+        speeds = [m.twist.twist.linear.x for m in self.odom.msgs[-20:]]
+        self.assertLessEqual(max(speeds), 1.0 + 1e-9)
+        self.assertTrue(wait_events(self.events, lambda ev: any(d == "agv_1" and e == "clamped" for d, e, _ in ev), 5))
+        self.assertEqual(self.docked.msgs[-1].data, "")  # moving: not docked
+        # commands stop: the watchdog stops it within its timeout plus the ramp (1 m/s at 0.5 m/s^2)
+        self.assertTrue(self.odom.wait_for(lambda m: abs(m[-1].twist.twist.linear.x) < 1e-9, 10))
+        self.assertTrue(wait_events(self.events, lambda ev: any(d == "agv_1" and e == "cmd_timeout" for d, e, _ in ev), 5))
+        x1 = self.pose.msgs[-1].pose.position.x
+        time.sleep(0.5)
+        self.assertAlmostEqual(self.pose.msgs[-1].pose.position.x, x1, places=9)  # it stands
+
+    def test_2_nan_is_rejected_and_it_stops(self):
+        self.drive(0.3, 0, 0, 1.0)
+        self.assertGreater(abs(self.odom.msgs[-1].twist.twist.linear.x), 0.1)
+        self.cmd.publish(Twist(linear=Vector3(float("nan"), 0, 0)))
+        self.assertTrue(wait_events(self.events, lambda ev: any(d == "agv_1" and e == "bad_command" and "NaN" in f["error"]
+                                                                for d, e, f in ev), 5))
+        self.assertTrue(self.odom.wait_for(lambda m: abs(m[-1].twist.twist.linear.x) < 1e-9, 5))
+        # and the emulator runs on: good commands still move it
+        self.drive(0.0, 0, 0.5, 1.0)
+        self.assertGreater(abs(self.odom.msgs[-1].twist.twist.angular.z), 0.1)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("emulator", "agv_low_level", AgvLowLevel)
