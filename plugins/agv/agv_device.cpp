@@ -67,6 +67,12 @@ class Agv final : public Device {
     body_ = ctx.world().add(e);
     ctx.listen_contacts(body_);
     pose_period_ = 1.0 / p.get_double("pose_rate");
+    // read once: parameters are looked up by name, which a frame of 10,000 AGVs notices
+    behaviour_speed_ = p.get_double("behaviour_speed");
+    dock_tol_ = p.get_double("dock_tolerance");
+    dock_ytol_ = p.get_double("dock_yaw_tolerance");
+    drift_ = p.get_double("odom_drift");
+    yaw_bias_ = p.get_double("odom_yaw_bias");
     if (p.get_bool("noise")) noise_ = true;
     if (ros::NodeHandle* nh = ctx.ros(); nh && p.get_bool("ros")) {
       cmd_sub_ = nh->subscribe<geometry_msgs::Twist>("cmd_vel", 10, [this](const geometry_msgs::Twist::ConstPtr& m) { on_cmd(*m); });
@@ -166,7 +172,7 @@ class Agv final : public Device {
 
   // Internally controlled AGVs (the paper's section 6.3): no ROS traffic per AGV.
   void behave(const StepInfo& info) {
-    const double v = ctx_->params().get_double("behaviour_speed");
+    const double v = behaviour_speed_;
     bool clamped;
     if (behaviour_ == "circle") {
       drive_->command({v, 0, v / 2.0}, now_, clamped);  // a 2 m radius
@@ -184,8 +190,8 @@ class Agv final : public Device {
   void integrate_odometry(double dt) {
     // Wheel odometry: what the drive believes it did, with a scale error and a yaw bias.
     const auto& v = drive_->velocity();
-    const double scale = 1 + (noise_ ? ctx_->params().get_double("odom_drift") : 0.0);
-    const double bias = noise_ ? ctx_->params().get_double("odom_yaw_bias") : 0.0;
+    const double scale = 1 + (noise_ ? drift_ : 0.0);
+    const double bias = noise_ ? yaw_bias_ : 0.0;
     const double c = std::cos(odom_[2]), s = std::sin(odom_[2]);
     odom_[0] += scale * (c * v.vx - s * v.vy) * dt;
     odom_[1] += scale * (s * v.vx + c * v.vy) * dt;
@@ -228,8 +234,7 @@ class Agv final : public Device {
     const auto& v = drive_->velocity();
     std::string now;
     if (std::abs(v.vx) + std::abs(v.vy) + std::abs(v.wz) < 1e-6) {
-      const double tol = ctx_->params().get_double("dock_tolerance");
-      const double ytol = ctx_->params().get_double("dock_yaw_tolerance");
+      const double tol = dock_tol_, ytol = dock_ytol_;
       for (const Region& r : ctx_->world().regions()) {
         const Vec3 d = r.pose.inverse() * Vec3(x_, y_, r.pose.p.z());
         if (std::abs(d.x()) > tol || std::abs(d.y()) > tol) continue;
@@ -269,6 +274,7 @@ class Agv final : public Device {
   std::string behaviour_;
   double next_turn_ = 0, wander_wz_ = 0;
   bool noise_ = false;
+  double behaviour_speed_ = 0.5, dock_tol_ = 0.05, dock_ytol_ = 0.05, drift_ = 0, yaw_bias_ = 0;
   std::deque<std::array<double, 4>> history_;
   double pose_period_ = 0.05, next_pose_ = 0;
   std::set<std::string> touching_, ignore_;
