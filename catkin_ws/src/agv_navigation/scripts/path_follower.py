@@ -1,0 +1,138 @@
+#!/usr/bin/python3
+"""path_follower: drives one AGV along planned paths and docks it, through the AGV's own
+interfaces only (/<agv>/pose in, /<agv>/cmd_vel out), like the AGV controller of a real plant.
+
+  rosrun agv_navigation path_follower.py _agv:=agv_1 [_length:=0.9 _width:=0.6 _speed:=0.6]
+
+Serves ~go (emulator_msgs/GoTo): plans with /planner/plan from where the AGV is to a region (or
+a pose), follows the path (pure pursuit on position, the path's heading for yaw: an omni
+drive), then docks on the goal within `~tolerance`, and replies when the AGV reports itself
+docked there (or why it could not).
+"""
+import math
+import threading
+
+import rospy
+from emulator_msgs.srv import GoTo, GoToResponse, PlanPath, PlanPathRequest
+from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
+from std_msgs.msg import Bool, String
+
+
+def yaw_of(q):
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+def wrap(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def clamp(v, m):
+    return max(-m, min(m, v))
+
+
+class Follower:
+    def __init__(self):
+        self.agv = rospy.get_param("~agv")
+        self.length = rospy.get_param("~length", 0.9)
+        self.width = rospy.get_param("~width", 0.6)
+        self.speed = rospy.get_param("~speed", 0.6)
+        self.lookahead = rospy.get_param("~lookahead", 0.5)
+        self.tolerance = rospy.get_param("~tolerance", 0.01)
+        self.yaw_tolerance = rospy.get_param("~yaw_tolerance", 0.01)
+        self.rate_hz = rospy.get_param("~rate", 20.0)
+        self.pose = None
+        self.docked = ""
+        self.bumper = False
+        self.lock = threading.Lock()
+        self.cmd = rospy.Publisher("/%s/cmd_vel" % self.agv, Twist, queue_size=1)
+        rospy.Subscriber("/%s/pose" % self.agv, PoseStamped, self.on_pose, queue_size=1)
+        rospy.Subscriber("/%s/docked" % self.agv, String, lambda m: setattr(self, "docked", m.data))
+        rospy.Subscriber("/%s/bumper" % self.agv, Bool, lambda m: setattr(self, "bumper", m.data))
+        rospy.wait_for_service("/planner/plan")
+        self.plan = rospy.ServiceProxy("/planner/plan", PlanPath, persistent=False)
+        rospy.Service("~go", GoTo, self.on_go)
+
+    def on_pose(self, m):
+        self.pose = (m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation))
+
+    def send(self, vx, vy, wz):
+        self.cmd.publish(Twist(linear=Vector3(vx, vy, 0), angular=Vector3(0, 0, wz)))
+
+    def on_go(self, req):
+        with self.lock:  # one trip at a time
+            t0 = rospy.get_time()
+            ok, msg = self.go(req)
+            self.send(0, 0, 0)
+            return GoToResponse(success=ok, message=msg, duration=rospy.get_time() - t0)
+
+    def go(self, req):
+        while self.pose is None and not rospy.is_shutdown():
+            rospy.sleep(0.05)
+        x, y, yaw = self.pose
+        pr = PlanPathRequest(start=Pose2D(x, y, yaw), goal=req.goal, goal_region=req.region, length=self.length,
+                             width=self.width, differential=False, time_limit=2.0)
+        plan = self.plan(pr)
+        if not plan.success:
+            return False, "no plan: " + plan.message
+        path = [(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation)) for p in plan.path.poses]
+        goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
+        rate = rospy.Rate(self.rate_hz)
+        progress = 0
+        deadline = rospy.get_time() + 30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)
+        # follow
+        while not rospy.is_shutdown():
+            if self.bumper:
+                return False, "the bumper was pressed"
+            if rospy.get_time() > deadline:
+                return False, "timed out following the path"
+            x, y, yaw = self.pose
+            while progress + 1 < len(path) and math.hypot(path[progress + 1][0] - x, path[progress + 1][1] - y) <= \
+                    math.hypot(path[progress][0] - x, path[progress][1] - y):
+                progress += 1
+            if math.hypot(goal[0] - x, goal[1] - y) < 0.15:
+                break
+            target = progress
+            while target + 1 < len(path) and math.hypot(path[target][0] - x, path[target][1] - y) < self.lookahead:
+                target += 1
+            tx, ty, tyaw = path[target]
+            dx, dy = tx - x, ty - y
+            d = math.hypot(dx, dy) or 1e-9
+            v = min(self.speed, 1.5 * math.hypot(goal[0] - x, goal[1] - y) + 0.1)
+            c, s = math.cos(yaw), math.sin(yaw)
+            vx, vy = (c * dx + s * dy) / d * v, (-s * dx + c * dy) / d * v  # in the AGV frame
+            self.send(vx, vy, clamp(1.5 * wrap(tyaw - yaw), 1.0))
+            rate.sleep()
+        # dock: close the remaining error in position and yaw
+        settled = 0
+        while not rospy.is_shutdown():
+            if self.bumper:
+                return False, "the bumper was pressed while docking"
+            if rospy.get_time() > deadline:
+                return False, "timed out docking"
+            x, y, yaw = self.pose
+            ex, ey, eyaw = goal[0] - x, goal[1] - y, wrap(goal[2] - yaw)
+            if math.hypot(ex, ey) < self.tolerance and abs(eyaw) < self.yaw_tolerance:
+                self.send(0, 0, 0)
+                settled += 1
+                if settled > self.rate_hz * 0.5:
+                    break
+            else:
+                settled = 0
+                c, s = math.cos(yaw), math.sin(yaw)
+                self.send(clamp(1.2 * (c * ex + s * ey), 0.2), clamp(1.2 * (-s * ex + c * ey), 0.2), clamp(1.5 * eyaw, 0.5))
+            rate.sleep()
+        # the AGV itself says where it is docked
+        end = rospy.get_time() + 3
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            if req.region and self.docked == req.region:
+                return True, "docked in %s" % req.region
+            if not req.region and math.hypot(goal[0] - self.pose[0], goal[1] - self.pose[1]) < self.tolerance * 2:
+                return True, "at the goal"
+            rospy.sleep(0.05)
+        return False, "stopped at the goal but the AGV reports docked=%r" % self.docked
+
+
+if __name__ == "__main__":
+    rospy.init_node("path_follower")
+    Follower()
+    rospy.spin()

@@ -1,0 +1,23 @@
+// The floor as the planner sees it: an occupancy grid and an AGV footprint checked against it.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace agvnav {
+
+struct FloorGrid {
+  double origin_x = 0, origin_y = 0, resolution = 0.05;
+  int width = 0, height = 0;
+  std::vector<std::int8_t> cells;  // 0 free, 100 occupied, -1 unknown (treated as occupied)
+
+  bool occupied(double x, double y) const;
+  // The footprint (length x width, centred, inflated by `margin` on every side) at (x, y, yaw)
+  // touches nothing: its outline and inside are sampled every cell.
+  bool footprint_free(double x, double y, double yaw, double length, double width, double margin) const;
+  double min_x() const { return origin_x; }
+  double min_y() const { return origin_y; }
+  double max_x() const { return origin_x + width * resolution; }
+  double max_y() const { return origin_y + height * resolution; }
+};
+
+}  // namespace agvnav

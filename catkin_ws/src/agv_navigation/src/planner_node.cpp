@@ -1,0 +1,119 @@
+// planner: serves ~plan (emulator_msgs/PlanPath) over the plant's floor map (/floor_map,
+// /floor_regions). Knows nothing of the emulator: a map server on a real plant offers the same.
+#include <emulator_msgs/PlanPath.h>
+#include <emulator_msgs/RegionArray.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include "planner.hpp"
+
+namespace {
+
+agvnav::FloorGrid g_grid;
+bool g_have_map = false;
+emulator_msgs::RegionArray g_regions;
+std::mutex g_mutex;
+
+double yaw_of(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
+}
+
+bool serve(emulator_msgs::PlanPath::Request& req, emulator_msgs::PlanPath::Response& res) {
+  // A request may come before the latched map has arrived (nodes start in any order): wait a little.
+  for (int i = 0; i < 100; ++i) {
+    {
+      std::lock_guard<std::mutex> lk(g_mutex);
+      if (g_have_map) break;
+    }
+    ros::WallDuration(0.1).sleep();
+  }
+  std::lock_guard<std::mutex> lk(g_mutex);
+  if (!g_have_map) {
+    res.success = false;
+    res.message = "no floor map yet (is /floor_map published?)";
+    return true;
+  }
+  agvnav::PlanRequest r;
+  r.start = {req.start.x, req.start.y, req.start.theta};
+  r.goal = {req.goal.x, req.goal.y, req.goal.theta};
+  if (!req.goal_region.empty()) {
+    bool found = false;
+    for (const auto& reg : g_regions.regions)
+      if (reg.name == req.goal_region) {
+        r.goal = {reg.pose.position.x, reg.pose.position.y, yaw_of(reg.pose.orientation)};
+        found = true;
+      }
+    if (!found) {
+      res.success = false;
+      res.message = "no region '" + req.goal_region + "' on /floor_regions";
+      return true;
+    }
+  }
+  for (double v : {r.start.x, r.start.y, r.start.yaw, r.goal.x, r.goal.y, r.goal.yaw, req.length, req.width})
+    if (!std::isfinite(v)) {
+      res.success = false;
+      res.message = "NaN or infinite value in the request";
+      return true;
+    }
+  if (req.length > 0) r.length = req.length;
+  if (req.width > 0) r.width = req.width;
+  r.differential = req.differential;
+  if (req.time_limit > 0) r.time_limit = req.time_limit;
+  ros::param::param("~margin", r.margin, 0.05);
+  ros::param::param("~turning_radius", r.turning_radius, 0.5);
+  const auto t0 = std::chrono::steady_clock::now();
+  agvnav::PlanResult out = agvnav::plan(g_grid, r);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  res.success = out.ok;
+  res.message = out.message + " (" + std::to_string(int(ms)) + " ms)";
+  res.goal.x = r.goal.x;
+  res.goal.y = r.goal.y;
+  res.goal.theta = r.goal.yaw;
+  res.path.header.frame_id = "world";
+  res.path.header.stamp = ros::Time::now();
+  for (const auto& p : out.poses) {
+    geometry_msgs::PoseStamped ps;
+    ps.header = res.path.header;
+    ps.pose.position.x = p.x;
+    ps.pose.position.y = p.y;
+    ps.pose.orientation.z = std::sin(p.yaw / 2);
+    ps.pose.orientation.w = std::cos(p.yaw / 2);
+    res.path.poses.push_back(ps);
+  }
+  return true;
+}
+
+void on_map(const nav_msgs::OccupancyGrid::ConstPtr& m) {
+  std::lock_guard<std::mutex> lk(g_mutex);
+  g_grid.origin_x = m->info.origin.position.x;
+  g_grid.origin_y = m->info.origin.position.y;
+  g_grid.resolution = m->info.resolution;
+  g_grid.width = int(m->info.width);
+  g_grid.height = int(m->info.height);
+  g_grid.cells.assign(m->data.begin(), m->data.end());
+  g_have_map = true;
+  ROS_INFO("planner: floor map %dx%d at %.3f m", g_grid.width, g_grid.height, g_grid.resolution);
+}
+
+void on_regions(const emulator_msgs::RegionArray::ConstPtr& m) {
+  std::lock_guard<std::mutex> lk(g_mutex);
+  g_regions = *m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "planner");
+  ros::NodeHandle nh, pnh("~");
+  auto map_sub = nh.subscribe("/floor_map", 1, on_map);
+  auto regions_sub = nh.subscribe("/floor_regions", 1, on_regions);
+  auto srv = pnh.advertiseService("plan", serve);
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  ros::waitForShutdown();
+  return 0;
+}

@@ -1,0 +1,1 @@
+emulator_plugin(NAME floor_map SOURCES floor_map.cpp)
