@@ -1,19 +1,7 @@
-# One AGV on a floor with a buffer and a task area, a pillar between them: the AGV rostests' scene.
+# One AGV on the floor of floor.yaml (a buffer and a task area, a pillar between them).
 scene: {name: agv_floor, frame_rate: 100, substeps: 1}
-entities:
-  - name: floor
-    shapes: [{box: [20, 12, 0.1], pose: {xyz: [0, 0, -0.05]}}]
-    tags: {color: grey}
-  - name: pillar                   # right between the two areas: a path must go round it
-    pose: {xyz: [1.5, 0, 0.5]}
-    shapes: [{box: [0.6, 1.2, 1.0]}]
-regions:
-  - {name: buffer_1, pose: {xyz: [0, 0, 0.002]}, size: [1.2, 0.9, 0.004], tags: {kind: buffer, color: yellow}}
-  - {name: task_1, pose: {xyz: [3, 0, 0.002]}, size: [1.2, 0.9, 0.004], tags: {kind: task, color: green}}
+include: [floor.yaml]
 devices:
-  - type: floor_map
-    name: floor_map
-    params: {resolution: 0.05, bounds: [-5, -4, 8, 4]}
   - type: agv
     name: agv_1
     pose: {xyz: [0, 0, 0]}

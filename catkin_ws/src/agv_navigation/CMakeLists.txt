@@ -25,3 +25,6 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(agv_planning_tests test/test_planning.cpp)
   target_link_libraries(agv_planning_tests agv_planning gtest_main)
 endif()
+
+add_executable(bench_planner bench/bench_planner.cpp)
+target_link_libraries(bench_planner agv_planning)

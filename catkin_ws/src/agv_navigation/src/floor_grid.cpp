@@ -1,5 +1,6 @@
 #include "floor_grid.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace agvnav {
@@ -10,8 +11,45 @@ bool FloorGrid::occupied(double x, double y) const {
   return cells[size_t(cy) * width + cx] != 0;
 }
 
+void FloorGrid::prepare() {
+  const float big = 1e9f, d1 = float(resolution), d2 = float(resolution * std::sqrt(2.0));
+  clearance.assign(cells.size(), big);
+  for (size_t i = 0; i < cells.size(); ++i)
+    if (cells[i] != 0) clearance[i] = 0;
+  auto at = [&](int x, int y) -> float& { return clearance[size_t(y) * width + x]; };
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      float& c = at(x, y);
+      if (x > 0) c = std::min(c, at(x - 1, y) + d1);
+      if (y > 0) c = std::min(c, at(x, y - 1) + d1);
+      if (x > 0 && y > 0) c = std::min(c, at(x - 1, y - 1) + d2);
+      if (x + 1 < width && y > 0) c = std::min(c, at(x + 1, y - 1) + d2);
+    }
+  for (int y = height - 1; y >= 0; --y)
+    for (int x = width - 1; x >= 0; --x) {
+      float& c = at(x, y);
+      if (x + 1 < width) c = std::min(c, at(x + 1, y) + d1);
+      if (y + 1 < height) c = std::min(c, at(x, y + 1) + d1);
+      if (x + 1 < width && y + 1 < height) c = std::min(c, at(x + 1, y + 1) + d2);
+      if (x > 0 && y + 1 < height) c = std::min(c, at(x - 1, y + 1) + d2);
+    }
+}
+
+double FloorGrid::clearance_at(double x, double y) const {
+  const int cx = int(std::floor((x - origin_x) / resolution)), cy = int(std::floor((y - origin_y) / resolution));
+  if (cx < 0 || cy < 0 || cx >= width || cy >= height) return 0;
+  return clearance[size_t(cy) * width + cx];
+}
+
 bool FloorGrid::footprint_free(double x, double y, double yaw, double length, double wid, double margin) const {
   const double hl = length / 2 + margin, hw = wid / 2 + margin;
+  if (!clearance.empty()) {
+    // off the map is occupied: only the distance transform's inside is trusted
+    const double c = clearance_at(x, y);
+    const double outer = std::hypot(hl, hw) + resolution;  // the whole footprint fits in this circle
+    if (c > outer && x - outer > min_x() && y - outer > min_y() && x + outer < max_x() && y + outer < max_y()) return true;
+    if (c < std::min(hl, hw) - resolution) return false;  // something is inside it
+  }
   const double c = std::cos(yaw), s = std::sin(yaw);
   const double step = resolution;  // every cell the footprint covers is sampled at least once
   const int nu = int(std::ceil(2 * hl / step)), nv = int(std::ceil(2 * hw / step));

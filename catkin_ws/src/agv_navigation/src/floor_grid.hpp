@@ -10,7 +10,13 @@ struct FloorGrid {
   int width = 0, height = 0;
   std::vector<std::int8_t> cells;  // 0 free, 100 occupied, -1 unknown (treated as occupied)
 
+  std::vector<float> clearance;   // m to the nearest occupied cell (after prepare())
+
+  // Computes `clearance` (a chamfer distance transform): most footprint checks then need one
+  // lookup, not one per cell the footprint covers.
+  void prepare();
   bool occupied(double x, double y) const;
+  double clearance_at(double x, double y) const;
   // The footprint (length x width, centred, inflated by `margin` on every side) at (x, y, yaw)
   // touches nothing: its outline and inside are sampled every cell.
   bool footprint_free(double x, double y, double yaw, double length, double width, double margin) const;

@@ -54,7 +54,7 @@ PlanResult plan(const FloorGrid& grid, const PlanRequest& r) {
     out.message = std::string("no path found within ") + std::to_string(r.time_limit) + " s (" + st.asString() + ")";
     return out;
   }
-  ss.simplifySolution(std::max(0.1, r.time_limit / 2));
+  ss.simplifySolution(std::min(0.2, r.time_limit / 4));  // shortcutting has diminishing returns
   og::PathGeometric path = ss.getSolutionPath();
   out.length = path.length();
   path.interpolate(std::max(2u, unsigned(std::ceil(out.length / r.spacing))));

@@ -95,6 +95,7 @@ void on_map(const nav_msgs::OccupancyGrid::ConstPtr& m) {
   g_grid.width = int(m->info.width);
   g_grid.height = int(m->info.height);
   g_grid.cells.assign(m->data.begin(), m->data.end());
+  g_grid.prepare();
   g_have_map = true;
   ROS_INFO("planner: floor map %dx%d at %.3f m", g_grid.width, g_grid.height, g_grid.resolution);
 }

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "planner.hpp"
 
@@ -19,6 +20,7 @@ FloorGrid walled_floor() {
   g.cells.assign(size_t(g.width) * g.height, 0);
   for (int y = 0; y < 92; ++y)
     for (int x = 96; x < 104; ++x) g.cells[size_t(y) * g.width + x] = 100;
+  g.prepare();
   return g;
 }
 }  // namespace
@@ -52,6 +54,18 @@ TEST(Planning, AroundTheWallThroughTheGap) {
     }
     EXPECT_TRUE(through_gap);
     EXPECT_GT(p.length, 6.0);  // the detour is longer than the straight line
+  }
+}
+
+TEST(Planning, TheDistanceTransformAgreesWithTheFullCheck) {
+  FloorGrid g = walled_floor();
+  FloorGrid raw = g;
+  raw.clearance.clear();  // the cell-by-cell check only
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ux(0, 10), uy(0, 6), uyaw(-M_PI, M_PI);
+  for (int i = 0; i < 5000; ++i) {
+    const double x = ux(rng), y = uy(rng), yaw = uyaw(rng);
+    ASSERT_EQ(g.footprint_free(x, y, yaw, 0.9, 0.6, 0.05), raw.footprint_free(x, y, yaw, 0.9, 0.6, 0.05)) << x << " " << y;
   }
 }
 
