@@ -19,7 +19,7 @@ add_executable(planner src/planner_node.cpp)
 target_link_libraries(planner agv_planning ${catkin_LIBRARIES})
 add_dependencies(planner ${catkin_EXPORTED_TARGETS})
 
-catkin_install_python(PROGRAMS scripts/path_follower.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/path_follower.py scripts/traffic_manager.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(agv_planning_tests test/test_planning.cpp)

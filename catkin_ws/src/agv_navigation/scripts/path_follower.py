@@ -13,7 +13,7 @@ import math
 import threading
 
 import rospy
-from emulator_msgs.srv import GoTo, GoToResponse, PlanPath, PlanPathRequest
+from emulator_msgs.srv import GoTo, GoToResponse, PlanPath, PlanPathRequest, Release, Reserve
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
 from std_msgs.msg import Bool, String
 
@@ -50,6 +50,11 @@ class Follower:
         rospy.Subscriber("/%s/bumper" % self.agv, Bool, lambda m: setattr(self, "bumper", m.data))
         rospy.wait_for_service("/planner/plan")
         self.plan = rospy.ServiceProxy("/planner/plan", PlanPath, persistent=False)
+        self.traffic = rospy.get_param("~traffic", False)  # reserve the path with /traffic_manager first
+        if self.traffic:
+            rospy.wait_for_service("/traffic_manager/reserve")
+            self.reserve = rospy.ServiceProxy("/traffic_manager/reserve", Reserve)
+            self.release = rospy.ServiceProxy("/traffic_manager/release", Release)
         rospy.Service("~go", GoTo, self.on_go)
 
     def on_pose(self, m):
@@ -76,6 +81,18 @@ class Follower:
             return False, "no plan: " + plan.message
         path = [(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation)) for p in plan.path.poses]
         goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
+        if self.traffic:
+            r = self.reserve(agv=self.agv, path=plan.path, length=self.length, width=self.width, timeout=0)
+            if not r.granted:
+                return False, "traffic manager: " + r.message
+            try:
+                return self.follow(req, path, goal)
+            finally:
+                x, y, yaw = self.pose
+                self.release(agv=self.agv, at=Pose2D(x, y, yaw), length=self.length, width=self.width)
+        return self.follow(req, path, goal)
+
+    def follow(self, req, path, goal):
         rate = rospy.Rate(self.rate_hz)
         progress = 0
         deadline = rospy.get_time() + 30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)

@@ -3,6 +3,7 @@
 #include <emulator_msgs/PlanPath.h>
 #include <emulator_msgs/RegionArray.h>
 #include <nav_msgs/OccupancyGrid.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <chrono>
@@ -110,10 +111,17 @@ void on_regions(const emulator_msgs::RegionArray::ConstPtr& m) {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "planner");
   ros::NodeHandle nh, pnh("~");
-  auto map_sub = nh.subscribe("/floor_map", 1, on_map);
-  auto regions_sub = nh.subscribe("/floor_regions", 1, on_regions);
+  // The map arrives on a queue of its own: plan requests may wait for it, and must not hold the
+  // threads that would deliver it.
+  ros::CallbackQueue map_queue;
+  ros::NodeHandle map_nh;
+  map_nh.setCallbackQueue(&map_queue);
+  auto map_sub = map_nh.subscribe("/floor_map", 1, on_map);
+  auto regions_sub = map_nh.subscribe("/floor_regions", 1, on_regions);
+  ros::AsyncSpinner map_spinner(1, &map_queue);
+  map_spinner.start();
   auto srv = pnh.advertiseService("plan", serve);
-  ros::AsyncSpinner spinner(2);
+  ros::AsyncSpinner spinner(4);  // plans in parallel for several AGVs
   spinner.start();
   ros::waitForShutdown();
   return 0;

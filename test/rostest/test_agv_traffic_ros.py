@@ -1,0 +1,47 @@
+#!/usr/bin/python3
+"""rostest: three AGVs sent off at once on crossing trips; the traffic manager lets them through
+one crossing at a time: all arrive and dock, and no bumper ever fires."""
+import threading
+import unittest
+
+import rospy
+import rostest
+from emulator_msgs.msg import Event
+from emulator_msgs.srv import GoTo
+from geometry_msgs.msg import Pose2D
+from std_msgs.msg import String
+
+from ros_helpers import Collector, wait_service
+
+
+class AgvTraffic(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("agv_traffic_test")
+        cls.events = Collector("/emulator/events", Event)
+        cls.docked = {a: Collector("/%s/docked" % a, String) for a in ("agv_a", "agv_b", "agv_c")}
+        cls.go = {a: wait_service("/%s_follower/go" % a, GoTo, timeout=60) for a in ("agv_a", "agv_b", "agv_c")}
+
+    def test_crossing_trips(self):
+        for a, start in (("agv_a", "a_start"), ("agv_b", "b_start"), ("agv_c", "c_start")):
+            self.assertTrue(self.docked[a].wait_for(lambda m: m and m[-1].data == start, 20), a)
+        results = {}
+
+        def trip(agv, region):
+            results[agv] = self.go[agv](region=region, goal=Pose2D())
+
+        threads = [threading.Thread(target=trip, args=a) for a in (("agv_a", "a_goal"), ("agv_b", "b_goal"), ("agv_c", "c_goal"))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(200)
+        for agv, goal in (("agv_a", "a_goal"), ("agv_b", "b_goal"), ("agv_c", "c_goal")):
+            self.assertIn(agv, results)
+            self.assertTrue(results[agv].success, "%s: %s" % (agv, results[agv].message))
+            self.assertEqual(self.docked[agv].msgs[-1].data, goal)
+        bumps = [(e.device, e.fields_json) for e in self.events.msgs if e.event == "bumper"]
+        self.assertEqual(bumps, [])
+
+
+if __name__ == "__main__":
+    rostest.rosrun("emulator", "agv_traffic", AgvTraffic)
