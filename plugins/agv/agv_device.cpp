@@ -16,6 +16,7 @@
 #include "drive.hpp"
 #include "emulator/device.hpp"
 #include "emulator/ros_conversions.hpp"
+#include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 
 namespace agv {
@@ -106,6 +107,7 @@ class Agv final : public Device {
     if (e.kind == ContactEvent::Kind::Begin) {
       if (touching_.insert(e.other_name).second && touching_.size() == 1) {
         drive_->halt();
+        shake_off_load(e.other_name);
         ctx_->event("bumper", JsonFields().add("value", true).add("with", e.other_name));
         publish_bumper();
       }
@@ -159,6 +161,18 @@ class Agv final : public Device {
       clamped_logged_ = true;  // once, not at the command rate
     }
     if (!clamped) clamped_logged_ = false;
+  }
+
+  // A collision is a hard stop: what was frozen on the plate is loose again (it may slide or fall).
+  void shake_off_load(const std::string& cause) {
+    WorkpieceManager& wp = ctx_->workpieces();
+    std::vector<std::uint32_t> loose;
+    for (const EntityId c : ctx_->world().get(body_)->children)
+      if (std::uint32_t id = wp.of_entity(c)) loose.push_back(id);
+    for (auto id : loose) {
+      wp.unfreeze(id);
+      ctx_->event("load_loosened", JsonFields().add("workpiece", long(id)).add("by", cause));
+    }
   }
 
   bool bumper_ignores(EntityId other, const std::string& name) const {

@@ -36,6 +36,28 @@ devices:
   EXPECT_EQ(f.at("agv_1"), p);
 }
 
+TEST(AgvScene, TheTopPlateCarriesItsLoadUntilACollisionShakesItOff) {
+  Floor f(R"(  - {name: wall, shapes: [{box: [0.2, 4, 1]}], pose: {xyz: [1.5, 0, 0.5]}}
+include: [)" EMULATOR_MODELS_DIR R"(/workpieces/types.yaml]
+devices:
+  - {type: agv, name: agv_1, params: {behaviour: circle, behaviour_speed: 0.6, ros: false}}
+)");
+  // a plate laid on the AGV's top plate (0.01 + 0.3 high): released in collision, frozen onto it
+  const std::uint32_t id = f.workpieces().create("plate", Pose(Vec3(0, 0, 0.31 + 0.0014), Quat::Identity()), "robot");
+  ASSERT_EQ(f.workpieces().get(id)->state, WorkpieceManager::State::Frozen);
+  EXPECT_EQ(f.workpieces().get(id)->support, f.world().id_of("agv_1"));
+  f.run(1.0);
+  // it rode along, exactly where it lay on the plate
+  const Pose agv = f.world().world_pose(f.world().id_of("agv_1"));
+  const Pose wp = f.world().world_pose(f.workpieces().get(id)->skin);
+  EXPECT_GT(agv.p.head<2>().norm(), 0.2);
+  EXPECT_NEAR((agv.inverse() * wp).p.head<2>().norm(), 0, 1e-9);
+  // the AGV hits the wall: the load comes loose
+  f.run(3.0);
+  const std::string ev = f.events_text();
+  ASSERT_NE(ev.find(R"("device":"agv_1","event":"load_loosened")"), std::string::npos) << ev;
+}
+
 TEST(AgvScene, DockedNamesTheRegionWhenAtRestInside) {
   Floor f(R"(regions:
   - {name: buffer_1, pose: {xyz: [2, 1, 0], rpy: [0, 0, 1.5707963]}, size: [1, 0.7, 0.01]}
