@@ -83,7 +83,8 @@ class Emulator {
 
  private:
   friend struct DeviceState;
-  void run_hook(DeviceState& d, const char* hook, const std::function<void()>& f);
+  template <typename F>
+  void run_hook(DeviceState& d, const char* hook, F&& f);  // a template: no std::function to allocate per call
   void dispatch_contacts();
   void mark_faulted(DeviceState& d, const std::string& hook, const std::string& why);
 

@@ -113,6 +113,8 @@ class World {
   std::set<EntityId> order_;  // ids grow, so this is creation order, for deterministic iteration
   std::vector<EntityId> moving_;
   std::vector<std::function<void(EntityId)>> remove_listeners_;
+  mutable std::vector<EntityId> rays_stale_;  // told to the ray mirror on the next ray query
+  void sync_rays() const;
   std::vector<Region> regions_;
   EntityId next_id_ = 1;
   std::uint64_t frame_ = 0;

@@ -73,6 +73,23 @@ struct DeviceState final : DeviceContext {
   void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
 };
 
+template <typename F>
+void Emulator::run_hook(DeviceState& d, const char* hook, F&& f) {
+  if (d.faulted || !d.device) return;
+  // Devices are timed on one frame in 16 (their busy time is that, scaled): two clock reads
+  // per hook per frame are a measurable share of a frame with 10,000 devices.
+  const bool timed = (frame_ & 15) == 0;
+  const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+  try {
+    f();
+  } catch (const std::exception& e) {
+    // A device that throws is faulted and reported; the rest of the plant runs on.
+    mark_faulted(d, hook, e.what());
+  }
+  if (timed) d.busy_ms += 16 * std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ++d.calls;
+}
+
 Emulator::Emulator(Scene scene, const DeviceRegistry& registry, EmulatorOptions options)
     : scene_(std::move(scene)), registry_(registry), options_(std::move(options)) {}
 
@@ -173,18 +190,6 @@ void Emulator::configure() {
   events_.flush();
 }
 
-void Emulator::run_hook(DeviceState& d, const char* hook, const std::function<void()>& f) {
-  if (d.faulted || !d.device) return;
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    f();
-  } catch (const std::exception& e) {
-    // A device that throws is faulted and reported; the rest of the plant runs on.
-    mark_faulted(d, hook, e.what());
-  }
-  d.busy_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  ++d.calls;
-}
 
 void Emulator::mark_faulted(DeviceState& d, const std::string& hook, const std::string& why) {
   if (d.faulted) return;
@@ -235,14 +240,14 @@ StepInfo Emulator::step() {
     due.emplace_back(d.get(), info);
   }
   // 2. pre_step
-  for (auto& [d, info] : due) run_hook(*d, "pre_step", [&, i = info, dev = d] { dev->device->pre_step(i); });
+  for (auto& [d, info] : due) run_hook(*d, "pre_step", [dev = d, &i = info] { dev->device->pre_step(i); });
   // 3. physics
   world_->step(scene_.settings.substeps, frame_);
   workpieces_->update(dt);  // settled bodies freeze and go back to the pool
   // 4. contact events
   dispatch_contacts();
   // 5. post_step
-  for (auto& [d, info] : due) run_hook(*d, "post_step", [&, i = info, dev = d] { dev->device->post_step(i); });
+  for (auto& [d, info] : due) run_hook(*d, "post_step", [dev = d, &i = info] { dev->device->post_step(i); });
   // 6. publish
   StepInfo info{t, dt, frame_};
   for (auto* h : hooks_) h->publish(info);

@@ -279,6 +279,7 @@ EntityId World::add(const EntitySpec& spec_in) {
 
   // Physics side.
   auto& ph = impl_->phys[ent.id];
+  ent.physics = &ph;  // unordered_map nodes do not move
   const bool own_body = ent.spec.body == BodyType::Dynamic;
   unsigned long cat, collide;
   if (ent.spec.sensor) { cat = kCatSensor; collide = kCatDynamic | kCatKinematic; }
@@ -374,8 +375,10 @@ EntityId World::add(const EntitySpec& spec_in) {
     ph.tags.push_back(std::move(tag));
   }
   place_in_physics(ent);
-  if (!ent.spec.sensor && ent.spec.visible)
+  if (!ent.spec.sensor && ent.spec.visible && !(ent.spec.visual.empty() && ent.spec.shapes.empty())) {
     rays_->add(ent.id, ent.spec.visual.empty() ? ent.spec.shapes : ent.spec.visual, ent.world);
+    ent.in_rays = true;
+  }
   ent.moved_frame = frame_;
   return ent.id;
 }
@@ -423,7 +426,7 @@ void World::remove(EntityId id) {
 }
 
 void World::place_in_physics(Entity& e) {
-  auto& ph = impl_->phys[e.id];
+  auto& ph = *static_cast<Impl::Physics*>(e.physics);
   if (ph.body) {
     const Vec3 p = e.world * ph.com;
     dBodySetPosition(ph.body, p.x(), p.y(), p.z());
@@ -446,7 +449,10 @@ void World::update_subtree(Entity& e, bool self_moved) {
     e.world = e.parent ? entities_.at(e.parent)->world * e.local : e.local;
     place_in_physics(e);
   }
-  rays_->move(e.id, e.world);
+  if (e.in_rays && !e.rays_stale) {
+    e.rays_stale = true;
+    rays_stale_.push_back(e.id);
+  }
   for (EntityId c : e.children) update_subtree(*entities_.at(c), true);
 }
 
@@ -679,13 +685,25 @@ void World::set_contact_events(EntityId id, bool on) {
   }
 }
 
+void World::sync_rays() const {
+  for (EntityId id : rays_stale_) {
+    auto f = entities_.find(id);
+    if (f == entities_.end()) continue;  // removed since
+    f->second->rays_stale = false;
+    rays_->move(id, f->second->world);
+  }
+  rays_stale_.clear();
+}
+
 std::optional<RayHit> World::raycast(const Vec3& o, const Vec3& d, double max_distance, EntityId ignore) const {
+  sync_rays();
   return rays_->cast(o, d, max_distance, ignore);
 }
 
 std::vector<std::optional<RayHit>> World::raycast_batch(const std::vector<Vec3>& o, const std::vector<Vec3>& d,
                                                          double max_distance) const {
   if (o.size() != d.size()) throw std::invalid_argument("raycast_batch: origins and directions differ in count");
+  sync_rays();
   std::vector<std::optional<RayHit>> out(o.size());
   for (size_t i = 0; i < o.size(); ++i) out[i] = rays_->cast(o[i], d[i], max_distance, kNoEntity);
   return out;
