@@ -16,11 +16,9 @@ import subprocess
 import sys
 import tempfile
 
-import matplotlib
+import yaml
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import yaml  # noqa: E402
+from benchlib import plot_amortized, write_csv
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
@@ -100,26 +98,15 @@ def main():
         for label, ns, ros in series:
             for n in ns:
                 rows.append(dict(run_fleet(n, ros, tmp), mode=label))
-    with open(os.path.join(a.out, "agv.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for mode, style in (("internal", "o-"), ("ros_localizers_and_tf", "s--")):
+    write_csv(os.path.join(a.out, "agv.csv"), rows)
+    series = []
+    for mode in ("internal", "ros_localizers_and_tf"):
         rs = [r for r in rows if r["mode"] == mode]
         if rs:
-            ax[0].loglog([r["agvs"] for r in rs], [r["frame_ms_median"] for r in rs], style, label=mode.replace("_", " "))
-            ax[1].semilogx([r["agvs"] for r in rs], [r["us_per_agv"] for r in rs], style, label=mode.replace("_", " "))
-    ax[0].axhline(10, color="grey", ls=":", lw=0.8)
-    ax[0].set_ylabel("frame time (ms); dotted: 100 frames/s")
-    ax[1].set_ylabel("amortized cycle time per AGV (us)")
-    for x in ax:
-        x.set_xlabel("internally controlled AGVs")
-        x.grid(True, which="both", alpha=0.3)
-        x.legend()
-    fig.suptitle("AGV fleet, free mode, collisions on, no ROS traffic")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "agv.png"), dpi=110)
+            series.append((mode.replace("_", " "), [r["agvs"] for r in rs], [r["frame_ms_median"] for r in rs],
+                           [r["us_per_agv"] for r in rs]))
+    plot_amortized(os.path.join(a.out, "agv.png"), series, "AGVs", "frame time (ms); dotted: 100 frames/s",
+                   "amortized cycle time per AGV (us)", "AGV fleet, free mode, collisions on", hline=(0, 10))
 
 
 if __name__ == "__main__":

@@ -18,11 +18,9 @@ import subprocess
 import sys
 import tempfile
 
-import matplotlib
+import yaml
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import yaml  # noqa: E402
+from benchlib import plot_amortized, write_csv
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
@@ -76,26 +74,14 @@ def main():
                              "us_per_trolley": 1000 * med / n})
                 print("%5d trolleys, carriers %-5s: frame %.3f ms, %.3f us per trolley" % (n, carriers, med, 1000 * med / n),
                       flush=True)
-    with open(os.path.join(a.out, "conveyor.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for carriers, style in ((0, "o-"), (1, "s--")):
+    write_csv(os.path.join(a.out, "conveyor.csv"), rows)
+    series = []
+    for carriers in (0, 1):
         rs = [r for r in rows if r["carriers"] == carriers]
-        label = "with carriers" if carriers else "bare trolleys"
-        ax[0].loglog([r["trolleys"] for r in rs], [r["frame_ms_median"] for r in rs], style, label=label)
-        ax[1].semilogx([r["trolleys"] for r in rs], [r["us_per_trolley"] for r in rs], style, label=label)
-    ax[0].set_ylabel("frame time (ms), 100 stops")
-    ax[1].set_ylabel("amortized cycle time per trolley (us)")
-    ax[1].axhline(1.0, color="grey", lw=0.8, ls=":")
-    for x in ax:
-        x.set_xlabel("trolleys")
-        x.grid(True, which="both", alpha=0.3)
-        x.legend()
-    fig.suptitle("power-and-free conveyor, free mode, no ROS")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "conveyor.png"), dpi=110)
+        series.append(("with carriers" if carriers else "bare trolleys", [r["trolleys"] for r in rs],
+                       [r["frame_ms_median"] for r in rs], [r["us_per_trolley"] for r in rs]))
+    plot_amortized(os.path.join(a.out, "conveyor.png"), series, "trolleys", "frame time (ms), 100 stops",
+                   "amortized cycle time per trolley (us)", "power-and-free conveyor, free mode, no ROS", hline=(1, 1.0))
 
 
 if __name__ == "__main__":

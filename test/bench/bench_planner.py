@@ -17,13 +17,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from benchlib import percentile, write_csv  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCH = os.path.join(ROOT, "catkin_ws", "devel", "lib", "agv_navigation", "bench_planner")
-
-
-def pct(v, q):
-    v = sorted(v)
-    return v[min(len(v) - 1, int(q * (len(v) - 1)))]
 
 
 def main():
@@ -40,11 +37,8 @@ def main():
             rows.append({"kind": kind, "ok": int(ok), "ms": float(ms), "path_m": float(length)})
         ms = [r["ms"] for r in rows if r["kind"] == kind]
         ok = sum(r["ok"] for r in rows if r["kind"] == kind)
-        print("%-26s %d plans, %d found: p50 %.1f ms, p99 %.1f ms, max %.1f ms" % (kind, len(ms), ok, pct(ms, 0.5), pct(ms, 0.99), max(ms)))
-    with open(os.path.join(a.out, "planner.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+        print("%-26s %d plans, %d found: p50 %.1f ms, p99 %.1f ms, max %.1f ms" % (kind, len(ms), ok, percentile(ms, 0.5), percentile(ms, 0.99), max(ms)))
+    write_csv(os.path.join(a.out, "planner.csv"), rows)
     fig, ax = plt.subplots(figsize=(7, 4))
     for kind in ("omni_se2", "differential_reeds_shepp"):
         ax.hist([r["ms"] for r in rows if r["kind"] == kind], bins=40, alpha=0.6, label=kind.replace("_", " "))

@@ -24,6 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import yaml  # noqa: E402
 
+from benchlib import write_csv  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator")
 
@@ -132,10 +134,7 @@ def main():
             us, dyn, frozen = best_of(3, "resting", n, freeze, sleep, 100)
             rows.append({"experiment": "resting", "workpieces": n, "mode": mode, "us_per_frame": us})
             print("%5d resting, %-22s %10.1f us per frame (%d dynamic, %d frozen)" % (n, mode + ":", us, dyn, frozen), flush=True)
-    with open(os.path.join(a.out, "workpieces.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(os.path.join(a.out, "workpieces.csv"), rows)
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     fr = [r for r in rows if r["experiment"] == "frozen_plus_20_moving"]
     ax[0].semilogx([r["workpieces"] for r in fr], [r["us_per_frame"] for r in fr], "o-")

@@ -26,6 +26,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from benchlib import write_csv  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator")
 
@@ -35,13 +37,6 @@ def run(args, env=None):
     if out.returncode != 0:
         sys.exit("%s failed: %s" % (" ".join(args), out.stderr))
     return out.stdout.strip().splitlines()[-1].split(",")
-
-
-def write_csv(path, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
 
 
 def best_of(n, fn):
