@@ -114,7 +114,8 @@ class CoreScenario(unittest.TestCase):
         self.assertTrue(self.diag.wait_for(lambda m: {"emulator: core", "emulator: bin_sensor", "emulator: dropper"} <= names(m)))
         core = [s for m in self.diag.msgs for s in m.status if s.name == "emulator: core"][-1]
         keys = {kv.key for kv in core.values}
-        self.assertTrue({"frame_ms_mean", "overruns", "entities", "devices"} <= keys)
+        reported = {"frame_ms_mean", "overruns", "entities", "devices"}  # names of values, not a timing check
+        self.assertTrue(reported.issubset(keys), keys)
         self.assertTrue(self.markers.wait_for(lambda m: m and any(x.ns == "floor" for x in m[-1].markers)))
 
     @staticmethod
