@@ -24,17 +24,17 @@ namespace {
 
 using namespace emu;
 
-DriveLimits limits_of(const Params& p, const std::string& name) {
+DriveLimits limits_of(const Params& p) {
   DriveLimits l;
   const Vec3 s = p.get_vec3("max_speed"), a = p.get_vec3("max_accel");
   if ((s.array() <= 0).any() || (a.array() <= 0).any())
-    throw ConfigError(p.where("max_speed").str() + ": device '" + name + "': max_speed and max_accel must be positive");
+    throw p.error("max_speed", "max_speed and max_accel must be positive");
   l.max_speed = {s.x(), s.y(), s.z()};
   l.max_accel = {a.x(), a.y(), a.z()};
   l.cmd_timeout = p.get_double("cmd_timeout");
   const std::string drive = p.get_string("drive");
   if (drive != "omni" && drive != "differential")
-    throw ConfigError(p.where("drive").str() + ": device '" + name + "': drive must be omni or differential, not '" + drive + "'");
+    throw p.error("drive", "drive must be omni or differential, not '" + drive + "'");
   l.differential = drive == "differential";
   return l;
 }
@@ -44,7 +44,7 @@ class Agv final : public Device {
   void configure(DeviceContext& ctx) override {
     ctx_ = &ctx;
     const Params& p = ctx.params();
-    drive_ = std::make_unique<Drive>(limits_of(p, ctx.name()));
+    drive_ = std::make_unique<Drive>(limits_of(p));
     const Pose start = ctx.pose();
     x_ = start.p.x();
     y_ = start.p.y();
@@ -54,7 +54,7 @@ class Agv final : public Device {
     footprint_ = p.get_vec3("footprint");
     behaviour_ = p.get_string("behaviour");
     if (behaviour_ != "none" && behaviour_ != "circle" && behaviour_ != "wander")
-      throw ConfigError(p.where("behaviour").str() + ": device '" + ctx.name() + "': behaviour must be none, circle or wander");
+      throw p.error("behaviour", "behaviour must be none, circle or wander");
     for (const auto& n : p.get_strings("bumper_ignore")) ignore_.insert(n);
     EntitySpec e;
     e.name = ctx.name();

@@ -38,7 +38,7 @@ Line& line_of(DeviceContext& ctx) {
   const std::string chain = ctx.params().get_string("chain");
   auto f = lines().find({&ctx.world(), chain});
   if (f == lines().end())
-    throw ConfigError(ctx.params().where("chain").str() + ": device '" + ctx.name() + "': no pnf_chain named '" + chain +
+    throw ctx.params().error("chain", "no pnf_chain named '" + chain +
                       "' in this scene");
   return *f->second;
 }
@@ -46,7 +46,7 @@ Line& line_of(DeviceContext& ctx) {
 int segment_of(DeviceContext& ctx, const Line& line) {
   const std::string name = ctx.params().get_string("segment");
   const int s = name.empty() ? 0 : line.network().find(name);
-  if (s < 0) throw ConfigError(ctx.params().where("segment").str() + ": device '" + ctx.name() + "': the track has no segment '" + name + "'");
+  if (s < 0) throw ctx.params().error("segment", "the track has no segment '" + name + "'");
   return s;
 }
 
@@ -69,10 +69,10 @@ class Chain final : public emu::Device {
     try {
       line_ = std::make_unique<Line>(std::move(net), p.get_double("trolley_length"), p.get_double("dog_pitch"));
     } catch (const TrackError& e) {
-      throw ConfigError(where.str() + ": device '" + ctx.name() + "': " + e.what());
+      throw p.error("track", e.what());
     }
     Result r = line_->set_speed(p.get_double("speed"));
-    if (!r.ok) throw ConfigError(p.where("speed").str() + ": device '" + ctx.name() + "': " + r.message);
+    if (!r.ok) throw p.error("speed", r.message);
     line_->set_trolley_events(events_of(ctx));
     add_trolleys();
     lines()[{&ctx.world(), ctx.name()}] = line_.get();
@@ -248,7 +248,7 @@ class StopDevice final : public emu::Device {
     try {
       stop_ = line_->add_stop(ctx.name(), seg, ctx.params().get_double("at"), events_of(ctx));
     } catch (const TrackError& e) {
-      throw ConfigError(ctx.params().where("at").str() + ": device '" + ctx.name() + "': " + e.what());
+      throw ctx.params().error("at", e.what());
     }
     const emu::Pose at = line_->network().segment(seg).pose(ctx.params().get_double("at"));
     EntitySpec b;
@@ -265,7 +265,7 @@ class StopDevice final : public emu::Device {
     if (!sensor.empty()) {
       const int z = line_->find_zone(sensor);
       if (z < 0)
-        throw ConfigError(ctx.params().where("sensor").str() + ": device '" + ctx.name() + "': no pnf_presence_sensor '" + sensor +
+        throw ctx.params().error("sensor", "no pnf_presence_sensor '" + sensor +
                           "' on chain '" + ctx.params().get_string("chain") + "'");
       line_->link_zone(stop_, z);
     }
@@ -331,7 +331,7 @@ class PresenceDevice final : public emu::Device {
     try {
       zone_ = line_->add_zone(ctx.name(), seg, ctx.params().get_double("at"), ctx.params().get_double("length"), events_of(ctx));
     } catch (const TrackError& e) {
-      throw ConfigError(ctx.params().where("at").str() + ": device '" + ctx.name() + "': " + e.what());
+      throw ctx.params().error("at", e.what());
     }
     EntitySpec f;
     f.name = ctx.name();
@@ -367,12 +367,12 @@ class DiverterDevice final : public emu::Device {
     try {
       div_ = line_->add_diverter(ctx.name(), seg, events_of(ctx));
     } catch (const TrackError& e) {
-      throw ConfigError(ctx.params().where("segment").str() + ": device '" + ctx.name() + "': " + e.what());
+      throw ctx.params().error("segment", e.what());
     }
     const std::string route = ctx.params().get_string("route");
     if (!route.empty()) {
       Result r = line_->set_route(div_, route);
-      if (!r.ok) throw ConfigError(ctx.params().where("route").str() + ": device '" + ctx.name() + "': " + r.message);
+      if (!r.ok) throw ctx.params().error("route", r.message);
     }
     if (ros::NodeHandle* nh = ctx.ros()) {
       pub_ = nh->advertise<std_msgs::String>("route", 1, true);

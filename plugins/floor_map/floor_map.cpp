@@ -17,7 +17,7 @@ using namespace emu;
 
 // The world-frame bounding box of a shape (conservative for rotated shapes).
 void shape_bounds(const Pose& entity, const Shape& s, Vec3& lo, Vec3& hi) {
-  Vec3 half;
+  Vec3 half = Vec3::Zero();
   switch (s.kind) {
     case Shape::Kind::Box: half = s.size / 2; break;
     case Shape::Kind::Sphere: half = Vec3::Constant(s.radius); break;
@@ -45,8 +45,7 @@ class FloorMap final : public Device {
     const auto& b = p.get_list("bounds");
     const auto& band = p.get_list("band");
     if (!(res > 0) || b.size() != 4 || b[2] <= b[0] || b[3] <= b[1] || band.size() != 2 || band[1] <= band[0])
-      throw ConfigError(p.where("bounds").str() + ": device '" + ctx.name() +
-                        "': needs resolution > 0, bounds [xmin, ymin, xmax, ymax] and band [zmin, zmax] with min < max");
+      throw p.error("bounds", "needs resolution > 0, bounds [xmin, ymin, xmax, ymax] and band [zmin, zmax] with min < max");
     nav_msgs::OccupancyGrid g;
     g.header.frame_id = "world";
     g.info.resolution = float(res);

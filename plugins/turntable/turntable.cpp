@@ -20,12 +20,12 @@ class Turntable final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     speed_ = p.get_double("speed");
-    if (!(speed_ > 0)) throw ConfigError(p.where("speed").str() + ": device '" + ctx.name() + "': speed must be positive");
+    if (!(speed_ > 0)) throw p.error("speed", "speed must be positive");
     const Vec3 inner = p.get_vec3("box_size");
     const double wall = p.get_double("wall");
     const double r = p.get_double("radius");
     if ((inner.array() <= 0).any() || wall <= 0 || r <= 0)
-      throw ConfigError(p.where("box_size").str() + ": device '" + ctx.name() + "': box_size, wall and radius must be positive");
+      throw p.error("box_size", "box_size, wall and radius must be positive");
     World& w = ctx.world();
     base_ = ctx.pose();
     EntitySpec table;

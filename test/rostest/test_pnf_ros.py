@@ -57,7 +57,10 @@ class PnfScenario(unittest.TestCase):
         to settle). Stationary frames are on /tf too, refreshed once a second."""
         self.advance(frames)
         n = len(self.tf.msgs)
-        self.advance(frames)
+        r = self.advance(frames)
+        # /tf arrives on its own connection, after the step's reply: wait for the window's end
+        self.tf.wait_for(lambda m: len(m) > n and m[-1].transforms and
+                         m[-1].transforms[0].header.stamp.to_sec() >= r.sim_time - 0.06, timeout=5)
         seen = {}
         for m in self.tf.msgs[n:]:
             for t in m.transforms:

@@ -67,13 +67,6 @@ Scene scene_of(const std::string& yaml) {
   return s;
 }
 
-std::vector<std::string> frame_lines(const std::string& f) {
-  std::vector<std::string> out;
-  for (const auto& l : g_log)
-    if (l.find(" " + f + " ") != std::string::npos || l.rfind("begin", 0) == 0 || l.rfind("end", 0) == 0) out.push_back(l);
-  return out;
-}
-
 }  // namespace
 
 TEST(Frame, PhaseAndDeviceOrder) {

@@ -98,6 +98,7 @@ class Emulator {
   std::vector<std::unique_ptr<DeviceState>> devices_;  // in call order
   std::unordered_map<EntityId, std::vector<DeviceState*>> contact_listeners_;
   std::vector<FrameHooks*> hooks_;
+  std::vector<std::pair<DeviceState*, StepInfo>> due_;  // the devices that run in this frame
   std::uint64_t frame_ = 0;
   FrameStats stats_;
   bool shut_down_ = false;

@@ -59,6 +59,10 @@ class Params {
   const std::map<std::string, ParamValue>& all() const { return values_; }
   // Where the value of `key` was written (the scene line), or the device's line for defaults.
   SourceLoc where(const std::string& key) const;
+  // "file:line: device 'name': why", pointing at `key`: what a device throws for a bad value.
+  ConfigError error(const std::string& key, const std::string& why) const {
+    return ConfigError(where(key).str() + ": device '" + device_ + "': " + why);
+  }
 
  private:
   std::map<std::string, ParamValue> values_;

@@ -76,6 +76,8 @@ class WorkpieceManager {
     std::vector<EntityId> all, free;
   };
   void attach(Workpiece& w);              // steps 5 to 11
+  void add_body(const WorkpieceType& t);  // one more body in the type's pool, parked
+  void return_body(Workpiece& w);         // its body, if any, back to the pool
   void freeze_onto(Workpiece& w, EntityId onto, const char* why);
   EntityId make_skin(const Workpiece& w, const Pose& world_pose, EntityId parent, bool with_collision);
   EntityId support_of(const Workpiece& w) const;

@@ -225,8 +225,8 @@ StepInfo Emulator::step() {
   // 1. deliver queued messages, calls and packets
   for (auto* h : hooks_) h->deliver();
   // Which devices run this frame, and the period each one sees.
-  std::vector<std::pair<DeviceState*, StepInfo>> due;
-  due.reserve(devices_.size());
+  auto& due = due_;  // kept between frames: no allocation per frame
+  due.clear();
   for (auto& d : devices_) {
     if (d->faulted) continue;
     if (d->period > 0) {

@@ -30,22 +30,34 @@ void WorkpieceManager::add_type(const WorkpieceType& t) {
   if (t.body.empty()) throw ConfigError("workpiece type '" + t.name + "' has no body shapes");
   types_[t.name] = t;
   Pool& pool = pools_[t.name];
-  for (int i = 0; i < t.pool; ++i) {
-    EntitySpec b;
-    b.name = "body_pool/" + t.name + "/" + std::to_string(i + 1);
-    b.body = BodyType::Dynamic;
-    b.shapes = t.body;
-    b.mass = t.mass;
-    b.material = t.material;
-    b.visible = false;  // the skin is what is seen
-    b.contact_events = true;  // so that its support is known when it settles
-    b.pose = kParked;
-    const EntityId id = world_.add(b);
-    world_.set_active(id, false);
-    pool.all.push_back(id);
-    pool.free.push_back(id);
-  }
+  for (int i = 0; i < t.pool; ++i) add_body(t);
   std::reverse(pool.free.begin(), pool.free.end());  // hand out body 1 first
+}
+
+void WorkpieceManager::add_body(const WorkpieceType& t) {
+  Pool& pool = pools_[t.name];
+  EntitySpec b;
+  b.name = "body_pool/" + t.name + "/" + std::to_string(pool.all.size() + 1);
+  b.body = BodyType::Dynamic;
+  b.shapes = t.body;
+  b.mass = t.mass;
+  b.material = t.material;
+  b.visible = false;        // the skin is what is seen
+  b.contact_events = true;  // so that its support is known when it settles
+  b.pose = kParked;
+  const EntityId id = world_.add(b);
+  world_.set_active(id, false);
+  pool.all.push_back(id);
+  pool.free.push_back(id);
+}
+
+void WorkpieceManager::return_body(Workpiece& w) {
+  if (!w.body) return;
+  by_entity_.erase(w.body);
+  world_.set_active(w.body, false);
+  world_.set_world_pose(w.body, kParked);
+  pools_[w.type].free.push_back(w.body);
+  w.body = kNoEntity;
 }
 
 const WorkpieceType* WorkpieceManager::type(const std::string& name) const {
@@ -107,20 +119,7 @@ void WorkpieceManager::attach(Workpiece& w) {
       set_state(w, State::Waiting);
       return;  // it waits where it is; update() tries again when a body comes back
     }
-    const WorkpieceType& t = types_.at(w.type);
-    EntitySpec b;
-    b.name = "body_pool/" + t.name + "/" + std::to_string(pool.all.size() + 1);
-    b.body = BodyType::Dynamic;
-    b.shapes = t.body;
-    b.mass = t.mass;
-    b.material = t.material;
-    b.visible = false;
-    b.contact_events = true;
-    b.pose = kParked;
-    const EntityId id = world_.add(b);
-    world_.set_active(id, false);
-    pool.all.push_back(id);
-    pool.free.push_back(id);
+    add_body(types_.at(w.type));
   }
   const EntityId body = pool.free.back();
   pool.free.pop_back();
@@ -173,13 +172,7 @@ void WorkpieceManager::freeze_onto(Workpiece& w, EntityId onto, const char* why)
   const Pose pose = world_.world_pose(w.skin);
   by_entity_.erase(w.skin);
   world_.remove(w.skin);
-  if (w.body) {
-    by_entity_.erase(w.body);
-    world_.set_active(w.body, false);
-    world_.set_world_pose(w.body, kParked);
-    pools_[w.type].free.push_back(w.body);
-    w.body = kNoEntity;
-  }
+  return_body(w);
   w.skin = make_skin(w, pose, onto, true);
   by_entity_[w.skin] = w.id;
   w.support = onto;
@@ -220,12 +213,7 @@ void WorkpieceManager::destroy(std::uint32_t id, const std::string& reason) {
   active_.erase(id);
   by_entity_.erase(w.skin);
   if (world_.get(w.skin)) world_.remove(w.skin);
-  if (w.body) {
-    by_entity_.erase(w.body);
-    world_.set_active(w.body, false);
-    world_.set_world_pose(w.body, kParked);
-    pools_[w.type].free.push_back(w.body);
-  }
+  return_body(w);
   events_.write("workpieces", "destroyed", JsonFields().add("workpiece", long(id)).add("reason", reason));
 }
 
@@ -288,12 +276,7 @@ void WorkpieceManager::on_remove(EntityId e) {
     pieces_.erase(id);
     active_.erase(id);
     by_entity_.erase(e);
-    if (w.body) {
-      by_entity_.erase(w.body);
-      world_.set_active(w.body, false);
-      world_.set_world_pose(w.body, kParked);
-      pools_[w.type].free.push_back(w.body);
-    }
+    return_body(w);
     events_.write("workpieces", "destroyed", JsonFields().add("workpiece", long(id)).add("reason", "removed"));
     return;
   }
