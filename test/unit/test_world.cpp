@@ -167,6 +167,28 @@ TEST(World, KinematicVelocityMovesItAndCarriesWhatRestsOnIt) {
   EXPECT_NEAR((w.world_pose(plate).q * Vec3::UnitX() - Vec3::UnitY()).norm(), 0, 1e-6);
 }
 
+TEST(World, KinematicVelocityLiftsWhatRestsOnIt) {
+  // The normal part of a kinematic surface's velocity: a rising plate carries its load up at its
+  // own speed (not by penetrating it once a frame), whichever way round ODE hands the pair over.
+  for (int crates : {3, 1}) {
+    World w;
+    EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
+    for (int k = 0; k < 3 - crates + 1; ++k)
+      w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
+    std::vector<EntityId> ids;
+    for (int i = 0; i < crates; ++i) ids.push_back(w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
+    std::uint64_t frame = 0;
+    run(w, 30, frame);
+    const double gap0 = w.world_pose(ids[0]).p.z() - w.world_pose(plate).p.z();
+    w.set_velocity(plate, Vec3(0, 0, 0.2), Vec3::Zero());
+    run(w, 10, frame);
+    for (EntityId id : ids) {
+      EXPECT_NEAR(w.linear_velocity(id).z(), 0.2, 0.01) << crates << " crates";
+      EXPECT_NEAR(w.world_pose(id).p.z() - w.world_pose(plate).p.z(), gap0, 0.002) << crates << " crates";
+    }
+  }
+}
+
 TEST(World, SurfaceMotionHoldsWhicheverSpaceIsLarger) {
   // ODE hands the pair over in an order that depends on which broad-phase space is larger:
   // the drag must be right both ways.

@@ -24,6 +24,9 @@ struct WorkpieceType {
   Material material;
   std::string color = "orange";
   int pool = 4;              // bodies made at start; more are made on demand
+  // false: never frozen for being still (parts that live in bulk and keep moving, such as the
+  // O-rings on a vibrating feeder); still frozen when released in collision or onto a gripper.
+  bool settle = true;
 };
 
 struct WorkpieceSettings {

@@ -17,6 +17,7 @@ struct PhysicsSettings {
   Vec3 gravity = Vec3(0, 0, -9.81);
   double physics_dt = 0.002;    // one ODE step (s)
   int max_contacts = 8;         // per geom pair
+  int solver_iterations = 20;   // of ODE's QuickStep (more: stiffer stacks, slower steps)
   double erp = 0.2;
   double cfm = 1e-5;
   double static_extent = 200;   // half size (m) of the region indexed for static geometry

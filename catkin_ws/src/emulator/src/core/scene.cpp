@@ -138,7 +138,7 @@ struct Loader {
   void settings(const YAML::Node& n, const std::string& file) {
     SourceLoc at = loc_of(n, file);
     check_keys(n, at, "scene", {"name", "frame_rate", "substeps", "gravity", "tf_rate", "diagnostics_rate",
-                                "seed", "erp", "cfm", "max_contacts", "auto_disable", "static_extent",
+                                "seed", "erp", "cfm", "max_contacts", "solver_iterations", "auto_disable", "static_extent",
                                 "settle_speed", "settle_spin", "settle_time", "freeze_workpieces", "max_bodies"});
     auto& s = scene.settings;
     if (n["name"]) s.name = get_string(n["name"], at, "scene.name");
@@ -155,6 +155,7 @@ struct Loader {
     if (n["erp"]) s.physics.erp = get_positive(n["erp"], at, "scene.erp");
     if (n["cfm"]) s.physics.cfm = get_positive(n["cfm"], at, "scene.cfm");
     if (n["max_contacts"]) s.physics.max_contacts = int(get_positive(n["max_contacts"], at, "scene.max_contacts"));
+    if (n["solver_iterations"]) s.physics.solver_iterations = int(get_positive(n["solver_iterations"], at, "scene.solver_iterations"));
     if (n["auto_disable"]) s.physics.auto_disable = get_bool(n["auto_disable"], at, "scene.auto_disable");
     if (n["static_extent"]) s.physics.static_extent = get_positive(n["static_extent"], at, "scene.static_extent");
     if (n["settle_speed"]) s.workpieces.settle_speed = get_positive(n["settle_speed"], at, "scene.settle_speed");
@@ -178,7 +179,7 @@ struct Loader {
 
   void workpiece_type(const YAML::Node& n, const std::string& file, const std::string& dir) {
     SourceLoc at = loc_of(n, file);
-    check_keys(n, at, "workpiece type", {"name", "mass", "friction", "restitution", "rolling_friction", "color", "pool", "skin", "body"});
+    check_keys(n, at, "workpiece type", {"name", "mass", "friction", "restitution", "rolling_friction", "color", "pool", "settle", "skin", "body"});
     if (!n["name"]) fail(at, "workpiece type without a name");
     WorkpieceType t;
     t.name = get_name(n["name"], at, "workpiece type name");
@@ -191,6 +192,7 @@ struct Loader {
     if (n["rolling_friction"]) t.material.rolling_friction = get_double(n["rolling_friction"], at, what + ": rolling_friction");
     if (n["color"]) t.color = get_string(n["color"], at, what + ": color");
     if (n["pool"]) t.pool = int(get_double(n["pool"], at, what + ": pool"));
+    if (n["settle"]) t.settle = get_bool(n["settle"], at, what + ": settle");
     auto shapes = [&](const char* key, std::vector<Shape>& out) {
       const YAML::Node sh = n[key];
       if (!sh) return;

@@ -223,7 +223,7 @@ void WorkpieceManager::update(double dt) {
   if (settings_.freeze) {
     for (std::uint32_t id : active) {
       Workpiece& w = pieces_.at(id);
-      if (w.state != State::Dynamic) continue;
+      if (w.state != State::Dynamic || !types_.at(w.type).settle) continue;
       const bool still = !world_.is_awake(w.body) ||
                          (world_.linear_velocity(w.body).norm() < settings_.settle_speed &&
                           world_.angular_velocity(w.body).norm() < settings_.settle_spin);

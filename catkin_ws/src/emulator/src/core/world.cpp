@@ -150,13 +150,16 @@ struct World::Impl {
         c[i].surface.bounce = e;
         c[i].surface.bounce_vel = 0.05;
       }
-      // A moving kinematic surface drags: its tangential velocity becomes the contact's surface
-      // motion (ODE's motion is of g2's surface relative to g1: measured, see the unit test
-      // KinematicVelocityMovesItAndCarriesWhatRestsOnIt).
+      // A moving kinematic surface drags and lifts: its velocity becomes the contact's surface
+      // motion, tangential (ODE's motion is of g2's surface relative to g1: measured, see the
+      // unit test KinematicVelocityMovesItAndCarriesWhatRestsOnIt) and normal (the normal points
+      // into g1: a surface that is g2 pushes along it, one that is g1 against it; see
+      // KinematicVelocityLiftsWhatRestsOnIt). A vibrating feeder's plate throws its parts so.
       const Vec3* sv = ta->surface_velocity ? ta->surface_velocity : tb->surface_velocity;
       if (sv && !(ta->surface_velocity && tb->surface_velocity)) {
         const Vec3 nrm(c[i].geom.normal[0], c[i].geom.normal[1], c[i].geom.normal[2]);
-        Vec3 vt = *sv - sv->dot(nrm) * nrm;
+        const double vn = sv->dot(nrm);
+        Vec3 vt = *sv - vn * nrm;
         if (ta->surface_velocity) vt = -vt;
         const double speed = vt.norm();
         if (speed > 1e-9) {
@@ -164,6 +167,10 @@ struct World::Impl {
           c[i].surface.mode |= dContactFDir1 | dContactMotion1;
           c[i].fdir1[0] = dir.x(); c[i].fdir1[1] = dir.y(); c[i].fdir1[2] = dir.z();
           c[i].surface.motion1 = speed;
+        }
+        if (std::abs(vn) > 1e-9) {
+          c[i].surface.mode |= dContactMotionN;
+          c[i].surface.motionN = ta->surface_velocity ? -vn : vn;
         }
       }
       dJointID j = dJointCreateContact(world, contacts, &c[i]);
@@ -180,7 +187,7 @@ World::World(const PhysicsSettings& s) : settings_(s), impl_(new Impl), rays_(ne
   dWorldSetCFM(impl_->world, s.cfm);
   dWorldSetContactSurfaceLayer(impl_->world, 0.0005);
   dWorldSetContactMaxCorrectingVel(impl_->world, 1.0);
-  dWorldSetQuickStepNumIterations(impl_->world, 20);
+  dWorldSetQuickStepNumIterations(impl_->world, s.solver_iterations);
   if (s.auto_disable) {
     dWorldSetAutoDisableFlag(impl_->world, 1);
     dWorldSetAutoDisableLinearThreshold(impl_->world, 0.01);
@@ -589,7 +596,25 @@ void World::step(int substeps, std::uint64_t frame) {
   frame_ = frame;
   impl_->frame = frame;
   impl_->touching.clear();
+  // Kinematic entities with a velocity move on every substep (in their parent's frame), so that
+  // what they lift or drag stays in contact with them within the frame.
+  auto advance_driven = [&](double dt) {
+    for (EntityId id : impl_->driven) {
+      Entity& e = *entities_.at(id);
+      const auto& ph = impl_->phys[id];
+      const Quat parent_q = e.parent ? entities_.at(e.parent)->world.q : Quat::Identity();
+      e.local.p += parent_q.conjugate() * ph.lin * dt;
+      const double angle = ph.ang.norm() * dt;
+      if (angle > 0) {
+        const Vec3 axis = parent_q.conjugate() * ph.ang.normalized();
+        e.local.q = (Eigen::AngleAxisd(angle, axis) * e.local.q).normalized();
+      }
+      e.moved_frame = frame;
+      update_subtree(e, true);
+    }
+  };
   for (int i = 0; i < substeps; ++i) {
+    advance_driven(settings_.physics_dt);
     if (!impl_->dynamic_ids.empty()) {
       dSpaceCollide(impl_->dynamic, impl_.get(), &Impl::near);
       dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->kinematic),
@@ -620,21 +645,6 @@ void World::step(int substeps, std::uint64_t frame) {
   for (EntityId id : impl_->dynamic_ids) {
     auto& ph = impl_->phys[id];
     if (dBodyIsEnabled(ph.body)) sync(id, ph);
-  }
-  // Kinematic entities with a velocity move on by one frame (in their parent's frame).
-  const double frame_dt = settings_.physics_dt * substeps;
-  for (EntityId id : impl_->driven) {
-    Entity& e = *entities_.at(id);
-    const auto& ph = impl_->phys[id];
-    const Quat parent_q = e.parent ? entities_.at(e.parent)->world.q : Quat::Identity();
-    e.local.p += parent_q.conjugate() * ph.lin * frame_dt;
-    const double angle = ph.ang.norm() * frame_dt;
-    if (angle > 0) {
-      const Vec3 axis = parent_q.conjugate() * ph.ang.normalized();
-      e.local.q = (Eigen::AngleAxisd(angle, axis) * e.local.q).normalized();
-    }
-    e.moved_frame = frame;
-    update_subtree(e, true);
   }
   // Contact begin/end against the previous frame.
   std::vector<std::uint64_t> begun, ended;
