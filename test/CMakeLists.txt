@@ -21,9 +21,14 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(agv_unit_tests ${agv_sources})
   target_link_libraries(agv_unit_tests agv_drive gtest_main)
 
+  file(GLOB robot_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/robot/test_*.cpp")
+  catkin_add_gtest(robot_unit_tests ${robot_sources})
+  target_link_libraries(robot_unit_tests robot_controller gtest_main)
+  target_compile_definitions(robot_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
+
   file(GLOB integration_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
   catkin_add_gtest(emulator_integration_tests ${integration_sources})
-  target_link_libraries(emulator_integration_tests emulator_core emulator_python gtest_main)
+  target_link_libraries(emulator_integration_tests emulator_core emulator_python robot_controller gtest_main)
   target_compile_definitions(emulator_integration_tests PRIVATE ${EMULATOR_TEST_DEFS})
   add_dependencies(emulator_integration_tests presence_sensor)
 

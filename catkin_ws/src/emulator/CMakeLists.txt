@@ -12,7 +12,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 get_filename_component(EMULATOR_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
 
 find_package(catkin REQUIRED COMPONENTS roscpp rospy std_msgs std_srvs geometry_msgs diagnostic_msgs
-  visualization_msgs rosgraph_msgs tf2_msgs nav_msgs emulator_msgs)
+  visualization_msgs rosgraph_msgs tf2_msgs nav_msgs sensor_msgs trajectory_msgs emulator_msgs)
 # Debian's ROS Python is /usr/bin/python3; the interpreter we embed must be the same one.
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
 find_package(pybind11 REQUIRED)

@@ -17,6 +17,9 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2_msgs</depend>
   <depend>nav_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>trajectory_msgs</depend>
   <depend>emulator_msgs</depend>
+  <exec_depend>robot_state_publisher</exec_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(emulator_msgs)
 find_package(catkin REQUIRED COMPONENTS message_generation geometry_msgs std_msgs nav_msgs)
-add_message_files(FILES Event.msg PnfStopState.msg MachineState.msg TurntableState.msg LocatedWorkpiece.msg Region.msg RegionArray.msg)
+add_message_files(FILES Event.msg PnfStopState.msg MachineState.msg TurntableState.msg LocatedWorkpiece.msg Region.msg RegionArray.msg RobotStatus.msg)
 add_service_files(FILES Step.srv Spawn.srv Remove.srv SetRoute.srv Produce.srv Locate.srv PlanPath.srv GoTo.srv Reserve.srv Release.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs nav_msgs)
 catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs std_msgs nav_msgs)

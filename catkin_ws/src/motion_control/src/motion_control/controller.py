@@ -1,0 +1,300 @@
+"""The joint data controller: every control cycle, for every arm, the joint targets to send.
+
+Per cycle: read the arms' states; for an arm on a linear move, the interpolator's pose at
+`now` and a few damped-least-squares steps from the commanded joints toward it (all arms in
+one batch); for a joint move, the interpolated joints; send every arm its targets, moving or
+not (the robot's watchdog wants a command every cycle, also while idle).
+
+The commanded joints are the integration state: the measured ones are one frame behind, and
+integrating from them would feed the lag back into the path. The measured joints are checked
+against the command they answer instead (the state says which command it applied).
+
+No ROS here: time is given by the caller, so the same code runs on sim time, wall time or in
+a test.
+"""
+import threading
+
+import numpy as np
+
+from .interpolator import linear_poses
+from .kinematics import DampedLeastSquares, pose_error
+from .udp_robot import MODE_PROTECTIVE_STOP
+
+
+class Motion:
+    """A move handed to the controller, and how it ended. `done` is set when it has ended."""
+
+    def __init__(self, move, target_pose=None):
+        self.move = move
+        self.target_pose = target_pose          # 4x4 in the base frame, for the result's errors
+        self.t0 = None                          # the controller's time at its first cycle
+        self.progress = 0.0
+        self.tool = None                        # the commanded tool pose, for feedback (or None:
+        self.q = None                           # then FK of q, the commanded joints)
+        self.final_seq = None                   # first command that held the final target
+        self.on_target = True                   # the last command put the tool on the path's pose
+        self.cancelled = False
+        self.success = None
+        self.message = ""
+        self.position_error = self.angle_error = float("nan")
+        self.done = threading.Event()
+
+    def finish(self, success, message):
+        self.success, self.message = success, message
+        self.done.set()
+
+
+class Arm:
+    """One robot as the controller sees it: its chain, its UDP link and its commanded joints."""
+
+    def __init__(self, name, chain, link):
+        self.name, self.chain, self.link = name, chain, link
+        self.q_cmd = None                       # None until we know where the arm is
+        self.motion = None
+        self.recent = {}                        # command seq -> targets sent, to check the answers
+        self.lag = 0.0                          # |measured - commanded| of the last answered command
+        self.following_errors = 0               # answers further off than the follow tolerance
+        self.tracking_misses = 0                # cycles whose DLS did not reach the path pose
+
+    @property
+    def state(self):
+        return self.link.state
+
+    @property
+    def stopped(self):
+        return self.state is not None and self.state.mode == MODE_PROTECTIVE_STOP
+
+
+class Busy(Exception):
+    pass
+
+
+class JointDataController:
+
+    def __init__(self, arms, period, dls=None, track_tol=1e-4, path_tol=(2e-3, 2e-2), follow_tol=1e-2,
+                 abort_lag=0.1, settle_tol=1e-3, settle_timeout=2.0, iterations=3):
+        self.arms = {a.name: a for a in arms}
+        self.period = period
+        self.dls = dls or DampedLeastSquares()
+        self.track_tol = track_tol              # per cycle, the command is this close to the path (m, rad)
+        self.converge_tol = 1e-7                # DLS iterations stop early when every arm is this close
+        self.arrive_tol = 1e-6                  # the final command is this close to the goal
+        self.path_tol = path_tol                # (m, rad): further off the path than this aborts the move
+        self.follow_tol = follow_tol            # rad: measured vs commanded, counted
+        self.abort_lag = abort_lag              # rad: measured vs commanded, aborts the move
+        self.settle_tol = settle_tol            # rad: measured vs final target for "arrived"
+        self.settle_timeout = settle_timeout    # s after the end of the profile
+        self.iterations = iterations
+        self._lock = threading.Lock()
+        self._last_now = None
+
+    # --- called from other threads (action servers, subscribers) ------------------------------
+
+    def seed(self, name, q):
+        """Where the arm is, before it is commanded (from its joint_states: the UDP protocol only
+        answers commands, and the first command must not move the arm)."""
+        with self._lock:
+            arm = self.arms[name]
+            if arm.q_cmd is None:
+                arm.q_cmd = np.array(q, dtype=float)
+
+    def commanded(self, name):
+        with self._lock:
+            arm = self.arms[name]
+            if arm.q_cmd is None:
+                raise Busy("%s: no joint state yet (is the robot up?)" % name)
+            if arm.stopped:
+                raise Busy("%s is in a protective stop: call /%s/reset" % (name, name))
+            if arm.motion is not None:
+                raise Busy("%s is busy with another motion" % name)
+            return arm.q_cmd.copy()
+
+    def start(self, name, motion, q_start):
+        """Queue a planned motion; the next cycle starts it. q_start is what it was planned from."""
+        with self._lock:
+            arm = self.arms[name]
+            if arm.motion is not None:
+                raise Busy("%s is busy with another motion" % name)
+            if arm.stopped:
+                raise Busy("%s is in a protective stop: call /%s/reset" % (name, name))
+            if arm.q_cmd is None or np.max(np.abs(arm.q_cmd - q_start)) > 1e-9:
+                raise Busy("%s moved since the motion was planned" % name)
+            arm.motion = motion
+
+    def cancel(self, motion):
+        """Brake out of a motion at its acceleration limit; it ends (cancelled) once at rest."""
+        with self._lock:
+            if motion.done.is_set() or motion.cancelled:
+                return
+            motion.cancelled = True
+            if motion.t0 is not None and self._last_now is not None:
+                motion.move.brake(max(0.0, self._last_now - motion.t0))
+            else:
+                motion.move.brake(0.0)
+
+    # --- the control cycle --------------------------------------------------------------------
+
+    def cycle(self, now):
+        with self._lock:
+            dt = self.period if self._last_now is None else max(now - self._last_now, 1e-6)
+            self._last_now = now
+            self._read_states()
+            linear, joint = [], []
+            for arm in self.arms.values():
+                m = arm.motion
+                if m is None or arm.q_cmd is None:
+                    continue
+                if m.t0 is None:
+                    m.t0 = now
+                (linear if m.move.kind == "linear" else joint).append(arm)
+            for arm in joint:
+                t = now - arm.motion.t0
+                arm.q_cmd = arm.motion.move.joints(t)
+                arm.motion.tool = None          # computed on demand: FK per arm per cycle costs
+                arm.motion.q = arm.q_cmd
+                arm.motion.progress = arm.motion.move.fraction(t)
+            if linear:
+                self._track_lines(linear, now, dt)
+            for arm in self.arms.values():
+                if arm.q_cmd is not None:
+                    targets = arm.q_cmd.tolist()
+                    seq = arm.link.send(targets)
+                    arm.recent[seq] = targets
+                    if len(arm.recent) > 64:
+                        del arm.recent[min(arm.recent)]
+                    m = arm.motion
+                    if m is not None and m.final_seq is None and m.on_target and now - m.t0 >= m.move.duration:
+                        m.final_seq = seq       # the first command holding the final target
+            self._check_arrivals(now)
+
+    def _read_states(self):
+        for arm in self.arms.values():
+            state = arm.link.poll()
+            if state is None:
+                continue
+            if arm.q_cmd is None:                # a robot that answers before joint_states came
+                arm.q_cmd = np.array(state.positions)
+            if state.mode == MODE_PROTECTIVE_STOP:
+                # hold where the arm stopped, so that after /reset the first command does not jump
+                arm.q_cmd = np.array(state.positions)
+                self._abort(arm, "%s: protective stop (the robot stopped itself: watchdog or fault); "
+                                 "call /%s/reset" % (arm.name, arm.name))
+                continue
+            sent = arm.recent.get(state.command_seq)
+            if sent is None:
+                continue
+            # plain Python: for six numbers numpy's call overhead is most of the cost
+            arm.lag = max(abs(a - b) for a, b in zip(state.positions, sent))
+            if arm.lag > self.follow_tol:
+                arm.following_errors += 1
+            m = arm.motion
+            if m is None:
+                continue
+            if state.clamped:
+                self._abort(arm, "%s: the robot clamped a target at a joint limit" % arm.name)
+            elif arm.lag > self.abort_lag:
+                j = int(np.argmax(np.abs(np.array(state.positions) - sent)))
+                self._abort(arm, "%s: the arm lags its targets by %.3f rad at joint %s"
+                            % (arm.name, arm.lag, arm.chain.names[j]))
+
+    def _track_lines(self, arms, now, dt):
+        """DLS from the commanded joints toward each line's pose at now: one batch per arm model."""
+        groups = {}
+        for arm in arms:
+            groups.setdefault(id(arm.chain), []).append(arm)
+        for group in groups.values():
+            self._track_group(group[0].chain, group, now, dt)
+
+    def _track_group(self, chain, arms, now, dt):
+        times = [now - a.motion.t0 for a in arms]
+        target = linear_poses([a.motion.move for a in arms], times)
+        q0 = np.array([a.q_cmd for a in arms])
+        q = q0.copy()
+        for _ in range(self.iterations):
+            frames = chain.frames(q)
+            err = pose_error(frames[1], target)
+            if np.all(np.abs(err) < self.converge_tol):
+                break
+            q = q + self.dls.step(chain.jacobian(q, frames), err)
+        # never ask more than the joints' speed limit: the robot would clamp or lag
+        over = np.max(np.abs(q - q0) / (chain.velocity * dt), axis=1, keepdims=True)
+        q = q0 + (q - q0) / np.maximum(over, 1.0)
+        tool = chain.fk(q)
+        err = pose_error(tool, target)
+        ep, er = np.linalg.norm(err[:, :3], axis=1).tolist(), np.linalg.norm(err[:, 3:], axis=1).tolist()
+        inside = chain.within_limits(q).tolist()
+        for i, arm in enumerate(arms):
+            m = arm.motion
+            arm.q_cmd = q[i]
+            m.tool, m.q = tool[i], q[i]
+            m.progress = m.move.fraction(times[i])
+            if ep[i] > self.track_tol or er[i] > self.track_tol:
+                arm.tracking_misses += 1
+            # past the end of the profile the target stands still: the move has arrived only
+            # once the command is on it, to the precision the solver reaches
+            m.on_target = ep[i] <= self.arrive_tol and er[i] <= self.arrive_tol
+            if ep[i] > self.path_tol[0] or er[i] > self.path_tol[1]:
+                self._abort(arm, "%s: cannot follow the line (%.4f m, %.4f rad off the path): a joint limit "
+                                 "or singularity" % (arm.name, ep[i], er[i]))
+            elif not inside[i]:
+                arm.q_cmd = np.clip(q[i], chain.lower, chain.upper)
+                self._abort(arm, "%s: the line leaves the joint limits" % arm.name)
+
+    def _check_arrivals(self, now):
+        for arm in self.arms.values():
+            m = arm.motion
+            if m is None or m.t0 is None:
+                continue
+            state = arm.state
+            if m.final_seq is not None and state is not None and state.command_seq >= m.final_seq:
+                q = np.array(state.positions)
+                if np.max(np.abs(q - arm.q_cmd)) <= self.settle_tol:
+                    self._measure(arm, m, q)
+                    arm.motion = None
+                    m.progress = 1.0
+                    if m.cancelled:
+                        m.finish(False, "%s: cancelled, stopped on the way" % arm.name)
+                    else:
+                        m.finish(True, "%s: arrived (%.2e m, %.2e rad off)" % (arm.name, m.position_error, m.angle_error))
+                    continue
+            if now - m.t0 > m.move.duration + self.settle_timeout:
+                q = np.array(state.positions) if state is not None else arm.q_cmd
+                j = int(np.argmax(np.abs(q - arm.q_cmd)))
+                self._abort(arm, "%s: did not arrive within %.1f s: joint %s is %.4f rad off its target"
+                            % (arm.name, self.settle_timeout, arm.chain.names[j], abs(q[j] - arm.q_cmd[j])))
+
+    def _measure(self, arm, m, q):
+        if m.target_pose is not None:
+            e = pose_error(arm.chain.fk(q), m.target_pose[None])[0]
+            m.position_error, m.angle_error = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+        else:
+            m.position_error = m.angle_error = 0.0
+            end = getattr(m.move, "end", None)
+            if end is not None and np.shape(end) == q.shape:
+                e = pose_error(arm.chain.fk(q), arm.chain.fk(end))[0]
+                m.position_error, m.angle_error = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+
+    def _abort(self, arm, message):
+        m = arm.motion
+        if m is None:
+            return
+        arm.motion = None
+        if arm.state is not None:
+            self._measure(arm, m, np.array(arm.state.positions))
+        m.finish(False, message)
+
+    def stats(self):
+        with self._lock:
+            out = {}
+            for arm in self.arms.values():
+                link, st = arm.link, arm.state
+                out[arm.name] = {
+                    "sent": link.sent, "received": link.received, "bad": link.bad, "stale": link.stale,
+                    "send_errors": link.send_errors,
+                    "mode": st.mode if st else None,
+                    "robot_dropped": st.commands_dropped if st else None,
+                    "robot_clamped_frames": st.frames_clamped if st else None,
+                    "lag_rad": arm.lag, "following_errors": arm.following_errors,
+                    "tracking_misses": arm.tracking_misses, "moving": arm.motion is not None,
+                }
+            return out

@@ -1,0 +1,5 @@
+# The robot arm: its model, servos, controller and UDP format (no ROS, unit-tested) and the device.
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+emulator_plugin_logic(NAME robot_controller SOURCES arm_model.cpp joint_servo.cpp low_level_controller.cpp udp_protocol.cpp udp_socket.cpp)
+target_link_libraries(robot_controller PUBLIC PkgConfig::URDFDOM)
+emulator_plugin(NAME robot SOURCES robot_device.cpp LINK robot_controller)

@@ -1,0 +1,39 @@
+// One joint of the low-level controller: it follows a target within the joint's position,
+// velocity and acceleration limits, braking in time to stop on a target that stands still.
+// No ROS and no world: unit-tested on its own.
+#pragma once
+
+namespace emu::robot {
+
+struct ServoLimits {
+  bool limited = true;          // continuous joints have no position limits
+  double lower = 0, upper = 0;  // position
+  double velocity = 1;          // > 0
+  double acceleration = 10;     // > 0
+};
+
+class JointServo {
+ public:
+  explicit JointServo(const ServoLimits& limits = {}, double position = 0);
+  // A new target; returns false when it was beyond the position limits and got clamped.
+  bool set_target(double target);
+  // Advances dt seconds. A streamed, feasible target is followed without lag (the target's own
+  // speed since the last step is allowed for); a jump is braked for, so it stops on it.
+  void step(double dt);
+  void hold();  // stop where it stands: the target becomes the position
+  // The parts of step, for an arm that scales all its joints together (see
+  // LowLevelController): the fastest speed from which this joint still stops on its target,
+  // and moving at (about) v, which is still held within this joint's limits.
+  double braking_speed(double dt) const;
+  void advance(double v, double dt);
+  double position() const { return position_; }
+  double velocity() const { return velocity_; }
+  double target() const { return target_; }
+  const ServoLimits& limits() const { return limits_; }
+
+ private:
+  ServoLimits limits_;
+  double position_ = 0, velocity_ = 0, target_ = 0, last_target_ = 0;
+};
+
+}  // namespace emu::robot

@@ -1,0 +1,50 @@
+// The robot's low-level controller as a real one behaves, whatever interface the targets come
+// over (UDP or ROS): joint servos within limits, a watchdog that enters a protective stop when
+// targets stop arriving, and a reset to leave it. No ROS, no sockets: unit-tested on its own.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "arm_model.hpp"
+#include "joint_servo.hpp"
+#include "udp_protocol.hpp"
+
+namespace emu::robot {
+
+using Mode = udp::Mode;
+const char* mode_name(Mode m);
+
+class LowLevelController {
+ public:
+  LowLevelController(const ArmModel& arm, double acceleration, const std::vector<double>& initial, double watchdog_timeout);
+
+  enum class Verdict { Accepted, Clamped, Rejected };
+  // Joint targets for the next frame. Rejected (with why) when the count is wrong, a value is
+  // NaN or infinite, or the arm is in a protective stop; Clamped when beyond position limits.
+  Verdict command(const std::vector<double>& targets, std::string& why);
+  // Advances dt seconds of sim time: the watchdog, then the servos. True when the protective
+  // stop began in this step (its reason in stop_reason()).
+  bool step(double dt);
+  bool reset(std::string& why);  // leaves a protective stop; false (with why) when not in one
+
+  Mode mode() const { return mode_; }
+  const std::string& stop_reason() const { return stop_reason_; }
+  size_t dof() const { return servos_.size(); }
+  std::vector<double> positions() const;
+  std::vector<double> velocities() const;
+  bool clamped_this_step() const { return clamped_now_; }
+  bool moving() const;
+
+ private:
+  void advance_together(double dt);
+
+  std::vector<JointServo> servos_;
+  std::vector<std::string> names_;
+  Mode mode_ = Mode::Idle;
+  double watchdog_timeout_;
+  double since_command_ = 0;
+  bool clamped_now_ = false, clamped_pending_ = false;
+  std::string stop_reason_;
+};
+
+}  // namespace emu::robot

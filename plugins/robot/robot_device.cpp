@@ -1,0 +1,464 @@
+// robot: an arm described by URDF with its emulated low-level controller (README.md). The
+// controller logic is in low_level_controller.*; this file ties it to the world (links as
+// kinematic entities, the gripper, collisions) and to its two interfaces, UDP and ROS.
+#include <emulator_msgs/RobotStatus.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/String.h>
+#include <std_srvs/Trigger.h>
+#include <trajectory_msgs/JointTrajectoryPoint.h>
+
+#include <array>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "arm_model.hpp"
+#include "emulator/device.hpp"
+#include "emulator/workpieces.hpp"
+#include "emulator/world.hpp"
+#include "low_level_controller.hpp"
+#include "udp_socket.hpp"
+
+namespace {
+
+using namespace emu;
+using namespace emu::robot;
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A configuration error that names the parameter as well as the scene line and device.
+ConfigError bad(const Params& p, const std::string& key, const std::string& why) { return p.error(key, key + ": " + why); }
+
+class Robot final : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const Params& p = ctx.params();
+    load_arm(p);
+    const double accel = p.get_double("acceleration");
+    const double watchdog = p.get_double("watchdog_timeout");
+    if (!(accel > 0)) throw bad(p, "acceleration", "must be positive");
+    if (!(watchdog > 0)) throw bad(p, "watchdog_timeout", "must be positive");
+    try {
+      controller_ = std::make_unique<LowLevelController>(arm_, accel, p.get_list("initial"), watchdog);
+    } catch (const std::invalid_argument& e) {
+      throw bad(p, "initial", e.what());
+    }
+    tool_ = arm_.link_index(p.get_string("tool_link"));
+    if (tool_ < 0) throw bad(p, "tool_link", "no link '" + p.get_string("tool_link") + "' in " + urdf_path_);
+    grasp_size_ = p.get_vec3("grasp_size");
+    grasp_offset_ = p.get_vec3("grasp_offset");
+    if ((grasp_size_.array() <= 0).any()) throw bad(p, "grasp_size", "every side must be positive");
+    for (const auto& n : p.get_strings("ignore_collisions")) ignored_.insert(n);
+    control_rate_ = p.get_double("control_rate");
+    if (!(control_rate_ > 0)) throw bad(p, "control_rate", "must be positive");
+    add_links(ctx);
+    if (const long port = p.get_int("udp_port"); port > 0) {
+      if (port > 65535) throw bad(p, "udp_port", "must be 1..65535");
+      try {
+        udp_.bind(p.get_string("udp_address"), int(port));
+      } catch (const std::runtime_error& e) {
+        throw bad(p, "udp_port", e.what());
+      }
+    }
+    if (ros::NodeHandle* nh = ctx.ros()) advertise(*nh);
+    place_links(true);
+  }
+
+  void pre_step(const StepInfo& info) override {
+    read_udp();
+    run_control_cycles(info.dt);
+    if (controller_->step(info.dt)) {
+      ctx_->event("protective_stop", JsonFields().add("reason", controller_->stop_reason()));
+      status_dirty_ = true;
+    }
+    if (controller_->clamped_this_step()) {
+      ++clamped_frames_;
+      if (!clamped_last_) ctx_->event("clamped", JsonFields().add("why", clamp_why_));
+    }
+    clamped_last_ = controller_->clamped_this_step();
+    if (held_ && !ctx_->workpieces().get(held_)) held_ = 0, status_dirty_ = true;  // destroyed in the gripper
+    place_links(false);
+  }
+
+  void post_step(const StepInfo& info) override {
+    reply_udp(info.sim_time);
+    if (joint_pub_) publish_joints(info.sim_time);
+    if (status_dirty_ || mode_published_ != controller_->mode()) publish_status();
+  }
+
+  void on_contact(const ContactEvent& e) override {
+    if (own_.count(e.other) || ignored_.count(e.other_name)) return;
+    const bool tool_side = tool_side_.count(e.entity) > 0;
+    if (tool_side && ctx_->workpieces().of_entity(e.other)) return;  // what a gripper is for
+    if (e.kind == ContactEvent::Kind::Begin) {
+      ++collisions_;
+      status_dirty_ = true;
+      ctx_->event("collision", JsonFields().add("link", e.entity_name).add("with", e.other_name));
+    } else {
+      ctx_->event("collision_end", JsonFields().add("link", e.entity_name).add("with", e.other_name));
+    }
+  }
+
+  void diagnostics(DiagnosticValues& out) const override {
+    out.emplace_back("mode", mode_name(controller_->mode()));
+    out.emplace_back("udp_port", std::to_string(udp_.port()));
+    out.emplace_back("commands", std::to_string(commands_));
+    out.emplace_back("udp_dropped", std::to_string(dropped_));
+    out.emplace_back("udp_overrun", std::to_string(overrun_));
+    out.emplace_back("udp_queued", std::to_string(queue_.size()));
+    out.emplace_back("collisions", std::to_string(collisions_));
+    out.emplace_back("held", held_ ? ctx_->workpieces().skin_name(held_) : "");
+  }
+
+  // --- commands, from either interface -----------------------------------------------------
+  bool apply(const std::vector<double>& targets, const std::string& via) {
+    std::string why;
+    switch (controller_->command(targets, why)) {
+      case LowLevelController::Verdict::Accepted: ++commands_; return true;
+      case LowLevelController::Verdict::Clamped: ++commands_; clamp_why_ = why; return true;
+      case LowLevelController::Verdict::Rejected:
+        ++rejected_;
+        status_dirty_ = true;
+        if (rejected_ <= kLoggedRejections || rejected_ % 1000 == 0)
+          ctx_->event("bad_command", JsonFields().add("via", via).add("error", why).add("rejected", long(rejected_)));
+        return false;
+    }
+    return false;
+  }
+
+ private:
+  static constexpr std::uint64_t kLoggedRejections = 10;  // then one event in a thousand
+
+  void load_arm(const Params& p) {
+    namespace fs = std::filesystem;
+    fs::path path = p.get_string("urdf");
+    if (path.is_relative()) path = fs::path(ctx_->where().file).parent_path() / path;
+    urdf_path_ = path.string();
+    if (!fs::is_regular_file(path)) throw bad(p, "urdf", "no such file: " + urdf_path_);
+    urdf_text_ = read_file(urdf_path_);
+    try {
+      arm_ = ArmModel::from_urdf(urdf_text_, urdf_path_);
+    } catch (const ConfigError& e) {
+      throw bad(p, "urdf", e.what());
+    }
+    if (arm_.dof() == 0 || arm_.dof() > size_t(udp::kMaxJoints))
+      throw bad(p, "urdf", urdf_path_ + " has " + std::to_string(arm_.dof()) + " movable joints (1 to 8 supported)");
+  }
+
+  // The root link is a static entity at the device's pose; every other link a kinematic child
+  // of it, placed by forward kinematics.
+  void add_links(DeviceContext& ctx) {
+    World& w = ctx.world();
+    const auto& links = arm_.links();
+    for (size_t i = 0; i < links.size(); ++i) {
+      EntitySpec s;
+      s.name = ctx.name() + "/" + links[i].name;
+      if (i == 0) {
+        s.parent = ctx.parent();
+        s.pose = ctx.pose();
+        if (!s.parent.empty()) s.pose = w.world_pose(w.id_of(s.parent)).inverse() * ctx.pose();
+        s.body = BodyType::Static;
+      } else {
+        s.parent = ctx.name() + "/" + links[0].name;
+        s.body = BodyType::Kinematic;
+      }
+      s.shapes = links[i].shapes;
+      s.visual = links[i].visual;
+      s.visible = !links[i].shapes.empty() || !links[i].visual.empty();
+      if (!links[i].color.empty()) s.tags["rgb"] = links[i].color;
+      s.tags["robot"] = ctx.name();
+      const EntityId id = w.add(s);
+      link_ids_.push_back(id);
+      own_.insert(id);
+      if (i > 0 && !links[i].shapes.empty()) ctx.listen_contacts(id);
+    }
+    // The tool side: the tool link and what is rigidly fixed to it, up to the last joint that moves.
+    for (int l = tool_;;) {
+      tool_side_.insert(link_ids_[l]);
+      const int j = arm_.links()[l].parent_joint;
+      if (j < 0) break;
+      l = arm_.joints()[j].parent_link;
+      if (arm_.joints()[j].index >= 0) {
+        tool_side_.insert(link_ids_[l]);
+        break;
+      }
+    }
+  }
+
+  void place_links(bool always) {
+    const std::vector<double> q = controller_->positions();
+    if (!always && q == placed_q_) return;
+    placed_q_ = q;
+    arm_.forward(q, link_poses_);
+    World& w = ctx_->world();
+    for (size_t i = 1; i < link_ids_.size(); ++i) w.set_local_pose(link_ids_[i], link_poses_[i]);
+  }
+
+  // --- UDP ------------------------------------------------------------------------------------
+  // Datagrams in: checked at once, then queued for the controller's cycles. A real controller
+  // takes one command per control cycle; queueing absorbs the network's and the frames' jitter
+  // (two commands in one frame, none in the next), so a smooth trajectory stays smooth.
+  void read_udp() {
+    if (!udp_.open()) return;
+    for (const Datagram& d : udp_.drain()) {
+      udp::Command c;
+      std::string why;
+      if (d.truncated || !udp::decode(d.data.data(), d.data.size(), c, why)) {
+        drop(d, why.empty() ? "oversized packet" : why);
+        continue;
+      }
+      // A new sender (a restarted motion controller) starts its own sequence.
+      if (!has_client_ || !same_address(client_, d.from)) {
+        has_client_ = true;
+        client_ = d.from;
+        has_seq_ = false;
+        queue_.clear();
+        ctx_->event("udp_client", JsonFields().add("address", address_str(d.from)));
+      }
+      if (c.joints != arm_.dof()) {
+        ++replies_due_;  // a well-formed packet is answered, applied or not: the state says why
+        drop(d, "joint count " + std::to_string(c.joints) + ", the robot has " + std::to_string(arm_.dof()));
+        continue;
+      }
+      if (has_seq_ && c.seq <= last_seq_) {
+        ++replies_due_;
+        drop(d, "out of order: sequence " + std::to_string(c.seq) + " after " + std::to_string(last_seq_));
+        continue;
+      }
+      has_seq_ = true;
+      last_seq_ = c.seq;
+      queue_.push_back(c);
+      if (queue_.size() > kMaxQueued) {  // the client runs ahead of the control rate
+        queue_.pop_front();
+        ++overrun_;
+        ++replies_due_;
+      }
+    }
+  }
+
+  // The control cycles that fall in this frame each take the next queued command.
+  void run_control_cycles(double dt) {
+    ticks_ += dt * control_rate_;
+    int due = int(ticks_ + 1e-9);
+    ticks_ = std::min(ticks_ - due, 1.0);
+    for (; due > 0 && !queue_.empty(); --due) {
+      const udp::Command c = queue_.front();
+      queue_.pop_front();
+      ++replies_due_;
+      if (apply(std::vector<double>(c.target.begin(), c.target.begin() + arm_.dof()), "udp")) applied_seq_ = c.seq;
+      else ++dropped_;
+    }
+  }
+
+  void drop(const Datagram& d, const std::string& why) {
+    ++dropped_;
+    status_dirty_ = true;
+    if (dropped_ <= kLoggedRejections || dropped_ % 1000 == 0)
+      ctx_->event("udp_dropped", JsonFields().add("from", address_str(d.from)).add("why", why).add("dropped", long(dropped_)));
+  }
+
+  void reply_udp(double sim_time) {
+    if (!replies_due_) return;
+    udp::State s;
+    s.joints = std::uint16_t(arm_.dof());
+    s.applied_seq = applied_seq_;
+    s.mode = controller_->mode();
+    s.flags = controller_->clamped_this_step() ? 1u : 0u;
+    s.sim_time = sim_time;
+    const auto q = controller_->positions(), v = controller_->velocities();
+    for (size_t i = 0; i < q.size(); ++i) s.position[i] = q[i], s.velocity[i] = v[i];
+    s.dropped = std::uint32_t(dropped_);
+    s.clamped_frames = std::uint32_t(clamped_frames_);
+    std::array<std::uint8_t, udp::kStateSize> buf;
+    for (; replies_due_ > 0; --replies_due_) {
+      s.seq = ++state_seq_;
+      udp::encode(s, buf);
+      udp_.send(client_, buf.data(), buf.size());
+    }
+  }
+
+  // --- ROS -------------------------------------------------------------------------------------
+  void advertise(ros::NodeHandle& nh) {
+    nh.setParam("robot_description", urdf_text_);
+    joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+    status_pub_ = nh.advertise<emulator_msgs::RobotStatus>("status", 1, true);
+    held_pub_ = nh.advertise<std_msgs::String>("gripper/state", 1, true);
+    cmd_sub_ = nh.subscribe<trajectory_msgs::JointTrajectoryPoint>(
+        "joint_command", 10, [this](const trajectory_msgs::JointTrajectoryPoint::ConstPtr& m) { apply(m->positions, "ros"); });
+    using Trig = std_srvs::Trigger;
+    auto service = [&](const std::string& name, bool (Robot::*f)(std::string&)) {
+      services_.push_back(nh.advertiseService<Trig::Request, Trig::Response>(name, [this, f](Trig::Request&, Trig::Response& r) {
+        r.success = (this->*f)(r.message);
+        return true;
+      }));
+    };
+    service("reset", &Robot::reset);
+    service("gripper/grasp", &Robot::grasp);
+    service("gripper/release", &Robot::release);
+    for (size_t i = 0; i < arm_.dof(); ++i) joint_msg_.name.push_back(arm_.joint_of_dof(i).name);
+    publish_status();
+    publish_held();
+  }
+
+  void publish_joints(double t) {
+    joint_msg_.header.stamp = ros::Time(t);
+    joint_msg_.position = controller_->positions();
+    joint_msg_.velocity = controller_->velocities();
+    joint_pub_.publish(joint_msg_);
+  }
+
+  void publish_status() {
+    status_dirty_ = false;
+    mode_published_ = controller_->mode();
+    if (!status_pub_) return;
+    emulator_msgs::RobotStatus m;
+    m.mode = mode_name(controller_->mode());
+    m.reason = controller_->stop_reason();
+    m.commands = std::uint32_t(commands_);
+    m.rejected = std::uint32_t(rejected_);
+    m.udp_dropped = std::uint32_t(dropped_);
+    m.clamped_frames = std::uint32_t(clamped_frames_);
+    m.collisions = std::uint32_t(collisions_);
+    m.held = held_ ? ctx_->workpieces().skin_name(held_) : "";
+    status_pub_.publish(m);
+  }
+
+  void publish_held() {
+    if (!held_pub_) return;
+    std_msgs::String m;
+    m.data = held_ ? ctx_->workpieces().skin_name(held_) : "";
+    held_pub_.publish(m);
+  }
+
+  bool reset(std::string& message) {
+    const bool ok = controller_->reset(message);
+    if (ok) ctx_->event("reset");
+    else ctx_->event("bad_command", JsonFields().add("command", "reset").add("error", message));
+    has_seq_ = false;  // the client may start a new sequence
+    queue_.clear();
+    status_dirty_ = true;
+    return ok;
+  }
+
+  // --- the gripper ---------------------------------------------------------------------------
+  // The workpiece whose origin lies in the grasp volume, nearest its centre; 0 if none.
+  std::uint32_t in_grasp_volume() const {
+    const World& w = ctx_->world();
+    const Pose tool = w.world_pose(link_ids_[tool_]);
+    const Pose inv = tool.inverse();
+    WorkpieceManager& wp = ctx_->workpieces();
+    std::uint32_t best = 0;
+    double best_d = 1e300;
+    for (std::uint32_t id : wp.ids()) {
+      const auto* piece = wp.get(id);
+      const EntityId e = piece->body ? piece->body : piece->skin;
+      if (!e) continue;
+      const Vec3 local = inv * w.world_pose(e).p - grasp_offset_;
+      if ((local.cwiseAbs().array() > grasp_size_.array() / 2).any()) continue;
+      if (local.norm() < best_d) best_d = local.norm(), best = id;
+    }
+    return best;
+  }
+
+  bool grasp(std::string& message) {
+    if (held_) {
+      message = "already holding " + ctx_->workpieces().skin_name(held_);
+      ctx_->event("bad_command", JsonFields().add("command", "grasp").add("error", message));
+      return false;
+    }
+    const std::uint32_t id = in_grasp_volume();
+    if (!id) {
+      message = "no workpiece in the grasp volume of " + ctx_->name() + "/" + arm_.links()[tool_].name;
+      ctx_->event("grasp_failed", JsonFields().add("error", message));
+      return false;
+    }
+    ctx_->workpieces().freeze(id, link_ids_[tool_]);
+    held_ = id;
+    message = ctx_->workpieces().skin_name(id);
+    ctx_->event("grasp", JsonFields().add("workpiece", message));
+    status_dirty_ = true;
+    publish_held();
+    return true;
+  }
+
+  bool release(std::string& message) {
+    if (!held_) {
+      message = "the gripper holds nothing";
+      ctx_->event("bad_command", JsonFields().add("command", "release").add("error", message));
+      return false;
+    }
+    message = ctx_->workpieces().skin_name(held_);
+    ctx_->event("release", JsonFields().add("workpiece", message));
+    ctx_->workpieces().unfreeze(held_);
+    held_ = 0;
+    status_dirty_ = true;
+    publish_held();
+    return true;
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  ArmModel arm_;
+  std::string urdf_path_, urdf_text_;
+  std::unique_ptr<LowLevelController> controller_;
+  std::vector<EntityId> link_ids_;
+  std::set<EntityId> own_, tool_side_;
+  std::set<std::string> ignored_;  // entities the arm may touch: its mount, fixtures
+  std::vector<Pose> link_poses_;
+  std::vector<double> placed_q_;
+  int tool_ = -1;
+  Vec3 grasp_size_, grasp_offset_;
+  std::uint32_t held_ = 0;
+
+  UdpSocket udp_;
+  sockaddr_in client_{};
+  bool has_client_ = false, has_seq_ = false;
+  std::uint32_t last_seq_ = 0, state_seq_ = 0;
+  int replies_due_ = 0;
+  std::deque<udp::Command> queue_;
+  static constexpr size_t kMaxQueued = 3;  // more: the oldest is dropped (counted as overrun)
+  double control_rate_ = 125, ticks_ = 0;
+  std::uint32_t applied_seq_ = 0;
+  std::uint64_t overrun_ = 0;
+
+  std::uint64_t commands_ = 0, rejected_ = 0, dropped_ = 0, clamped_frames_ = 0, collisions_ = 0;
+  bool clamped_last_ = false, status_dirty_ = true;
+  Mode mode_published_ = Mode::Idle;
+  std::string clamp_why_;
+
+  ros::Publisher joint_pub_, status_pub_, held_pub_;
+  ros::Subscriber cmd_sub_;
+  std::vector<ros::ServiceServer> services_;
+  sensor_msgs::JointState joint_msg_;
+};
+
+}  // namespace
+
+EMULATOR_REGISTER_DEVICES(registry) {
+  registry.add({"robot",
+                "an arm from URDF with its low-level controller: UDP and /<name>/joint_command in, "
+                "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}",
+                {
+                    {"urdf", ParamType::String, "", "the arm's URDF file (relative to the scene file)"},
+                    {"tool_link", ParamType::String, "tcp", "link that grasps (its frame is the tool frame)"},
+                    {"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"},
+                    {"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"},
+                    {"initial", ParamType::DoubleList, "[]", "joint positions at start ([]: all 0)"},
+                    {"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"},
+                    {"watchdog_timeout", ParamType::Double, "0.05", "s of sim time without a command before a protective stop"},
+                    {"ignore_collisions", ParamType::StringList, "[]", "entities the links may touch without a collision event"},
+                    {"control_rate", ParamType::Double, "125", "control cycles per second: each takes one queued UDP command"},
+                    {"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"},
+                    {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
+                },
+                0, "", [] { return std::make_unique<Robot>(); }});
+}

@@ -1,0 +1,42 @@
+// A non-blocking UDP socket for the low-level controller: bound to one address and port, read
+// out completely once a frame, replies sent to whoever sent the command.
+#pragma once
+#include <netinet/in.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace emu::robot {
+
+struct Datagram {
+  sockaddr_in from{};
+  std::vector<std::uint8_t> data;
+  bool truncated = false;  // it was bigger than the buffer
+};
+
+class UdpSocket {
+ public:
+  UdpSocket() = default;
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+  ~UdpSocket();
+  // Throws std::runtime_error saying what failed (address, port in use).
+  void bind(const std::string& address, int port);
+  bool open() const { return fd_ >= 0; }
+  int port() const { return port_; }
+  // Every datagram waiting now (never blocks).
+  std::vector<Datagram> drain();
+  void send(const sockaddr_in& to, const std::uint8_t* data, size_t size);
+  std::uint64_t send_errors() const { return send_errors_; }
+
+ private:
+  int fd_ = -1;
+  int port_ = 0;
+  std::uint64_t send_errors_ = 0;
+};
+
+std::string address_str(const sockaddr_in& a);
+bool same_address(const sockaddr_in& a, const sockaddr_in& b);
+
+}  // namespace emu::robot

@@ -1,0 +1,124 @@
+"""The motion controller's joint data controller against the real emulated robots: the emulator
+binary (no ROS, realtime) runs three arms whose low-level controllers listen on loopback UDP;
+the controller tracks lines on all three at 125 Hz of wall time, keeps commanding while idle,
+and aborts and holds when the arm's watchdog has stopped it."""
+import os
+import socket
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from conftest import EMULATOR_BIN, MODELS
+from motion_control import udp_robot as u
+from motion_control.controller import Arm, JointDataController, Motion
+from motion_control.kinematics import Chain
+from motion_control.planning import joint_move, linear_move
+
+URDF = os.path.join(MODELS, "robots", "arm5_finger_gripper.urdf")
+HOME = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
+PERIOD = 1 / 125.0
+
+
+def free_udp_ports(n):
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+@pytest.fixture
+def cell(tmp_path):
+    """An emulator with three arms, and the controller wired to them."""
+    ports = free_udp_ports(3)
+    devices = "".join(
+        "  - {type: robot, name: robot_%d, pose: {xyz: [0, %d, 0.5]}, params: {urdf: %s, initial: %s, udp_port: %d}}\n"
+        % (k, 2 * k, URDF, HOME, ports[k]) for k in range(3))
+    scene = tmp_path / "cell.yaml"
+    scene.write_text("scene: {frame_rate: 125, substeps: 4}\ndevices:\n" + devices)
+    emu = subprocess.Popen([EMULATOR_BIN, str(scene), "--no-ros", "--mode", "realtime", "--duration", "60",
+                            "--out", str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    with open(URDF) as f:
+        chain = Chain.from_urdf(f.read())
+    arms = [Arm("robot_%d" % k, chain, u.UdpRobot("127.0.0.1", ports[k], 6)) for k in range(3)]
+    ctl = JointDataController(arms, PERIOD)
+    for a in arms:
+        ctl.seed(a.name, np.array(HOME))  # where the scene put them (no joint_states without ROS)
+    time.sleep(0.5)  # the emulator binds its sockets at start
+    yield ctl, arms, chain, emu
+    emu.terminate()
+    emu.wait(10)
+    for a in arms:
+        a.link.close()
+
+
+def run(ctl, seconds, until=lambda: False):
+    """Control cycles at 125 Hz of wall time, as a motion-control PC runs them."""
+    t0 = time.monotonic()
+    k = 0
+    while time.monotonic() - t0 < seconds and not until():
+        ctl.cycle(k * PERIOD)
+        k += 1
+        time.sleep(max(0.0, t0 + k * PERIOD - time.monotonic()))
+    return k
+
+
+def measured(arm):
+    return np.array(arm.state.positions[:6])
+
+
+def test_three_arms_track_lines_through_the_real_robots(cell):
+    ctl, arms, chain, emu = cell
+    run(ctl, 0.3)  # the robots answer: states come back
+    assert all(a.state is not None and a.state.mode == u.MODE_RUNNING for a in arms), [a.state for a in arms]
+    motions, starts = [], []
+    for k, arm in enumerate(arms):
+        q0 = ctl.commanded(arm.name)
+        target = chain.fk(q0)[0]
+        starts.append(target[:3, 3].copy())
+        target[:3, 3] += [0.1, -0.05 * k, -0.08]
+        move, _ = linear_move(chain, q0, target, 0.25, 1.0, 1.0, 2.0)
+        m = Motion(move, target)
+        ctl.start(arm.name, m, q0)
+        motions.append(m)
+    off_line = [0.0] * 3
+
+    def watch():
+        for i, (m, a) in enumerate(zip(motions, arms)):
+            p = chain.fk(measured(a))[0][:3, 3]  # the arm as the robot reports it
+            d = m.target_pose[:3, 3] - starts[i]
+            s = np.clip((p - starts[i]) @ d / (d @ d), 0, 1)
+            off_line[i] = max(off_line[i], float(np.linalg.norm(p - starts[i] - s * d)))
+        return all(m.done.is_set() for m in motions)
+
+    run(ctl, 10.0, watch)
+    assert all(m.success for m in motions), [m.message for m in motions]
+    assert max(off_line) < 0.001, off_line
+    assert max(m.position_error for m in motions) < 0.0005
+    assert max(m.angle_error for m in motions) < np.radians(0.1)
+    # idle, the commands go on (the watchdog wants them) and the arms stay running and still
+    held = [measured(a) for a in arms]
+    run(ctl, 0.5)
+    for a, q in zip(arms, held):
+        assert a.state.mode == u.MODE_RUNNING
+        assert np.allclose(measured(a), q, atol=1e-12)
+
+
+def test_a_watchdog_stop_aborts_the_motion_and_holds_where_the_arm_stopped(cell):
+    ctl, arms, chain, emu = cell
+    run(ctl, 0.3)
+    q0 = ctl.commanded("robot_0")
+    m = Motion(joint_move(chain, q0, q0 + 0.5, 1.0, 2.0))
+    ctl.start("robot_0", m, q0)
+    run(ctl, 0.4)
+    time.sleep(0.2)  # the motion-control PC stalls: no commands for 200 ms, the watchdog is 50 ms
+    run(ctl, 1.0, lambda: m.done.is_set())
+    assert m.done.is_set() and not m.success and "protective stop" in m.message, m.message
+    assert arms[0].state.mode == u.MODE_PROTECTIVE_STOP
+    assert np.allclose(arms[0].q_cmd, measured(arms[0]), atol=1e-9)
+    # the stall silenced every arm this process drives: idle ones stop as well, and hold
+    assert all(a.state.mode == u.MODE_PROTECTIVE_STOP for a in arms)

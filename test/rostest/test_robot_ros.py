@@ -1,0 +1,201 @@
+#!/usr/bin/python3
+"""The robot cell through ROS: a linear tool move (accuracy, straightness), joint_states and tf
+against robot_state_publisher, pick and place of a workpiece, the watchdog when the motion
+controller is killed mid-move, and bad commands."""
+import math
+import os
+import signal
+import time
+import unittest
+import xmlrpc.client
+
+import actionlib
+import numpy as np
+import rosgraph
+import rospy
+import rostest
+import tf2_ros
+from emulator_msgs.msg import Event, RobotStatus
+from emulator_msgs.srv import Produce
+from geometry_msgs.msg import PoseStamped
+from rosgraph_msgs.msg import Clock
+from motion_control.msg import MoveAction, MoveGoal, PickPlaceAction, PickPlaceGoal
+from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from ros_helpers import Collector, event_fields, wait_service
+
+BASE = "robot_1/base_link"
+TCP = "robot_1/tcp"
+
+
+def lookup(buffer, parent, child, timeout=5.0):
+    t = buffer.lookup_transform(parent, child, rospy.Time(0), rospy.Duration(timeout))
+    tr, q = t.transform.translation, t.transform.rotation
+    return np.array([tr.x, tr.y, tr.z]), np.array([q.x, q.y, q.z, q.w])
+
+
+def angle(q1, q2):
+    return 2 * math.acos(min(1.0, abs(float(np.dot(q1, q2)))))
+
+
+class SimClock:
+    """The latest /clock: the emulator's sim time, whatever this node's rospy time follows."""
+
+    def __init__(self):
+        self.now = 0.0
+        rospy.Subscriber("/clock", Clock, self._on, queue_size=1)
+
+    def _on(self, msg):
+        self.now = msg.clock.to_sec()
+
+
+class TcpPath:
+    """Every pose of robot_1/tcp in its base frame that /tf carried (every frame here)."""
+
+    def __init__(self):
+        self.points = []
+        self.recording = False
+        rospy.Subscriber("/tf", TFMessage, self._on, queue_size=100)
+
+    def _on(self, msg):
+        if not self.recording:
+            return
+        for t in msg.transforms:
+            if t.child_frame_id == TCP and t.header.frame_id == BASE:
+                tr = t.transform.translation
+                self.points.append((tr.x, tr.y, tr.z))
+
+
+def pose_goal(frame, xyz, q):
+    p = PoseStamped()
+    p.header.frame_id = frame
+    p.pose.position.x, p.pose.position.y, p.pose.position.z = xyz
+    p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = q
+    return p
+
+
+class RobotCell(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_robot_cell")
+        cls.tf = tf2_ros.Buffer(cache_time=rospy.Duration(30))
+        cls.listener = tf2_ros.TransformListener(cls.tf)
+        cls.path = TcpPath()
+        cls.clock = SimClock()
+        cls.events = Collector("/emulator/events", Event)
+        cls.status = Collector("/robot_1/status", RobotStatus)
+        cls.move = actionlib.SimpleActionClient("/robot_1/move", MoveAction)
+        cls.pick_place = actionlib.SimpleActionClient("/robot_1/pick_place", PickPlaceAction)
+        assert cls.move.wait_for_server(rospy.Duration(60)), "no /robot_1/move action server"
+        assert cls.pick_place.wait_for_server(rospy.Duration(60))
+
+    def run_move(self, goal, timeout=60):
+        self.move.send_goal(goal)
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(timeout)), "move did not finish")
+        return self.move.get_result()
+
+    def events_of(self, device, name):
+        return [event_fields(m) for m in self.events.msgs if m.device == device and m.event == name]
+
+    def test_1_linear_move_is_accurate_and_straight(self):
+        start, q = lookup(self.tf, BASE, TCP)
+        goal_xyz = start + np.array([0.12, -0.10, -0.08])
+        self.path.points = []
+        self.path.recording = True
+        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, goal_xyz, q), speed=0.1))
+        time.sleep(0.3)
+        self.path.recording = False
+        self.assertTrue(r.success, r.message)
+        end, q_end = lookup(self.tf, BASE, TCP)
+        self.assertLess(np.linalg.norm(end - goal_xyz), 0.0005, "ends %.2f mm off" % (1000 * np.linalg.norm(end - goal_xyz)))
+        self.assertLess(math.degrees(angle(q, q_end)), 0.1)
+        # the path, as /tf showed it frame by frame, stays within 1 mm of the straight line
+        pts = np.array(self.path.points)
+        self.assertGreater(len(pts), 100, "the move should span over a hundred frames")
+        d = (goal_xyz - start) / np.linalg.norm(goal_xyz - start)
+        off = np.linalg.norm(np.cross(pts - start, d), axis=1)
+        self.assertLess(off.max(), 0.001, "%.2f mm off the line" % (1000 * off.max()))
+        along = (pts - start) @ d
+        self.assertGreater(along.max(), np.linalg.norm(goal_xyz - start) - 0.001)
+
+    def test_2_joint_states_and_tf_agree_through_robot_state_publisher(self):
+        # robot_state_publisher builds the tree from the URDF the emulator published and the
+        # joint_states it sends; the emulator's own /tf must match it link by link
+        for link in ("upper_arm_link", "forearm_link", "wrist_3_link", "tcp"):
+            mine, qm = lookup(self.tf, BASE, "robot_1/" + link)
+            theirs, qt = lookup(self.tf, "rsp/base_link", "rsp/" + link, timeout=20)
+            self.assertLess(np.linalg.norm(mine - theirs), 1e-4, link)
+            self.assertLess(angle(qm, qt), 1e-3, link)
+
+    def test_3_pick_from_the_tray_and_place_on_the_table(self):
+        produce = wait_service("/tray_1_feed/produce", Produce)
+        r = produce(workpiece_type="bracket")
+        self.assertTrue(r.accepted, r.message)
+        name = "workpiece_%d" % r.workpiece_id
+        ok = self.events.wait_for(lambda ms: any(m.event == "frozen" and event_fields(m).get("workpiece") == r.workpiece_id for m in ms), 20)
+        self.assertTrue(ok, "the bracket never came to rest in the tray")
+        wp, _ = lookup(self.tf, BASE, name)
+        _, tool_q = lookup(self.tf, BASE, TCP)
+        place = lookup(self.tf, BASE, "place_table_1")[0] + np.array([0.0, 0.0, 0.15])  # the table's top, in base
+        goal = PickPlaceGoal(pick=pose_goal(BASE, wp + np.array([0, 0, 0.016]), tool_q),
+                             place=pose_goal(BASE, place + np.array([0, 0, 0.019]), tool_q),
+                             approach_height=0.12, speed=0.25)
+        self.pick_place.send_goal(goal)
+        self.assertTrue(self.pick_place.wait_for_result(rospy.Duration(90)))
+        res = self.pick_place.get_result()
+        self.assertTrue(res.success, res.message)
+        self.assertEqual(res.workpiece, name)
+        time.sleep(1.0)
+        at, _ = lookup(self.tf, BASE, name)
+        self.assertLess(np.linalg.norm((at - place)[:2]), 0.005, "placed %s, ended %s" % (place, at))
+        self.assertAlmostEqual(at[2] - place[2], 0.0, delta=0.01)
+        held = self.status.wait_for(lambda ms: ms and ms[-1].held == "", 5)
+        self.assertTrue(held)
+        self.assertEqual(self.events_of("robot_1", "collision"), [])
+
+    def test_4_watchdog_stops_the_arm_when_the_motion_controller_dies(self):
+        start, q = lookup(self.tf, BASE, TCP)
+        self.move.send_goal(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([-0.15, 0.1, 0.05]), q), speed=0.1))
+        time.sleep(1.0)  # well into the move
+        master = rosgraph.Master("/test_robot_cell")
+        api = master.lookupNode("/motion_controller")
+        _, _, pid = xmlrpc.client.ServerProxy(api).getPid("/test_robot_cell")
+        killed_at = self.clock.now
+        os.kill(pid, signal.SIGKILL)
+        ok = self.events.wait_for(lambda ms: any(m.device == "robot_1" and m.event == "protective_stop" for m in ms), 10)
+        self.assertTrue(ok, "no protective stop")
+        stop = [m for m in self.events.msgs if m.device == "robot_1" and m.event == "protective_stop"][-1]
+        # within one control period (8 ms) plus the 50 ms timeout, plus a frame of delivery
+        self.assertLess(stop.sim_time - killed_at, 0.008 + 0.05 + 0.016 + 0.02)
+        held, _ = lookup(self.tf, BASE, TCP)
+        time.sleep(0.5)
+        self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - held), 1e-9, "the arm moved in a protective stop")
+        st = self.status.wait_for(lambda ms: ms and ms[-1].mode == "protective_stop", 5)
+        self.assertTrue(st)
+        # the controller is respawned; after a reset the arm moves again
+        self.assertTrue(self.move.wait_for_server(rospy.Duration(60)))
+        reset = wait_service("/robot_1/reset", Trigger)
+        self.assertTrue(reset().success)
+        time.sleep(0.5)
+        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, held + np.array([0.0, 0.0, 0.05]), q), speed=0.1))
+        self.assertTrue(r.success, r.message)
+        self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - (held + np.array([0, 0, 0.05]))), 0.0005)
+
+    def test_5_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
+        pub = rospy.Publisher("/robot_2/joint_command", JointTrajectoryPoint, queue_size=1, latch=True)
+        status = Collector("/robot_2/status", RobotStatus)
+        time.sleep(0.5)
+        before = status.msgs[-1].rejected if status.msgs else 0
+        pub.publish(JointTrajectoryPoint(positions=[float("nan")] * 6))
+        ok = status.wait_for(lambda ms: ms and ms[-1].rejected > before, 5)
+        self.assertTrue(ok, "a NaN command was not rejected")
+        # the other robot still moves
+        start, q = lookup(self.tf, BASE, TCP)
+        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([0.0, 0.05, 0.0]), q), speed=0.1))
+        self.assertTrue(r.success, r.message)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("emulator", "test_robot_ros", RobotCell)

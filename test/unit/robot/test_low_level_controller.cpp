@@ -1,0 +1,96 @@
+// The low-level controller: commands, the watchdog's protective stop, reset, bad targets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "low_level_controller.hpp"
+
+using namespace emu::robot;
+
+namespace {
+ArmModel arm() {
+  const std::string p = EMULATOR_MODELS_DIR "/robots/arm5_finger_gripper.urdf";
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return ArmModel::from_urdf(s.str(), p);
+}
+}  // namespace
+
+TEST(LowLevelController, FollowsCommandsAndTheWatchdogStopsItWhenTheyCease) {
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 0.05);
+  std::string why;
+  EXPECT_EQ(c.mode(), Mode::Idle);
+  for (int i = 0; i < 10; ++i) c.step(0.01);  // idle: no watchdog before the first command
+  EXPECT_EQ(c.mode(), Mode::Idle);
+  std::vector<double> t(6, 0.0);
+  for (int i = 0; i < 50; ++i) {
+    t[0] += 0.005;
+    ASSERT_EQ(c.command(t, why), LowLevelController::Verdict::Accepted) << why;
+    EXPECT_FALSE(c.step(0.01));
+  }
+  EXPECT_EQ(c.mode(), Mode::Running);
+  EXPECT_NEAR(c.positions()[0], 0.25, 1e-12);
+  // no more commands: 5 frames are within the timeout, the 6th is not
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(c.step(0.01)) << i;
+  EXPECT_TRUE(c.step(0.01));
+  EXPECT_EQ(c.mode(), Mode::ProtectiveStop);
+  const double held = c.positions()[0];
+  t[0] = 1.0;
+  EXPECT_EQ(c.command(t, why), LowLevelController::Verdict::Rejected);
+  EXPECT_NE(why.find("reset"), std::string::npos);
+  c.step(0.01);
+  EXPECT_EQ(c.positions()[0], held);
+  ASSERT_TRUE(c.reset(why));
+  EXPECT_EQ(c.mode(), Mode::Idle);
+  EXPECT_EQ(c.command(t, why), LowLevelController::Verdict::Accepted);
+  c.step(0.01);
+  EXPECT_GT(c.positions()[0], held);  // moves again
+}
+
+TEST(LowLevelController, BadTargetsAreRejectedWholeAndLimitsClamped) {
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 0.05);
+  std::string why;
+  std::vector<double> t(6, 0.1);
+  t[3] = std::nan("");
+  EXPECT_EQ(c.command(t, why), LowLevelController::Verdict::Rejected);
+  EXPECT_NE(why.find("wrist_1"), std::string::npos);
+  EXPECT_EQ(c.command(std::vector<double>(5, 0.0), why), LowLevelController::Verdict::Rejected);
+  c.step(0.01);
+  for (double q : c.positions()) EXPECT_EQ(q, 0.0);  // nothing of the bad command was applied
+  t[3] = 0;
+  t[2] = 4.0;  // the elbow's limit is pi
+  EXPECT_EQ(c.command(t, why), LowLevelController::Verdict::Clamped);
+  EXPECT_NE(why.find("elbow"), std::string::npos);
+  c.step(0.01);
+  EXPECT_TRUE(c.clamped_this_step());
+  EXPECT_FALSE(c.reset(why));  // not in a protective stop
+}
+
+TEST(LowLevelController, InitialPositionsOutsideTheLimitsAreAnError) {
+  const ArmModel a = arm();
+  EXPECT_THROW(LowLevelController(a, 15.0, {0, 0, 4.0, 0, 0, 0}, 0.05), std::invalid_argument);
+  EXPECT_THROW(LowLevelController(a, 15.0, {0, 0}, 0.05), std::invalid_argument);
+}
+
+TEST(LowLevelController, AJumpIsTakenWithAllJointsInStep) {
+  // A target far beyond one frame's reach: the joints move together, so at every step each
+  // has covered the same fraction of its way (the arm stays on the joint-space line).
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 10.0);
+  std::string why;
+  const std::vector<double> goal = {0.5, -0.2, 0.1, 0.05, 0.3, -0.4};
+  ASSERT_NE(c.command(goal, why), LowLevelController::Verdict::Rejected);
+  for (int i = 0; i < 300; ++i) {
+    c.step(0.008);
+    const auto q = c.positions();
+    const double f = q[0] / goal[0];
+    for (size_t j = 1; j < 6; ++j) EXPECT_NEAR(q[j] / goal[j], f, 1e-9) << "step " << i << " joint " << j;
+    for (double v : c.velocities()) EXPECT_LE(std::abs(v), M_PI + 1e-9);
+  }
+  for (size_t j = 0; j < 6; ++j) EXPECT_NEAR(c.positions()[j], goal[j], 1e-12);
+}
