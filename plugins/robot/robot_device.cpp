@@ -246,12 +246,13 @@ class Robot final : public Device {
     }
   }
 
-  // The control cycles that fall in this frame each take the next queued command.
+  // Each control cycle may take one queued command. Cycles are counted like tokens: one that
+  // found no command (it came a little late) is kept for the next frame, up to kBurst, so a
+  // late command costs no lasting latency; a client running steadily ahead fills the queue.
   void run_control_cycles(double dt) {
-    ticks_ += dt * control_rate_;
-    int due = int(ticks_ + 1e-9);
-    ticks_ = std::min(ticks_ - due, 1.0);
-    for (; due > 0 && !queue_.empty(); --due) {
+    cycles_ = std::min(cycles_ + dt * control_rate_, kBurst);
+    while (cycles_ >= 1 - 1e-9 && !queue_.empty()) {
+      cycles_ -= 1;
       const udp::Command c = queue_.front();
       queue_.pop_front();
       ++replies_due_;
@@ -426,7 +427,8 @@ class Robot final : public Device {
   int replies_due_ = 0;
   std::deque<udp::Command> queue_;
   static constexpr size_t kMaxQueued = 3;  // more: the oldest is dropped (counted as overrun)
-  double control_rate_ = 125, ticks_ = 0;
+  static constexpr double kBurst = 2;      // control cycles kept for late commands
+  double control_rate_ = 125, cycles_ = 0;
   std::uint32_t applied_seq_ = 0;
   std::uint64_t overrun_ = 0;
 

@@ -1,0 +1,226 @@
+#!/usr/bin/python3
+"""The paper's third experiment (section 6.3, robots): N emulated arms in one emulator, all
+driven at 125 Hz from one motion-control process through pick-and-place cycles of straight
+tool moves (approach, descend, lift, carry, descend, lift). The paper's motion-control PC
+managed 10 robots before the motion became jagged.
+
+For N from 1 to 100 it measures, on this machine, in one run:
+- control cycles of the motion-control loop that started late (more than one period after
+  their time) or were skipped altogether;
+- command-to-motion latency: wall time from sending a command to receiving the state of the
+  frame that applied it (the emulator answers each command at the end of that frame), p50/p99;
+- the emulator's frame time (p50, p99) and overruns, from its perf.csv;
+- the motion controller's own time per cycle.
+
+  test/bench/bench_robots.py [--counts 1,10,25,50,100] [--seconds 10] [--out DIR]
+
+Writes robots.csv and robots.png. Measures; asserts nothing. The emulator runs without ROS
+(realtime, 125 Hz frames); the controller is motion_control's JointDataController, as the
+motion_controller node runs it.
+"""
+import argparse
+import csv
+import os
+import select
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from benchlib import ROOT, percentile, write_csv
+
+sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src"))
+from motion_control.controller import Arm, JointDataController, Motion  # noqa: E402
+from motion_control.kinematics import Chain  # noqa: E402
+from motion_control.planning import linear_move  # noqa: E402
+from motion_control.udp_robot import UdpRobot  # noqa: E402
+
+EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
+URDF = os.path.join(ROOT, "models", "robots", "arm5_finger_gripper.urdf")
+HOME = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
+PERIOD = 1 / 125.0
+# One pick-and-place cycle as tool offsets from the start, in the base frame (m).
+CYCLE = [(0, 0, -0.10), (0, 0, 0), (0, 0.20, 0), (0, 0.20, -0.10), (0, 0.20, 0), (0, 0, 0)]
+
+
+class TimedUdpRobot(UdpRobot):
+    """The motion controller's UDP client, with the wall time of every send and of every state
+    received, for the latency of each command."""
+
+    def __init__(self, *a):
+        super().__init__(*a)
+        self.sent_at = {}
+        self.latencies = []
+
+    def send(self, targets):
+        seq = super().send(targets)
+        self.sent_at[seq] = time.perf_counter()
+        if len(self.sent_at) > 256:
+            del self.sent_at[min(self.sent_at)]
+        return seq
+
+    def poll(self):
+        newest = super().poll()
+        if newest is not None:
+            t = self.sent_at.pop(newest.command_seq, None)
+            if t is not None:
+                self.latencies.append(time.perf_counter() - t)
+        return newest
+
+
+def free_ports(n):
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+def run(n, seconds, workdir):
+    ports = free_ports(n)
+    cols = int(np.ceil(np.sqrt(n)))
+    devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, params: {urdf: %s, initial: %s, udp_port: %d}}\n"
+                      % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k]) for k in range(n))
+    scene = os.path.join(workdir, "robots_%d.yaml" % n)
+    with open(scene, "w") as f:
+        f.write("scene: {frame_rate: 125, substeps: 1}\ndevices:\n" + devices)
+    out = os.path.join(workdir, "out_%d" % n)
+    emu = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "realtime", "--duration", str(seconds + 4), "--out", out],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(URDF) as f:
+        chain = Chain.from_urdf(f.read())
+    links = [TimedUdpRobot("127.0.0.1", p, 6) for p in ports]
+    arms = [Arm("robot_%d" % k, chain, links[k]) for k in range(n)]
+    ctl = JointDataController(arms, PERIOD)
+    for a in arms:
+        ctl.seed(a.name, np.array(HOME))
+    # Every arm starts at HOME and does the same cycle, so it is planned once, before the loop
+    # (planning is the action server's job, off the control loop's critical path).
+    start_pose = chain.fk(np.array(HOME))[0]
+    plan, q = [], np.array(HOME)
+    for offset in CYCLE:
+        target = start_pose.copy()
+        target[:3, 3] += offset
+        move, q_end = linear_move(chain, q, target, 0.25, 1.0, 1.0, 2.0)
+        plan.append((move, target))
+        q = q_end
+    step = [0] * n
+    motions = [None] * n
+
+    def next_move(k):
+        move, target = plan[step[k] % len(plan)]
+        step[k] += 1
+        motions[k] = Motion(move, target)
+        ctl.start(arms[k].name, motions[k], ctl.commanded(arms[k].name))
+
+    time.sleep(1.0)  # the emulator binds its sockets
+    socks = [l.sock for l in links]
+    late = missed = cycles = failed = 0
+    cycle_ms = []
+    t0 = time.perf_counter()
+    k = 0
+    warm = 1.0  # s before measuring: the first states come back
+    while True:
+        now = time.perf_counter() - t0
+        if now > seconds + warm:
+            break
+        due = t0 + k * PERIOD
+        lateness = time.perf_counter() - due
+        if lateness > PERIOD:
+            skip = int(lateness / PERIOD)
+            if now > warm:
+                late += 1
+                missed += skip - 1 if skip > 1 else 0
+            k += skip
+        c0 = time.perf_counter()
+        ctl.cycle(k * PERIOD)
+        if now > warm:
+            cycle_ms.append((time.perf_counter() - c0) * 1000)
+            cycles += 1
+        for i in range(n):
+            m = motions[i]
+            if m is None or m.done.is_set():
+                if m is not None and not m.success:
+                    failed += 1
+                next_move(i)
+        if now <= warm:
+            for l in links:
+                l.latencies.clear()
+        k += 1
+        # until the next cycle: states are read as they arrive, so their times are exact
+        while True:
+            wait = t0 + k * PERIOD - time.perf_counter()
+            if wait <= 0:
+                break
+            ready, _, _ = select.select(socks, [], [], wait)
+            for s in ready:
+                links[socks.index(s)].poll()
+    lat = [x * 1000 for l in links for x in l.latencies]
+    emu.terminate()
+    emu.wait(20)
+    for l in links:
+        l.close()
+    perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
+    frames = [float(r["frame_wall_ms"]) for r in perf[int(125 * warm):]]
+    overruns = int(perf[-1]["overruns"]) if perf else 0
+    return {
+        "robots": n, "cycles": cycles, "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
+        "moves_done": sum(step) - n,
+        "latency_p50_ms": round(percentile(lat, 0.5), 3), "latency_p99_ms": round(percentile(lat, 0.99), 3),
+        "latency_max_ms": round(max(lat), 3) if lat else 0.0, "latency_samples": len(lat),
+        "frame_p50_ms": round(percentile(frames, 0.5), 4), "frame_p99_ms": round(percentile(frames, 0.99), 4),
+        "overruns": overruns,
+        "controller_cycle_p50_ms": round(percentile(cycle_ms, 0.5), 3), "controller_cycle_p99_ms": round(percentile(cycle_ms, 0.99), 3),
+    }
+
+
+def plot(path, rows):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = [r["robots"] for r in rows]
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    ax[0].plot(n, [r["latency_p50_ms"] for r in rows], "o-", label="p50")
+    ax[0].plot(n, [r["latency_p99_ms"] for r in rows], "s--", label="p99")
+    ax[0].axhline(PERIOD * 1000, color="grey", ls=":", lw=0.8, label="one frame (8 ms)")
+    ax[0].set_ylabel("command-to-motion latency (ms)")
+    ax[1].plot(n, [r["late_cycles"] for r in rows], "o-", label="late cycles")
+    ax[1].plot(n, [r["missed_cycles"] for r in rows], "s--", label="skipped cycles")
+    ax[1].set_ylabel("control cycles (of %d s at 125 Hz)" % int(rows[0]["cycles"] / 125 + 0.5))
+    ax[2].plot(n, [r["frame_p99_ms"] for r in rows], "o-", label="emulator frame p99")
+    ax[2].plot(n, [r["controller_cycle_p99_ms"] for r in rows], "s--", label="motion-control cycle p99")
+    ax[2].set_ylabel("ms")
+    for a in ax:
+        a.set_xlabel("robots")
+        a.grid(True, alpha=0.3)
+        a.legend()
+    fig.suptitle("N robots at 125 Hz from one motion-control process")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--counts", default="1,10,25,50,100")
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        for n in [int(x) for x in a.counts.split(",")]:
+            r = run(n, a.seconds, work)
+            print(r, flush=True)
+            rows.append(r)
+    write_csv(os.path.join(a.out, "robots.csv"), rows)
+    plot(os.path.join(a.out, "robots.png"), rows)
+    print("wrote", os.path.join(a.out, "robots.csv"), "and robots.png")
+
+
+if __name__ == "__main__":
+    main()
