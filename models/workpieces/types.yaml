@@ -42,6 +42,7 @@ workpiece_types:
     friction: 0.8
     color: black
     pool: 8
+    settle: false            # feeder parts in bulk: they stay real dynamic bodies, never frozen for being still
     skin:
       - mesh: {file: o_ring.obj}
     body:                    # eight capsules round the ring

@@ -43,7 +43,9 @@ void WorkpieceManager::add_body(const WorkpieceType& t) {
   b.mass = t.mass;
   b.material = t.material;
   b.visible = false;        // the skin is what is seen
-  b.contact_events = true;  // so that its support is known when it settles
+  // So that its support is known when it settles. Types that never settle skip it: a pile of
+  // O-rings would otherwise book every ring-ring contact of every physics step.
+  b.contact_events = t.settle;
   b.pose = kParked;
   const EntityId id = world_.add(b);
   world_.set_active(id, false);

@@ -96,6 +96,7 @@ struct World::Impl {
   // bumper against a wall): once per frame, each against the static quadtree.
   std::set<EntityId> kinematic_listeners;
   std::uint64_t frame = 0;            // the frame being stepped
+  unsigned long rand_seed = 0;        // ODE's random state for this world's steps
   std::unordered_set<std::uint64_t> touching, touching_before;
   std::unordered_map<EntityId, std::set<EntityId>> overlap;
   std::vector<PairEvent> pending;
@@ -621,7 +622,11 @@ void World::step(int substeps, std::uint64_t frame) {
                      impl_.get(), &Impl::near);
       dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->statics),
                      impl_.get(), &Impl::near);
+      // QuickStep shuffles its constraints with ODE's one global random state: each world
+      // keeps its own, so that a run repeats whatever other worlds the process has stepped.
+      dRandSetSeed(impl_->rand_seed);
       dWorldQuickStep(impl_->world, settings_.physics_dt);
+      impl_->rand_seed = dRandGetSeed();
       dJointGroupEmpty(impl_->contacts);
     }
   }

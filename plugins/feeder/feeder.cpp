@@ -1,0 +1,280 @@
+// feeder: a vibrating feeder (the paper's section 6.4; README.md). The plate is a kinematic
+// entity moved by velocity, so the parts on it are thrown and dragged by the contacts, not by
+// penetration; its pose is put back exactly on the vibration's curve at every frame, so a long
+// run does not drift. The side plates and the end walls are static: the plate vibrates
+// between them.
+#include <ros/ros.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float64.h>
+#include <std_srvs/SetBool.h>
+
+#include <cmath>
+
+#include "emulator/device.hpp"
+#include "emulator/world.hpp"
+#include "vibration.hpp"
+
+namespace {
+
+using namespace emu;
+using namespace emu::feeder;
+
+ConfigError bad(const Params& p, const std::string& key, const std::string& why) { return p.error(key, key + ": " + why); }
+
+double positive(const Params& p, const std::string& key) {
+  const double v = p.get_double(key);
+  if (!(v > 0)) throw bad(p, key, "must be positive");
+  return v;
+}
+
+class Feeder final : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const Params& p = ctx.params();
+    const double length = positive(p, "length"), width = positive(p, "width"), thick = positive(p, "thickness");
+    Vec3 dir = p.get_vec3("direction");
+    if (!(dir.norm() > 1e-9)) throw bad(p, "direction", "must not be zero");
+    vib_.direction = dir.normalized();
+    vib_.amplitude = p.get_double("amplitude");
+    if (!(vib_.amplitude >= 0)) throw bad(p, "amplitude", "must be 0 or more");
+    if (!parse_pattern(p.get_string("pattern"), vib_.pattern)) throw bad(p, "pattern", "'" + p.get_string("pattern") + "' is not triangle or sine");
+    vib_.frequency = p.get_double("frequency");
+    if (!(vib_.frequency >= 0)) throw bad(p, "frequency", "must be 0 (half the frame rate) or positive");
+    start_after_ = p.get_double("start_after");
+    enabled_ = p.get_bool("enabled");
+
+    World& w = ctx.world();
+    base_ = ctx.pose();
+    EntitySpec plate;
+    plate.name = ctx.name();
+    plate.body = BodyType::Kinematic;
+    plate.pose = base_;
+    plate.material.friction = p.get_double("friction");
+    plate.shapes.push_back(Shape::box(Vec3(length, width, thick), Pose(Vec3(length / 2, 0, -thick / 2), Quat::Identity())));
+    plate.tags["color"] = "steel";
+    plate_ = w.add(plate);
+    if (p.get_bool("walls")) add_walls(p, length, width);
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      enabled_pub_ = nh->advertise<std_msgs::Bool>("enabled", 1, true);
+      amplitude_pub_ = nh->advertise<std_msgs::Float64>("amplitude", 1, true);
+      enable_srv_ = nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+          "enable", [this](std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
+            set_enabled(q.data);
+            r.success = true;
+            r.message = q.data ? "vibrating" : "stopped";
+            return true;
+          });
+      amplitude_sub_ = nh->subscribe<std_msgs::Float64>("set_amplitude", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_amplitude(m->data); });
+      publish();
+    }
+  }
+
+  void pre_step(const StepInfo& info) override {
+    if (vib_.frequency == 0) vib_.frequency = 0.5 / info.dt;  // toggle every frame, as the paper's
+    const double t1 = info.sim_time, t0 = t1 - info.dt;
+    const bool on = enabled_ && t0 >= start_after_ - 1e-9 && vib_.amplitude > 0;
+    World& w = ctx_->world();
+    if (!on) {
+      if (moving_) {
+        w.set_velocity(plate_, Vec3::Zero(), Vec3::Zero());
+        w.set_local_pose(plate_, base_);
+        moving_ = false;
+      }
+      return;
+    }
+    if (!moving_) {
+      phase0_ = t0;  // every start begins at rest, moving towards the far pose
+      moving_ = true;
+    }
+    const double a = t0 - phase0_, b = t1 - phase0_;
+    const Quat& q = base_.q;
+    w.set_local_pose(plate_, Pose(base_.p + q * vib_.offset(a), q));
+    w.set_velocity(plate_, q * vib_.velocity(a, b), Vec3::Zero());
+  }
+
+  void diagnostics(DiagnosticValues& out) const override {
+    out.emplace_back("enabled", enabled_ ? "true" : "false");
+    out.emplace_back("amplitude", std::to_string(vib_.amplitude));
+    out.emplace_back("frequency", std::to_string(vib_.frequency));
+  }
+
+ private:
+  // Static walls round the plate: inclined low-friction side plates along both long edges, a
+  // wall at the feed end and, optionally, at the far end.
+  void add_walls(const Params& p, double length, double width) {
+    World& w = ctx_->world();
+    const double angle = p.get_double("side_angle_deg") * M_PI / 180, side = positive(p, "side_length");
+    const double st = 0.005, gap = 0.002;  // side plate thickness; clearance to the plate
+    EntitySpec walls;
+    walls.name = ctx_->name() + "/walls";
+    walls.pose = base_;
+    walls.material.friction = p.get_double("side_friction");
+    walls.tags["color"] = "grey";
+    for (int s : {-1, 1}) {
+      // hinged at the plate's edge, leaning outwards by `angle` from the vertical
+      const Quat lean(Eigen::AngleAxisd(-s * angle, Vec3::UnitX()));
+      const Vec3 hinge(length / 2, s * (width / 2 + gap), 0);
+      const Vec3 centre = hinge + lean * Vec3(0, s * st / 2, side / 2);
+      walls.shapes.push_back(Shape::box(Vec3(length, st, side), Pose(centre, lean)));
+    }
+    const double wall_h = p.get_double("wall_height"), wt = 0.01;
+    const double span = width + 2 * side * std::sin(angle) + 0.02;
+    walls.shapes.push_back(Shape::box(Vec3(wt, span, wall_h), Pose(Vec3(-wt / 2 - gap, 0, wall_h / 2 - 0.01), Quat::Identity())));
+    if (p.get_bool("end_wall"))
+      walls.shapes.push_back(Shape::box(Vec3(wt, span, wall_h), Pose(Vec3(length + wt / 2 + gap, 0, wall_h / 2 - 0.01), Quat::Identity())));
+    w.add(walls);
+  }
+
+  void set_enabled(bool on) {
+    if (on == enabled_) return;
+    enabled_ = on;
+    ctx_->event(on ? "enabled" : "disabled");
+    publish();
+  }
+
+  void set_amplitude(double a) {
+    if (!std::isfinite(a) || a < 0 || a > 0.05) {
+      ctx_->event("bad_command", JsonFields().add("command", "set_amplitude").add("error", "amplitude must be 0 to 0.05 m").add("value", a));
+      return;
+    }
+    vib_.amplitude = a;
+    ctx_->event("amplitude", JsonFields().add("value", a));
+    publish();
+  }
+
+  void publish() {
+    if (!enabled_pub_) return;
+    std_msgs::Bool b;
+    b.data = enabled_;
+    enabled_pub_.publish(b);
+    std_msgs::Float64 f;
+    f.data = vib_.amplitude;
+    amplitude_pub_.publish(f);
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  Vibration vib_;
+  Pose base_;
+  EntityId plate_ = kNoEntity;
+  bool enabled_ = true, moving_ = false;
+  double start_after_ = 0, phase0_ = 0;
+  ros::Publisher enabled_pub_, amplitude_pub_;
+  ros::ServiceServer enable_srv_;
+  ros::Subscriber amplitude_sub_;
+};
+
+// A thin plate across the flow that slides down into it on command: pockets where parts pile up.
+class Barrier final : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const Params& p = ctx.params();
+    const Vec3 size = p.get_vec3("size");
+    if ((size.array() <= 0).any()) throw bad(p, "size", "every side must be positive");
+    travel_ = positive(p, "travel");
+    speed_ = positive(p, "speed");
+    inserted_ = p.get_bool("inserted");
+    position_ = inserted_ ? 0 : travel_;
+    base_ = ctx.pose();
+    EntitySpec s;
+    s.name = ctx.name();
+    s.body = BodyType::Kinematic;
+    s.pose = at(position_);
+    s.material.friction = p.get_double("friction");
+    s.shapes.push_back(Shape::box(size, Pose(Vec3(0, 0, size.z() / 2), Quat::Identity())));
+    s.tags["color"] = "red";
+    id_ = ctx.world().add(s);
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      pub_ = nh->advertise<std_msgs::Bool>("inserted", 1, true);
+      srv_ = nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+          "insert", [this](std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
+            r.success = true;
+            r.message = insert(q.data);
+            return true;
+          });
+      publish();
+    }
+  }
+
+  std::string insert(bool in) {
+    if (in == inserted_ && !moving_) return in ? "already in" : "already out";
+    inserted_ = in;
+    moving_ = true;
+    ctx_->event(in ? "inserting" : "retracting");
+    return in ? "sliding in" : "sliding out";
+  }
+
+  void pre_step(const StepInfo& info) override {
+    if (!moving_) return;
+    const double goal = inserted_ ? 0 : travel_;
+    const double step = speed_ * info.dt;
+    position_ = std::abs(goal - position_) <= step ? goal : position_ + (goal > position_ ? step : -step);
+    ctx_->world().set_local_pose(id_, at(position_));
+    if (position_ == goal) {
+      moving_ = false;
+      ctx_->event(inserted_ ? "inserted" : "retracted");
+      publish();
+    }
+  }
+
+  void diagnostics(DiagnosticValues& out) const override {
+    out.emplace_back("inserted", inserted_ ? "true" : "false");
+    out.emplace_back("moving", moving_ ? "true" : "false");
+  }
+
+ private:
+  // Its pose `lift` metres above the inserted one, along the device's z.
+  Pose at(double lift) const { return Pose(base_.p + base_.q * Vec3(0, 0, lift), base_.q); }
+  void publish() {
+    if (!pub_) return;
+    std_msgs::Bool b;
+    b.data = inserted_ && !moving_;
+    pub_.publish(b);
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  Pose base_;
+  EntityId id_ = kNoEntity;
+  double travel_ = 0.06, speed_ = 0.2, position_ = 0;
+  bool inserted_ = false, moving_ = false;
+  ros::Publisher pub_;
+  ros::ServiceServer srv_;
+};
+
+}  // namespace
+
+EMULATOR_REGISTER_DEVICES(registry) {
+  registry.add({"feeder",
+                "vibrating feeder: a friction plate between inclined low-friction sides, toggling between two close poses; "
+                "/<name>/enable (SetBool), /<name>/set_amplitude (Float64)",
+                {
+                    {"length", ParamType::Double, "1.2", "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"},
+                    {"width", ParamType::Double, "0.2", "m"},
+                    {"thickness", ParamType::Double, "0.01", "m"},
+                    {"friction", ParamType::Double, "0.8", "of the plate"},
+                    {"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"},
+                    {"side_length", ParamType::Double, "0.06", "m along the slope"},
+                    {"side_friction", ParamType::Double, "0.1", "of the side plates and walls"},
+                    {"wall_height", ParamType::Double, "0.06", "m, the end walls"},
+                    {"end_wall", ParamType::Bool, "false", "close the far end too (otherwise parts fall off it)"},
+                    {"walls", ParamType::Bool, "true", "false: the plate alone (the scene gives the walls)"},
+                    {"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]", "vibration direction in the plate's frame (25 degrees up the feed)"},
+                    {"amplitude", ParamType::Double, "0.001", "m between the two poses"},
+                    {"frequency", ParamType::Double, "0", "Hz of a full period (0: half the frame rate, toggling every frame)"},
+                    {"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"},
+                    {"enabled", ParamType::Bool, "true", "vibrating at start"},
+                    {"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"},
+                },
+                0, "", [] { return std::make_unique<Feeder>(); }});
+  registry.add({"feeder_barrier",
+                "a thin plate that slides down into a feeder's flow on /<name>/insert (SetBool); /<name>/inserted (Bool)",
+                {
+                    {"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"},
+                    {"travel", ParamType::Double, "0.06", "m it rises when out"},
+                    {"speed", ParamType::Double, "0.2", "m/s sliding"},
+                    {"friction", ParamType::Double, "0.1", ""},
+                    {"inserted", ParamType::Bool, "false", "in at start"},
+                },
+                0, "", [] { return std::make_unique<Barrier>(); }});
+}
