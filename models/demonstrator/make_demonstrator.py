@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""The paper's demonstrator plant (its section 3 and figure 1) at realistic scale, from one
+definition, into two files:
+
+- `demonstrator.yaml`, the emulator's scene: two CNC cells (machine, turntable with two boxes,
+  camera over the robot-side box, loading robot), buffer and task areas on the floor, three
+  AGVs, two unloading robots at the power-and-free (PnF) conveyor's loading stops, the
+  overhead PnF loop with carriers, stops and presence sensors, and the floor map;
+- `stations.yaml`, what the production controllers are configured with, as a plant's
+  engineering data would be: names of devices and areas, and taught robot poses (in each
+  robot's base frame). The controllers never read the scene.
+
+Flow (left to right): CNC machine -> box on the turntable -> turn -> vision locates -> loading
+robot places in a layout on a docked AGV -> AGV to an unloading task area -> unloading robot
+hangs the workpiece on a carrier's hook at a PnF stop -> the PnF controller releases the filled
+carrier. Re-run after a change: python3 models/demonstrator/make_demonstrator.py
+"""
+import math
+import os
+
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PI = 3.14159265
+
+# --- dimensions (m) -------------------------------------------------------------------------
+PEDESTAL = 0.5            # robot bases stand on 0.5 m pedestals
+TURNTABLE_Z = 0.5         # top of the turntable; box floors 1 cm above
+TRACK_Z = 1.6             # the overhead PnF track: hooks at 0.8 m, in the unloaders' reach
+CARRIER_DROP = 0.5        # carrier below its trolley
+HOOK_DROP = 0.3           # hooks below the carrier's centre
+AGV_PLATE_Z = 0.31        # the AGVs' top plates (0.01 clearance + 0.3 body)
+
+CELLS = [  # the CNC cells, at the far left: cell name, y
+    ("1", 2.0),
+    ("2", -2.0),
+]
+UNLOADERS = [  # robots at the PnF loading stops: name suffix, y
+    ("1", 1.0),
+    ("2", -1.0),
+]
+CELL_X = -6.0        # turntable axis
+UNLOAD_X = 4.0       # unloading robots' bases
+TRACK_X = UNLOAD_X + 0.5  # the loop's leg past the unloading robots
+BUFFERS = [("buffer_1", -1.5, 3.0), ("buffer_2", -1.5, 0.0), ("buffer_3", -1.5, -3.0)]
+AGVS = ["agv_1", "agv_2", "agv_3"]
+TYPES = ["bent_tube", "bracket", "plate"]
+
+
+def xyz(*v):
+    return [round(float(x), 4) for x in v]
+
+
+def pose(x, y, z, yaw=0.0, rpy=None):
+    p = {"xyz": xyz(x, y, z)}
+    if rpy is not None:
+        p["rpy"] = xyz(*rpy)
+    elif yaw:
+        p["rpy"] = xyz(0, 0, yaw)
+    return p
+
+
+def box_entity(name, x, y, z, size, color, **more):
+    e = {"name": name, "pose": pose(x, y, z), "shapes": [{"box": xyz(*size)}], "tags": {"color": color}}
+    e.update(more)
+    return e
+
+
+def region(name, x, y, yaw, kind):
+    return {"name": name, "pose": pose(x, y, 0.002, yaw), "size": [1.2, 0.9, 0.004],
+            "tags": {"kind": kind, "color": "yellow" if kind == "buffer" else "green"}}
+
+
+def robot(name, x, y, yaw, urdf, port, ignore):
+    return {"type": "robot", "name": name, "pose": pose(x, y, PEDESTAL, yaw),
+            "params": {"urdf": "../robots/%s.urdf" % urdf, "udp_port": port,
+                       "initial": [0, -1.5708, 1.5708, -1.5708, -1.5708, 0], "ignore_collisions": ignore,
+                       "grasp_size": [0.06, 0.06, 0.06]}}
+
+
+def to_base(base_xy, yaw, p):
+    """A world point in a robot's base frame (bases are level, yawed by `yaw`)."""
+    dx, dy = p[0] - base_xy[0], p[1] - base_xy[1]
+    c, s = math.cos(-yaw), math.sin(-yaw)
+    return xyz(c * dx - s * dy, s * dx + c * dy, p[2] - PEDESTAL)
+
+
+def build():
+    entities = [box_entity("floor", 0, 0, -0.05, (18, 10, 0.1), "grey")]
+    regions, devices = [], []
+    stations = {"cells": [], "unloaders": [], "agvs": AGVS, "buffers": [b[0] for b in BUFFERS],
+                "types": TYPES, "pnf": {"chain": "pnf"}}
+    # --- CNC cells: machine (far left), turntable, camera, loading robot, AGV task area --------
+    for n, y in CELLS:
+        tt = "tt_%s" % n
+        box_cnc = (CELL_X - 0.35, y)      # the turntable is turned half round: box_a to the CNC
+        box_robot = (CELL_X + 0.35, y)
+        entities.append(box_entity("cnc_%s_housing" % n, CELL_X - 0.95, y, 0.6, (0.6, 0.8, 1.2), "white"))
+        entities.append({"name": "%s_stand" % tt, "pose": pose(CELL_X, y, 0.23),
+                         "shapes": [{"cylinder": {"radius": 0.1, "length": 0.46}}], "tags": {"color": "darkgrey"}})
+        devices.append({"type": "cnc_machine", "name": "cnc_%s" % n, "pose": pose(box_cnc[0], y, 0.85),
+                        "params": {"machining_time": 4.0, "types": TYPES}})
+        devices.append({"type": "turntable", "name": tt, "pose": pose(CELL_X, y, TURNTABLE_Z, PI),
+                        "params": {"radius": 0.35, "box_size": [0.3, 0.3, 0.15], "speed": 1.0}})
+        devices.append({"type": "vision_system", "name": "cam_%s" % n, "pose": pose(box_robot[0], y, 1.3, rpy=(PI, 0, 0)),
+                        "params": {"fov_h_deg": 40, "fov_v_deg": 40, "far": 1.2}})
+        # the loading robot beside the robot-side box; its AGV stands on the aisle side
+        rx, ry = CELL_X + 0.85, y
+        side = -1 if y > 0 else 1                  # towards the middle aisle
+        robot_name = "loader_%s" % n
+        entities.append(box_entity("%s_pedestal" % robot_name, rx, ry, PEDESTAL / 2, (0.2, 0.2, PEDESTAL), "darkgrey"))
+        devices.append(robot(robot_name, rx, ry, 0.0, "arm5_finger_gripper", 50100 + int(n), ["%s_pedestal" % robot_name]))
+        task = "task_load_%s" % n
+        agv_y = ry + side * 0.6
+        regions.append(region(task, rx, agv_y, 0.0, "task"))
+        # taught: the robot-side box's floor centre, and layout slots on the docked AGV's plate
+        slots = [to_base((rx, ry), 0.0, (rx + dx, agv_y, AGV_PLATE_Z)) for dx in (-0.12, 0.12)]
+        stations["cells"].append({
+            "name": "cell_%s" % n, "cnc": "cnc_%s" % n, "turntable": tt, "camera": "cam_%s" % n,
+            "robot": robot_name, "task_area": task, "box_at_robot_base": to_base((rx, ry), 0.0, (box_robot[0], y, TURNTABLE_Z + 0.01)),
+            "layout_slots_base": slots})
+    # --- the middle: buffer areas, AGVs parked in them -------------------------------------
+    for name, x, y in BUFFERS:
+        regions.append(region(name, x, y, 0.0, "buffer"))
+    for agv, (bname, x, y) in zip(AGVS, BUFFERS):
+        devices.append({"type": "agv", "name": agv, "pose": pose(x, y, 0.0),
+                        "params": {"max_speed": [1.0, 0.5, 1.0], "max_accel": [0.5, 0.5, 1.0], "cmd_timeout": 0.5,
+                                   "color": "orange"}})
+    # --- the PnF conveyor: a loop at the far right, its first leg past the unloading robots ----
+    loop = [[TRACK_X, -3.5, TRACK_Z], [TRACK_X, 3.5, TRACK_Z], [7.5, 3.5, TRACK_Z], [7.5, -3.5, TRACK_Z]]
+    # arc length along the loop from its first point to a point on the first leg at y
+    first_leg_s = lambda y: y - loop[0][1]
+    trolley_length, hook_along = 0.5, -0.06
+    # the loop is about 18.9 m with its rounded corners; trolleys queue up before the stops
+    length = 18.8
+    trolleys = [{"name": "trolley_%d" % k, "at": round((2.0 - 1.2 * k) % length, 3)} for k in range(8)]
+    devices.append({"type": "pnf_chain", "name": "pnf", "params": {
+        "speed": 0.4, "dog_pitch": 1.2, "trolley_length": trolley_length,
+        "track": {"corner_radius": 0.5, "segments": [{"name": "loop", "closed": True, "points": loop}]},
+        "trolleys": trolleys,
+        "carrier": [{"box": [0.4, 0.05, 0.6]}], "carrier_offset": [0, 0, -CARRIER_DROP],
+        "hooks": [[hook_along, 0, -HOOK_DROP]]}})
+    for n, y in UNLOADERS:
+        stop_s = round(first_leg_s(y), 3)
+        # a trolley held at the stop has its front at the beam: its hook is this far back
+        hook_y = y - trolley_length / 2 + hook_along
+        devices.append({"type": "pnf_presence_sensor", "name": "pnf_sensor_%s" % n, "params": {"chain": "pnf", "at": stop_s, "length": 0.6}})
+        devices.append({"type": "pnf_stop", "name": "pnf_stop_%s" % n, "params": {"chain": "pnf", "at": stop_s, "sensor": "pnf_sensor_%s" % n}})
+        rx, ry = UNLOAD_X, hook_y
+        robot_name = "unloader_%s" % n
+        entities.append(box_entity("%s_pedestal" % robot_name, rx, ry, PEDESTAL / 2, (0.2, 0.2, PEDESTAL), "darkgrey"))
+        devices.append(robot(robot_name, rx, ry, PI, "arm5_finger_gripper", 50110 + int(n), ["%s_pedestal" % robot_name]))
+        task = "task_unload_%s" % n
+        regions.append(region(task, rx - 0.6, ry, 0.0, "task"))
+        hook = (TRACK_X, hook_y, TRACK_Z - CARRIER_DROP - HOOK_DROP)
+        slots = [to_base((rx, ry), PI, (rx - 0.6, ry + dy, AGV_PLATE_Z)) for dy in (-0.12, 0.12)]
+        stations["unloaders"].append({"name": "unload_%s" % n, "robot": robot_name, "task_area": task,
+                                      "stop": "pnf_stop_%s" % n, "sensor": "pnf_sensor_%s" % n,
+                                      "hook_base": to_base((rx, ry), PI, hook), "agv_slots_base": slots})
+    devices.append({"type": "floor_map", "name": "floor_map", "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
+    scene = {
+        "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "seed": 1},
+        "include": ["../workpieces/types.yaml"],
+        "entities": entities, "regions": regions, "devices": devices,
+    }
+    return scene, stations
+
+
+def main():
+    scene, stations = build()
+    head = "# Generated by make_demonstrator.py: edit that, not this.\n"
+    with open(os.path.join(HERE, "demonstrator.yaml"), "w") as f:
+        f.write(head + "# The paper's demonstrator plant. rosrun emulator emulator models/demonstrator/demonstrator.yaml --start-master\n")
+        yaml.safe_dump(scene, f, sort_keys=False, default_flow_style=None, width=120)
+    with open(os.path.join(HERE, "stations.yaml"), "w") as f:
+        f.write(head + "# What the production controllers know of the plant: devices, areas, taught poses (robot base frames).\n")
+        yaml.safe_dump(stations, f, sort_keys=False, default_flow_style=None, width=120)
+    print("wrote demonstrator.yaml and stations.yaml")
+
+
+if __name__ == "__main__":
+    main()
