@@ -34,7 +34,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(emulator_integration_tests ${integration_sources})
   target_link_libraries(emulator_integration_tests emulator_core emulator_python robot_controller gtest_main)
   target_compile_definitions(emulator_integration_tests PRIVATE ${EMULATOR_TEST_DEFS})
-  add_dependencies(emulator_integration_tests presence_sensor)
+  add_dependencies(emulator_integration_tests presence_sensor robot feeder plant_camera conveyor agv turntable workpiece_consumer floor_map)
 
   # rostest nodes are found by roslaunch in the package's devel lib folder.
   # Symbolic links, so that an edited test runs without a reconfigure.

@@ -45,15 +45,15 @@ entities:
   shapes:
   - box: [0.2, 0.2, 0.5]
   tags: {color: darkgrey}
-- name: unloader_1_pedestal
-  pose:
-    xyz: [4.0, 0.69, 0.25]
-  shapes:
-  - box: [0.2, 0.2, 0.5]
-  tags: {color: darkgrey}
 - name: unloader_2_pedestal
   pose:
     xyz: [4.0, -1.31, 0.25]
+  shapes:
+  - box: [0.2, 0.2, 0.5]
+  tags: {color: darkgrey}
+- name: unloader_1_pedestal
+  pose:
+    xyz: [4.0, 0.69, 0.25]
   shapes:
   - box: [0.2, 0.2, 0.5]
   tags: {color: darkgrey}
@@ -83,14 +83,14 @@ regions:
     xyz: [-1.5, -3.0, 0.002]
   size: [1.2, 0.9, 0.004]
   tags: {kind: buffer, color: yellow}
-- name: task_unload_1
-  pose:
-    xyz: [3.4, 0.69, 0.002]
-  size: [1.2, 0.9, 0.004]
-  tags: {kind: task, color: green}
 - name: task_unload_2
   pose:
-    xyz: [3.4, -1.31, 0.002]
+    xyz: [4.0, -1.91, 0.002]
+  size: [1.2, 0.9, 0.004]
+  tags: {kind: task, color: green}
+- name: task_unload_1
+  pose:
+    xyz: [4.0, 1.29, 0.002]
   size: [1.2, 0.9, 0.004]
   tags: {kind: task, color: green}
 devices:
@@ -123,9 +123,10 @@ devices:
   params:
     urdf: ../robots/arm5_finger_gripper.urdf
     udp_port: 50101
-    initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
+    initial: &id002 [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
     ignore_collisions: [loader_1_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
+    watchdog_timeout: 0.2
 - type: cnc_machine
   name: cnc_2
   pose:
@@ -155,9 +156,10 @@ devices:
   params:
     urdf: ../robots/arm5_finger_gripper.urdf
     udp_port: 50102
-    initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
+    initial: *id002
     ignore_collisions: [loader_2_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
+    watchdog_timeout: 0.2
 - type: agv
   name: agv_1
   pose:
@@ -197,44 +199,28 @@ devices:
       - name: loop
         closed: true
         points:
-        - [4.5, -3.5, 1.6]
-        - [4.5, 3.5, 1.6]
+        - [4.6, -3.5, 1.6]
+        - [4.6, 3.5, 1.6]
         - [7.5, 3.5, 1.6]
         - [7.5, -3.5, 1.6]
     trolleys:
-    - {name: trolley_0, at: 2.0}
-    - {name: trolley_1, at: 0.8}
-    - {name: trolley_2, at: 18.4}
-    - {name: trolley_3, at: 17.2}
-    - {name: trolley_4, at: 16.0}
-    - {name: trolley_5, at: 14.8}
-    - {name: trolley_6, at: 13.6}
-    - {name: trolley_7, at: 12.4}
+    - {name: trolley_0, at: 4.0}
+    - {name: trolley_1, at: 2.0}
+    - {name: trolley_2, at: 0.8}
+    - {name: trolley_3, at: 18.4}
+    - {name: trolley_4, at: 17.2}
+    - {name: trolley_5, at: 16.0}
+    - {name: trolley_6, at: 14.8}
+    - {name: trolley_7, at: 13.6}
     carrier:
     - box: [0.4, 0.05, 0.6]
     carrier_offset: [0, 0, -0.5]
     hooks:
-    - [-0.06, 0, -0.3]
-- type: pnf_presence_sensor
-  name: pnf_sensor_1
-  params: {chain: pnf, at: 4.5, length: 0.6}
-- type: pnf_stop
-  name: pnf_stop_1
-  params: {chain: pnf, at: 4.5, sensor: pnf_sensor_1}
-- type: robot
-  name: unloader_1
-  pose:
-    xyz: [4.0, 0.69, 0.5]
-    rpy: [0.0, 0.0, 3.1416]
-  params:
-    urdf: ../robots/arm5_finger_gripper.urdf
-    udp_port: 50111
-    initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
-    ignore_collisions: [unloader_1_pedestal]
-    grasp_size: [0.06, 0.06, 0.06]
+    - [-0.06, 0.025, -0.3]
+    hook_pin_length: 0.06
 - type: pnf_presence_sensor
   name: pnf_sensor_2
-  params: {chain: pnf, at: 2.5, length: 0.6}
+  params: {chain: pnf, at: 1.95, length: 0.6}
 - type: pnf_stop
   name: pnf_stop_2
   params: {chain: pnf, at: 2.5, sensor: pnf_sensor_2}
@@ -246,9 +232,47 @@ devices:
   params:
     urdf: ../robots/arm5_finger_gripper.urdf
     udp_port: 50112
-    initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
+    initial: *id002
     ignore_collisions: [unloader_2_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
+    watchdog_timeout: 0.2
+- type: pnf_presence_sensor
+  name: pnf_sensor_1
+  params: {chain: pnf, at: 3.95, length: 0.6}
+- type: pnf_stop
+  name: pnf_stop_1
+  params: {chain: pnf, at: 4.5, sensor: pnf_sensor_1}
+- type: robot
+  name: unloader_1
+  pose:
+    xyz: [4.0, 0.69, 0.5]
+    rpy: [0.0, 0.0, 3.1416]
+  params:
+    urdf: ../robots/arm5_finger_gripper.urdf
+    udp_port: 50111
+    initial: *id002
+    ignore_collisions: [unloader_1_pedestal]
+    grasp_size: [0.06, 0.06, 0.06]
+    watchdog_timeout: 0.2
+- type: plant_camera
+  name: view
+  params:
+    eye: [-9.5, -8.5, 6.5]
+    target: [-0.5, 0.0, 0.5]
+    fov_deg: 42
+    width: 960
+    height: 540
+    interval: 10.0
+- type: plant_camera
+  name: plan
+  params:
+    eye: [0, 0, 25]
+    target: [0, 0, 0]
+    projection: orthographic
+    ortho_width: 18.5
+    width: 900
+    height: 500
+    interval: 10.0
 - type: floor_map
   name: floor_map
   params:

@@ -41,7 +41,7 @@ UNLOADERS = [  # robots at the PnF loading stops: name suffix, y
 ]
 CELL_X = -6.0        # turntable axis
 UNLOAD_X = 4.0       # unloading robots' bases
-TRACK_X = UNLOAD_X + 0.5  # the loop's leg past the unloading robots
+TRACK_X = UNLOAD_X + 0.6  # the loop's leg past the unloading robots, clear of their home pose
 BUFFERS = [("buffer_1", -1.5, 3.0), ("buffer_2", -1.5, 0.0), ("buffer_3", -1.5, -3.0)]
 AGVS = ["agv_1", "agv_2", "agv_3"]
 TYPES = ["bent_tube", "bracket", "plate"]
@@ -71,11 +71,17 @@ def region(name, x, y, yaw, kind):
             "tags": {"kind": kind, "color": "yellow" if kind == "buffer" else "green"}}
 
 
+HOME = [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
+
+
 def robot(name, x, y, yaw, urdf, port, ignore):
     return {"type": "robot", "name": name, "pose": pose(x, y, PEDESTAL, yaw),
             "params": {"urdf": "../robots/%s.urdf" % urdf, "udp_port": port,
-                       "initial": [0, -1.5708, 1.5708, -1.5708, -1.5708, 0], "ignore_collisions": ignore,
-                       "grasp_size": [0.06, 0.06, 0.06]}}
+                       "initial": HOME, "ignore_collisions": ignore,
+                       "grasp_size": [0.06, 0.06, 0.06],
+                       # four arms from one Python motion-control process on a shared machine:
+                       # 200 ms before a protective stop, not a real controller's few cycles
+                       "watchdog_timeout": 0.2}}
 
 
 def to_base(base_xy, yaw, p):
@@ -89,7 +95,7 @@ def build():
     entities = [box_entity("floor", 0, 0, -0.05, (18, 10, 0.1), "grey")]
     regions, devices = [], []
     stations = {"cells": [], "unloaders": [], "agvs": AGVS, "buffers": [b[0] for b in BUFFERS],
-                "types": TYPES, "pnf": {"chain": "pnf"}}
+                "types": TYPES, "pnf": {"chain": "pnf", "stops_in_flow_order": []}}
     # --- CNC cells: machine (far left), turntable, camera, loading robot, AGV task area --------
     for n, y in CELLS:
         tt = "tt_%s" % n
@@ -117,7 +123,7 @@ def build():
         slots = [to_base((rx, ry), 0.0, (rx + dx, agv_y, AGV_PLATE_Z)) for dx in (-0.12, 0.12)]
         stations["cells"].append({
             "name": "cell_%s" % n, "cnc": "cnc_%s" % n, "turntable": tt, "camera": "cam_%s" % n,
-            "robot": robot_name, "task_area": task, "box_at_robot_base": to_base((rx, ry), 0.0, (box_robot[0], y, TURNTABLE_Z + 0.01)),
+            "robot": robot_name, "robot_base": xyz(rx, ry, PEDESTAL, 0.0), "task_area": task, "box_at_robot_base": to_base((rx, ry), 0.0, (box_robot[0], y, TURNTABLE_Z + 0.01)),
             "layout_slots_base": slots})
     # --- the middle: buffer areas, AGVs parked in them -------------------------------------
     for name, x, y in BUFFERS:
@@ -133,30 +139,45 @@ def build():
     trolley_length, hook_along = 0.5, -0.06
     # the loop is about 18.9 m with its rounded corners; trolleys queue up before the stops
     length = 18.8
-    trolleys = [{"name": "trolley_%d" % k, "at": round((2.0 - 1.2 * k) % length, 3)} for k in range(8)]
+    # one before each loading stop (y = 1 at s = 4.5, y = -1 at s = 2.5), the rest queued
+    fronts = [4.0, 2.0] + [(0.8 - 1.2 * k) % length for k in range(6)]
+    trolleys = [{"name": "trolley_%d" % k, "at": round(f, 3)} for k, f in enumerate(fronts)]
     devices.append({"type": "pnf_chain", "name": "pnf", "params": {
         "speed": 0.4, "dog_pitch": 1.2, "trolley_length": trolley_length,
         "track": {"corner_radius": 0.5, "segments": [{"name": "loop", "closed": True, "points": loop}]},
         "trolleys": trolleys,
         "carrier": [{"box": [0.4, 0.05, 0.6]}], "carrier_offset": [0, 0, -CARRIER_DROP],
-        "hooks": [[hook_along, 0, -HOOK_DROP]]}})
-    for n, y in UNLOADERS:
+        "hooks": [[hook_along, 0.025, -HOOK_DROP]], "hook_pin_length": 0.06}})
+    for n, y in sorted(UNLOADERS, key=lambda u: u[1]):  # in the direction of flow (+y)
         stop_s = round(first_leg_s(y), 3)
+        stations["pnf"]["stops_in_flow_order"].append("pnf_stop_%s" % n)
         # a trolley held at the stop has its front at the beam: its hook is this far back
         hook_y = y - trolley_length / 2 + hook_along
-        devices.append({"type": "pnf_presence_sensor", "name": "pnf_sensor_%s" % n, "params": {"chain": "pnf", "at": stop_s, "length": 0.6}})
+        # the sensor's zone runs forward from its `at`: it covers the trolley held at the beam
+        devices.append({"type": "pnf_presence_sensor", "name": "pnf_sensor_%s" % n,
+                        "params": {"chain": "pnf", "at": round(stop_s - trolley_length - 0.05, 3), "length": 0.6}})
         devices.append({"type": "pnf_stop", "name": "pnf_stop_%s" % n, "params": {"chain": "pnf", "at": stop_s, "sensor": "pnf_sensor_%s" % n}})
         rx, ry = UNLOAD_X, hook_y
         robot_name = "unloader_%s" % n
         entities.append(box_entity("%s_pedestal" % robot_name, rx, ry, PEDESTAL / 2, (0.2, 0.2, PEDESTAL), "darkgrey"))
         devices.append(robot(robot_name, rx, ry, PI, "arm5_finger_gripper", 50110 + int(n), ["%s_pedestal" % robot_name]))
         task = "task_unload_%s" % n
-        regions.append(region(task, rx - 0.6, ry, 0.0, "task"))
-        hook = (TRACK_X, hook_y, TRACK_Z - CARRIER_DROP - HOOK_DROP)
-        slots = [to_base((rx, ry), PI, (rx - 0.6, ry + dy, AGV_PLATE_Z)) for dy in (-0.12, 0.12)]
-        stations["unloaders"].append({"name": "unload_%s" % n, "robot": robot_name, "task_area": task,
+        # the AGV stands beside the robot (on the side away from the other station), as at
+        # the loaders: the arm turns to it rather than folding over its back
+        side = 1 if y > 0 else -1
+        agv_y = ry + side * 0.6
+        regions.append(region(task, rx, agv_y, 0.0, "task"))
+        hook = (TRACK_X - 0.025 - 0.03, hook_y, TRACK_Z - CARRIER_DROP - HOOK_DROP)  # the pin's middle
+        slots = [to_base((rx, ry), PI, (rx + dx, agv_y, AGV_PLATE_Z)) for dx in (-0.12, 0.12)]
+        stations["unloaders"].append({"name": "unload_%s" % n, "robot": robot_name, "robot_base": xyz(rx, ry, PEDESTAL, PI), "task_area": task,
                                       "stop": "pnf_stop_%s" % n, "sensor": "pnf_sensor_%s" % n,
                                       "hook_base": to_base((rx, ry), PI, hook), "agv_slots_base": slots})
+    # pictures of the run, as the paper's figure 1 (from the front left, raised) and from above
+    devices.append({"type": "plant_camera", "name": "view", "params": {
+        "eye": [-9.5, -8.5, 6.5], "target": [-0.5, 0.0, 0.5], "fov_deg": 42, "width": 960, "height": 540, "interval": 10.0}})
+    devices.append({"type": "plant_camera", "name": "plan", "params": {
+        "eye": [0, 0, 25], "target": [0, 0, 0], "projection": "orthographic", "ortho_width": 18.5,
+        "width": 900, "height": 500, "interval": 10.0}})
     devices.append({"type": "floor_map", "name": "floor_map", "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
     scene = {
         "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "seed": 1},

@@ -6,6 +6,7 @@ cells:
   turntable: tt_1
   camera: cam_1
   robot: loader_1
+  robot_base: [-5.15, 2.0, 0.5, 0.0]
   task_area: task_load_1
   box_at_robot_base: [-0.5, 0.0, 0.01]
   layout_slots_base:
@@ -16,31 +17,36 @@ cells:
   turntable: tt_2
   camera: cam_2
   robot: loader_2
+  robot_base: [-5.15, -2.0, 0.5, 0.0]
   task_area: task_load_2
   box_at_robot_base: [-0.5, 0.0, 0.01]
   layout_slots_base:
   - [-0.12, 0.6, -0.19]
   - [0.12, 0.6, -0.19]
 unloaders:
-- name: unload_1
-  robot: unloader_1
-  task_area: task_unload_1
-  stop: pnf_stop_1
-  sensor: pnf_sensor_1
-  hook_base: [-0.5, -0.0, 0.3]
-  agv_slots_base:
-  - [0.6, 0.12, -0.19]
-  - [0.6, -0.12, -0.19]
 - name: unload_2
   robot: unloader_2
+  robot_base: [4.0, -1.31, 0.5, 3.1416]
   task_area: task_unload_2
   stop: pnf_stop_2
   sensor: pnf_sensor_2
-  hook_base: [-0.5, -0.0, 0.3]
+  hook_base: [-0.545, -0.0, 0.3]
   agv_slots_base:
-  - [0.6, 0.12, -0.19]
-  - [0.6, -0.12, -0.19]
+  - [0.12, 0.6, -0.19]
+  - [-0.12, 0.6, -0.19]
+- name: unload_1
+  robot: unloader_1
+  robot_base: [4.0, 0.69, 0.5, 3.1416]
+  task_area: task_unload_1
+  stop: pnf_stop_1
+  sensor: pnf_sensor_1
+  hook_base: [-0.545, -0.0, 0.3]
+  agv_slots_base:
+  - [0.12, -0.6, -0.19]
+  - [-0.12, -0.6, -0.19]
 agvs: [agv_1, agv_2, agv_3]
 buffers: [buffer_1, buffer_2, buffer_3]
 types: [bent_tube, bracket, plate]
-pnf: {chain: pnf}
+pnf:
+  chain: pnf
+  stops_in_flow_order: [pnf_stop_2, pnf_stop_1]

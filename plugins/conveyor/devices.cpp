@@ -226,6 +226,13 @@ class Chain final : public emu::Device {
       hook.parent = c.name;
       hook.pose = emu::Pose(vec3_of(h, where, "hook"), emu::Quat::Identity());
       hook.tags["hook"] = "true";
+      // a pin sticking out of the carrier's face (+y), so that a workpiece let go on it
+      // touches it and freezes onto it
+      const double pin = ctx_->params().get_double("hook_pin_length");
+      if (pin > 0) {
+        hook.shapes.push_back(emu::Shape::capsule(0.004, pin, emu::Pose(emu::Vec3(0, pin / 2, 0), emu::Quat(Eigen::AngleAxisd(M_PI / 2, emu::Vec3::UnitX())))));
+        hook.tags["color"] = "steel";
+      }
       w.add(hook);
     }
   }
@@ -419,6 +426,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
                     {"carrier", ParamType::Yaml, "[]", "shapes of the carrier under each trolley (scene shape entries)"},
                     {"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"},
                     {"hooks", ParamType::Yaml, "[]", "list of [x, y, z]: hook frames in the carrier frame"},
+                    {"hook_pin_length", ParamType::Double, "0", "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"},
                 },
                 -10, "", [] { return std::make_unique<pnf::Chain>(); }});
   registry.add({"pnf_stop",

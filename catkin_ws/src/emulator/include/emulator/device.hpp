@@ -37,6 +37,7 @@ class DeviceContext {
   virtual const Pose& pose() const = 0;             // the device's pose in the world
   virtual const std::string& parent() const = 0;    // entity the device is mounted on, or ""
   virtual const SourceLoc& where() const = 0;       // the scene line that declared it
+  virtual const std::string& out_dir() const = 0;   // the run's output folder (--out), "" without one
   virtual World& world() = 0;
   virtual WorkpieceManager& workpieces() = 0;
   virtual void event(const std::string& what, const JsonFields& fields = {}) = 0;

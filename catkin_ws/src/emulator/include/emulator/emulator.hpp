@@ -51,6 +51,7 @@ class Emulator {
   ~Emulator();
 
   void add_hooks(FrameHooks* hooks) { hooks_.push_back(hooks); }
+  const EmulatorOptions& options() const { return options_; }
   // Creates the world and configures every device (priority, then scene order).
   // Throws ConfigError listing every device that failed, unless keep_going.
   void configure();

@@ -57,6 +57,7 @@ struct DeviceState final : DeviceContext {
   const Pose& pose() const override { return world_pose; }
   const std::string& parent() const override { return spec.parent; }
   const SourceLoc& where() const override { return spec.where; }
+  const std::string& out_dir() const override { return emu->options_.out_dir; }
   World& world() override { return *emu->world_; }
   WorkpieceManager& workpieces() override { return *emu->workpieces_; }
   void event(const std::string& what, const JsonFields& fields) override { emu->events_.write(spec.name, what, fields); }

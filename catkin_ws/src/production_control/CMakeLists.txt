@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.16)
+project(production_control)
+find_package(catkin REQUIRED COMPONENTS rospy message_generation std_msgs geometry_msgs)
+catkin_python_setup()
+add_message_files(FILES Load.msg OrderStatus.msg)
+add_service_files(FILES NextJob.srv JobDone.srv Fetch.srv Deliver.srv Reserve.srv Release.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime rospy std_msgs geometry_msgs)

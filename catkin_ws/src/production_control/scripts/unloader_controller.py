@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""An unloading robot's controller (~station): when the dispatcher reports a loaded AGV docked
+at its task area, it waits for an empty carrier held at its PnF stop, takes each workpiece off
+the AGV (where the loading robot's layout says it lies, from where the AGV's localizer says it
+stands) and hangs it on the carrier's hook, reports it done to the order manager, has the PnF
+controller send the filled carrier on and, when the AGV is empty, dismisses it."""
+import numpy as np
+import rospy
+from emulator_msgs.msg import PnfStopState
+from geometry_msgs.msg import PoseStamped
+from production_control.msg import Load
+from production_control.srv import Fetch, JobDone
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+
+from production_control.plant import Arm, Latest, Reservations, find, pose_matrix, stations, yaw_matrix
+
+GRASP_ABOVE = 0.025  # as the loading robot grasps: fingertips 1 cm above the AGV's plate
+HANG_ABOVE = 0.027   # the workpiece's origin 2 mm into the hook's pin: let go touching it
+
+
+class Unloader:
+    def __init__(self, station):
+        st = stations()
+        self.cfg = find(st["unloaders"], station)
+        self.station = station
+        self.arm = Arm(self.cfg["robot"])
+        self.base_inv = np.linalg.inv(yaw_matrix(*self.cfg["robot_base"]))
+        self.stop = Latest("/%s/state" % self.cfg["stop"], PnfStopState)
+        self.presence = Latest("/%s/presence" % self.cfg["sensor"], Bool)
+        rospy.wait_for_service("/pnf_controller/%s/send_on" % self.cfg["stop"])
+        self.send_on = rospy.ServiceProxy("/pnf_controller/%s/send_on" % self.cfg["stop"], Trigger)
+        self.job_done = rospy.ServiceProxy("/order_manager/job_done", JobDone)
+        self.dismiss = rospy.ServiceProxy("/dispatcher/dismiss", Fetch)
+        self.res = Reservations(self.cfg["robot"])
+        self.loads = []
+        rospy.Subscriber("~agv_arrived", Load, lambda m: self.loads.append(m), queue_size=4)
+
+    def unload(self, load):
+        agv_world = pose_matrix(rospy.wait_for_message("/%s/pose" % load.agv, PoseStamped, timeout=10).pose)
+        with self.res.hold(load.agv):
+            for name, oid, slot in zip(load.workpieces, load.order_ids, load.slots):
+                with self.res.hold(self.cfg["stop"]):
+                    self.stop.wait(lambda s: s.holding and not s.releasing)
+                    self.presence.wait(lambda p: p.data)
+                    at = (self.base_inv @ agv_world @ pose_matrix(slot))[:3, 3]
+                    hook = np.array(self.cfg["hook_base"]) + [0, 0, HANG_ABOVE]
+                    got = self.arm.pick_place(at + [0, 0, GRASP_ABOVE], hook, approach=0.15)
+                    carrier = self.stop.msg.held_trolley
+                    r = self.send_on()
+                    if not r.success:
+                        rospy.logwarn("%s: send on refused: %s", self.station, r.message)
+                self.job_done(order_id=oid, workpiece=got, carrier_stop="%s (%s)" % (self.cfg["stop"], carrier))
+                rospy.loginfo("%s: %s (%s) hung on %s", self.station, got, oid, carrier)
+        self.dismiss(area=self.cfg["task_area"], requester=load.agv)
+
+    def run(self):
+        while not rospy.is_shutdown():
+            if self.loads:
+                self.unload(self.loads.pop(0))
+            else:
+                rospy.sleep(0.2)
+
+
+if __name__ == "__main__":
+    rospy.init_node("unloader_controller")
+    Unloader(rospy.get_param("~station")).run()

@@ -1,0 +1,179 @@
+"""What every production controller shares: the plant's configuration (the taught stations,
+models/demonstrator/stations.yaml, and the order list), poses, and small clients of the
+device reservations and of the robots' motion control. Nothing here reads the emulator."""
+import math
+import threading
+
+import numpy as np
+import rospy
+import yaml
+from geometry_msgs.msg import Pose, PoseStamped
+
+
+def load_yaml(path):
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def stations():
+    return load_yaml(rospy.get_param("/plant/stations"))
+
+
+def find(items, name):
+    for it in items:
+        if it["name"] == name:
+            return it
+    raise KeyError("no station '%s' in the plant configuration" % name)
+
+
+# --- poses ------------------------------------------------------------------------------------
+def yaw_matrix(x, y, z, yaw):
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0, x], [s, c, 0, y], [0, 0, 1, z], [0, 0, 0, 1.0]])
+
+
+def pose_matrix(p):
+    """4x4 of a geometry_msgs/Pose."""
+    q = p.orientation
+    x, y, z, w = q.x, q.y, q.z, q.w
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    t = np.eye(4)
+    t[:3, :3] = r
+    t[:3, 3] = [p.position.x, p.position.y, p.position.z]
+    return t
+
+
+def matrix_pose(t):
+    p = Pose()
+    p.position.x, p.position.y, p.position.z = t[:3, 3]
+    r = t[:3, :3]
+    w = math.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
+    if w > 1e-6:
+        p.orientation.w = w
+        p.orientation.x = (r[2, 1] - r[1, 2]) / (4 * w)
+        p.orientation.y = (r[0, 2] - r[2, 0]) / (4 * w)
+        p.orientation.z = (r[1, 0] - r[0, 1]) / (4 * w)
+    else:  # a half turn: pick the largest axis
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = math.sqrt(max(0.0, 1 + r[i, i] - r[j, j] - r[k, k])) * 2
+        v = [0.0, 0.0, 0.0]
+        v[i] = s / 4
+        v[j] = (r[j, i] + r[i, j]) / s
+        v[k] = (r[k, i] + r[i, k]) / s
+        p.orientation.x, p.orientation.y, p.orientation.z = v
+        p.orientation.w = (r[k, j] - r[j, k]) / s
+    return p
+
+
+# The tool pointing straight down, as the arms' home configuration holds it (base frame).
+TOOL_DOWN = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+def tool_down(base_frame, xyz):
+    t = np.eye(4)
+    t[:3, :3] = TOOL_DOWN
+    t[:3, 3] = xyz
+    ps = PoseStamped()
+    ps.header.frame_id = base_frame
+    ps.pose = matrix_pose(t)
+    return ps
+
+
+# --- device reservations ----------------------------------------------------------------------
+class Reservations:
+    """Client of the reservations node: `with res.hold("tt_1"):` keeps the device for this
+    controller; waiting is first come, first served."""
+
+    def __init__(self, owner):
+        from production_control.srv import Release, Reserve
+        self.owner = owner
+        rospy.wait_for_service("/reservations/reserve")
+        self._reserve = rospy.ServiceProxy("/reservations/reserve", Reserve)
+        self._release = rospy.ServiceProxy("/reservations/release", Release)
+
+    def hold(self, device, timeout=0.0):
+        res = self
+
+        class Held:
+            def __enter__(self):
+                r = res._reserve(device=device, owner=res.owner, timeout=timeout)
+                if not r.granted:
+                    raise RuntimeError("%s: %s not granted: %s" % (res.owner, device, r.message))
+                return self
+
+            def __exit__(self, *exc):
+                res._release(device=device, owner=res.owner)
+                return False
+
+        return Held()
+
+
+# --- robots -------------------------------------------------------------------------------------
+class Arm:
+    """A robot as a production controller uses it: pick-and-place and moves, through motion
+    control's actions; the gripper's services belong to motion control's pick_place."""
+
+    def __init__(self, name):
+        import actionlib
+        from motion_control.msg import MoveAction, PickPlaceAction
+        self.name = name
+        self.base = name + "/base_link"
+        self.pick_place_client = actionlib.SimpleActionClient("/%s/pick_place" % name, PickPlaceAction)
+        self.move_client = actionlib.SimpleActionClient("/%s/move" % name, MoveAction)
+        if not self.pick_place_client.wait_for_server(rospy.Duration(120)):
+            raise RuntimeError("no motion control for %s" % name)
+        self.move_client.wait_for_server(rospy.Duration(30))
+
+    def pick_place(self, pick_xyz, place_xyz, approach=0.12, speed=0.3):
+        from motion_control.msg import PickPlaceGoal
+        goal = PickPlaceGoal(pick=tool_down(self.base, pick_xyz), place=tool_down(self.base, place_xyz),
+                             approach_height=approach, speed=speed)
+        for attempt in range(3):
+            self.pick_place_client.send_goal(goal)
+            self.pick_place_client.wait_for_result()
+            r = self.pick_place_client.get_result()
+            if r is not None and r.success:
+                return r.workpiece
+            why = r.message if r else "no result"
+            if "protective stop" not in why:
+                break
+            # the cell's automatic recovery: the arm stopped because its commands were late
+            # (not because of a collision, which motion control would report): reset and go on
+            rospy.logwarn("%s: %s; resetting", self.name, why)
+            from std_srvs.srv import Trigger
+            rospy.ServiceProxy("/%s/reset" % self.name, Trigger)()
+            rospy.sleep(0.5)
+        raise RuntimeError("%s: pick and place failed: %s" % (self.name, why))
+
+    def home(self, speed=0.5):
+        from motion_control.msg import MoveGoal
+        self.move_client.send_goal(MoveGoal(mode="joint", joints=[0, -1.5708, 1.5708, -1.5708, -1.5708, 0], speed=speed))
+        self.move_client.wait_for_result()
+
+
+class Latest:
+    """The latest message of a topic, with a wait."""
+
+    def __init__(self, topic, cls):
+        self.msg = None
+        self._cv = threading.Condition()
+        rospy.Subscriber(topic, cls, self._on, queue_size=1)
+
+    def _on(self, m):
+        with self._cv:
+            self.msg = m
+            self._cv.notify_all()
+
+    def wait(self, pred=lambda m: True, timeout=None):
+        end = None if timeout is None else rospy.get_time() + timeout
+        with self._cv:
+            while not rospy.is_shutdown():
+                if self.msg is not None and pred(self.msg):
+                    return self.msg
+                if end is not None and rospy.get_time() > end:
+                    return None
+                self._cv.wait(0.1)
+        return None

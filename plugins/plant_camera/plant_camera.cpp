@@ -1,0 +1,158 @@
+// plant_camera: a virtual photographer. At the first frame, every `interval` seconds of sim time
+// and on request it renders the plant through the world's ray mirror and writes a PPM picture.
+// On the frames in between it only compares two numbers.
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <optional>
+
+#include "camera.hpp"
+#include "emulator/device.hpp"
+#include "emulator/world.hpp"
+#include "image.hpp"
+#include "renderer.hpp"
+
+namespace {
+
+using namespace emu;
+using namespace plant_camera;
+
+class PlantCamera final : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
+    const Params& p = ctx.params();
+    CameraSpec spec;
+    spec.eye = p.get_vec3("eye");
+    spec.target = p.get_vec3("target");
+    spec.up = p.get_vec3("up");
+    spec.fov_deg = p.get_double("fov_deg");
+    spec.ortho_width = p.get_double("ortho_width");
+    spec.width = int(std::min<long>(p.get_int("width"), 1 << 15));
+    spec.height = int(std::min<long>(p.get_int("height"), 1 << 15));
+    if (p.get_int("width") < 1) throw p.error("width", "parameter 'width': must be at least 1, not " + std::to_string(p.get_int("width")));
+    if (p.get_int("height") < 1) throw p.error("height", "parameter 'height': must be at least 1, not " + std::to_string(p.get_int("height")));
+    const std::string& projection = p.get_string("projection");
+    if (projection != "perspective" && projection != "orthographic")
+      throw p.error("projection", "parameter 'projection': must be perspective or orthographic, not '" + projection + "'");
+    spec.orthographic = projection == "orthographic";
+    try {
+      camera_.emplace(spec);
+    } catch (const std::invalid_argument& e) {
+      // The camera names the key first ("target: ..."): point the error at that key's line.
+      const std::string why = e.what();
+      const std::string key = why.substr(0, why.find(':'));
+      throw p.error(p.has(key) ? key : "eye", "parameter '" + key + "'" + why.substr(key.size()));
+    }
+    interval_ = p.get_double("interval");
+    if (!(interval_ > 0) || !std::isfinite(interval_))
+      throw p.error("interval", "parameter 'interval': must be positive (s of sim time)");
+    light_.max_distance = p.get_double("max_distance");
+    if (!(light_.max_distance > 0)) throw p.error("max_distance", "parameter 'max_distance': must be positive");
+    const Vec3 sun = p.get_vec3("sun");
+    if (!(sun.norm() > 0) || !sun.allFinite()) throw p.error("sun", "parameter 'sun': must be a non-zero direction");
+    light_.sun = sun.normalized();
+    light_.ambient = p.get_double("ambient");
+    if (!(light_.ambient >= 0 && light_.ambient <= 1)) throw p.error("ambient", "parameter 'ambient': must be 0 to 1");
+    light_.supersample = int(p.get_int("supersample"));
+    if (light_.supersample < 1 || light_.supersample > 4)
+      throw p.error("supersample", "parameter 'supersample': must be 1 (off) to 4");
+    out_dir_ = p.get_string("out_dir");
+    if (out_dir_.empty() && !ctx.out_dir().empty()) out_dir_ = ctx.out_dir() + "/pictures";
+    if (out_dir_.empty()) throw p.error("out_dir", "parameter 'out_dir': no folder for the pictures (give out_dir, or run with --out)");
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir_, ec);
+    if (ec) throw p.error("out_dir", "parameter 'out_dir': cannot create '" + out_dir_ + "': " + ec.message());
+    // Device names may hold slashes; a file name may not.
+    for (char c : ctx.name()) file_stem_ += (c == '/' ? '_' : c);
+    if (ros::NodeHandle* nh = ctx.ros()) {
+      snapshot_srv_ = nh->advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+          "snapshot", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) {
+            snapshot_ = true;  // calls are delivered at frame start: this frame's post_step renders
+            r.success = true;
+            r.message = "a picture at the end of this frame";
+            return true;
+          });
+    }
+  }
+
+  void post_step(const StepInfo& info) override {
+    // Slack for sim times such as 0.1 * 3 that land a hair below the interval's multiple.
+    const bool due = info.sim_time + 1e-9 >= next_due_;
+    if (!due && !snapshot_) return;
+    snapshot_ = false;
+    if (due) next_due_ = (std::floor((info.sim_time + 1e-9) / interval_) + 1) * interval_;
+    take_picture(info.frame);
+  }
+
+  void reset() override {
+    next_due_ = -std::numeric_limits<double>::infinity();
+    snapshot_ = false;
+  }
+
+  void diagnostics(DiagnosticValues& out) const override {
+    out.emplace_back("pictures", std::to_string(pictures_));
+    out.emplace_back("last_render_ms", std::to_string(last_ms_));
+    out.emplace_back("last_file", last_file_);
+  }
+
+ private:
+  void take_picture(std::uint64_t frame) {
+    // Wall time for diagnostics only: it never reaches the event log, so runs still repeat.
+    const auto t0 = std::chrono::steady_clock::now();
+    const Image img = render(ctx_->world(), *camera_, light_);
+    char number[32];
+    std::snprintf(number, sizeof number, "%06llu", static_cast<unsigned long long>(frame));
+    const std::string file = file_stem_ + "_" + number + ".ppm";
+    std::string why;
+    if (!write_ppm(img, out_dir_ + "/" + file, why)) {
+      ctx_->event("write_failed", JsonFields().add("file", file).add("error", why));
+      return;
+    }
+    last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    last_file_ = file;
+    ++pictures_;
+    ctx_->event("picture", JsonFields().add("file", file));
+  }
+
+  DeviceContext* ctx_ = nullptr;
+  std::optional<Camera> camera_;
+  Lighting light_;
+  double interval_ = 5;
+  double next_due_ = -std::numeric_limits<double>::infinity();  // the first frame is due
+  bool snapshot_ = false;
+  std::string out_dir_, file_stem_, last_file_;
+  unsigned long pictures_ = 0;
+  double last_ms_ = 0;
+  ros::ServiceServer snapshot_srv_;
+};
+
+}  // namespace
+
+EMULATOR_REGISTER_DEVICES(registry) {
+  registry.add({"plant_camera",
+                "renders the plant with the ray mirror every `interval` s to <out_dir>/<name>_<frame>.ppm; /<name>/snapshot (Trigger)",
+                {
+                    {"eye", ParamType::Vec3, "", "where the camera stands (world, m)"},
+                    {"target", ParamType::Vec3, "", "the point it looks at (world, m)"},
+                    {"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"},
+                    {"projection", ParamType::String, "perspective", "perspective or orthographic"},
+                    {"fov_deg", ParamType::Double, "45", "vertical field of view (perspective, degrees)"},
+                    {"ortho_width", ParamType::Double, "10", "m across the picture (orthographic)"},
+                    {"width", ParamType::Int, "800", "pixels"},
+                    {"height", ParamType::Int, "500", "pixels"},
+                    {"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"},
+                    {"out_dir", ParamType::String, "''", "folder for the pictures (created; '': <--out folder>/pictures)"},
+                    {"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"},
+                    {"sun", ParamType::Vec3, "[-0.45, -0.3, 1]", "direction towards the sun (world)"},
+                    {"ambient", ParamType::Double, "0.35", "share of light in the shade (0 to 1)"},
+                    {"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"},
+                },
+                // Late in each phase: the picture shows the frame as the other devices left it.
+                100, "", [] { return std::make_unique<PlantCamera>(); }});
+}

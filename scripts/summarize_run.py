@@ -1,0 +1,92 @@
+#!/usr/bin/python3
+"""The summary of a demonstrator run, from its output folder (the emulator's events.jsonl and
+perf.csv, the run monitor's run_end.json): orders done and throughput per hour of sim time,
+AGV utilization, robot cycle times, PnF stop occupancy and carriers filled, frame-time
+statistics. Writes DIR/summary.json and DIR/summary.txt.
+
+  scripts/summarize_run.py DIR
+"""
+import csv
+import json
+import os
+import statistics
+import sys
+
+
+def percentile(v, q):
+    v = sorted(v)
+    return v[min(len(v) - 1, int(q * (len(v) - 1)))] if v else 0.0
+
+
+def main(out):
+    events = [json.loads(l) for l in open(os.path.join(out, "events.jsonl"))]
+    perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
+    end = json.load(open(os.path.join(out, "run_end.json"))) if os.path.exists(os.path.join(out, "run_end.json")) else {}
+    t_end = float(perf[-1]["sim_time"]) if perf else 0.0
+    by = lambda dev_prefix, name: [e for e in events if e["device"].startswith(dev_prefix) and e["event"] == name]
+    # AGVs: busy whenever not docked in a buffer area
+    agvs = sorted({e["device"] for e in events if e["device"].startswith("agv_")})
+    util = {}
+    for a in agvs:
+        idle_since, idle = 0.0, 0.0
+        in_buffer = True
+        for e in events:
+            if e["device"] != a or e["event"] != "docked":
+                continue
+            here = e.get("region", "").startswith("buffer")
+            if in_buffer and not here:
+                idle += e["t"] - idle_since
+            if here and not in_buffer:
+                idle_since = e["t"]
+            in_buffer = here
+        if in_buffer:
+            idle += t_end - idle_since
+        util[a] = round(1 - idle / t_end, 3) if t_end else 0.0
+    # robots: grasp to release, and release to the next grasp
+    robots = sorted({e["device"] for e in events if e["event"] == "grasp"})
+    cycles = {}
+    for r in robots:
+        g = [e["t"] for e in events if e["device"] == r and e["event"] == "grasp"]
+        rel = [e["t"] for e in events if e["device"] == r and e["event"] == "release"]
+        holds = [b - a for a, b in zip(g, rel) if b >= a]
+        cycle = [b - a for a, b in zip(g, g[1:])]
+        cycles[r] = {"picks": len(g), "hold_s_mean": round(statistics.mean(holds), 2) if holds else None,
+                     "cycle_s_mean": round(statistics.mean(cycle), 2) if cycle else None}
+    # PnF: carriers let go per stop
+    stops = sorted({e["device"] for e in events if e["event"] == "release_one"})
+    pnf = {s: len([e for e in events if e["device"] == s and e["event"] == "release_one"]) for s in stops}
+    done = end.get("status", {}).get("done", None)
+    frames = [float(r["frame_wall_ms"]) for r in perf]
+    summary = {
+        "end": end.get("why", "unknown"), "sim_time_s": round(t_end, 2),
+        "orders": end.get("status", {}),
+        "throughput_per_hour": round(3600.0 * done / t_end, 1) if done and t_end else 0.0,
+        "agv_utilization": util, "robots": cycles, "pnf_releases": pnf,
+        "collisions": {"agv_bumper": len([e for e in events if e["event"] == "bumper" and e.get("value")]),
+                       "robot_links": len([e for e in events if e["event"] == "collision"])},
+        "protective_stops": len([e for e in events if e["event"] == "protective_stop"]),
+        "frame_ms": {"p50": round(percentile(frames, 0.5), 3), "p99": round(percentile(frames, 0.99), 3),
+                     "max": round(max(frames), 3) if frames else 0.0},
+        "overruns": int(perf[-1]["overruns"]) if perf else 0, "frames": len(perf),
+    }
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    lines = ["Demonstrator run: %s after %.1f s of sim time" % (summary["end"], t_end),
+             "orders: %s" % json.dumps(summary["orders"]),
+             "throughput: %.1f workpieces per hour of sim time" % summary["throughput_per_hour"],
+             "AGV utilization: " + ", ".join("%s %.0f%%" % (a, 100 * u) for a, u in util.items()),
+             "robots: " + "; ".join("%s %d picks, held %ss, cycle %ss" % (r, c["picks"], c["hold_s_mean"], c["cycle_s_mean"]) for r, c in cycles.items()),
+             "PnF carriers let go: " + ", ".join("%s %d" % kv for kv in pnf.items()),
+             "collisions: AGV bumpers %d, robot links %d; protective stops %d" % (
+                 summary["collisions"]["agv_bumper"], summary["collisions"]["robot_links"], summary["protective_stops"]),
+             "frame time: p50 %.3f ms, p99 %.3f ms, max %.1f ms; %d overruns in %d frames" % (
+                 summary["frame_ms"]["p50"], summary["frame_ms"]["p99"], summary["frame_ms"]["max"], summary["overruns"], len(perf))]
+    with open(os.path.join(out, "summary.txt"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: scripts/summarize_run.py DIR")
+    main(sys.argv[1])

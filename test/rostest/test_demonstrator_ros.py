@@ -1,0 +1,60 @@
+#!/usr/bin/python3
+"""The demonstrator through ROS: the short order list runs to completion; every workpiece
+machined ends frozen onto a carrier's hook, none is lost or made twice; no AGV's bumper was
+ever pressed; every controller ran as a node of its own (a process of its own)."""
+import json
+import time
+import unittest
+import xmlrpc.client
+
+import rosgraph
+import rospy
+import rostest
+from emulator_msgs.msg import Event
+from production_control.msg import OrderStatus
+
+from ros_helpers import Collector
+
+CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loader_1_controller", "loader_2_controller",
+               "dispatcher", "unload_1_controller", "unload_2_controller", "pnf_controller", "reservations",
+               "motion_controller", "planner", "traffic_manager", "agv_1_follower", "agv_2_follower", "agv_3_follower"]
+
+
+class Demonstrator(unittest.TestCase):
+    def test_the_short_order_list_runs_to_completion(self):
+        rospy.init_node("test_demonstrator")
+        events = Collector("/emulator/events", Event)
+        status = Collector("/order_manager/status", OrderStatus)
+        # every controller is a node of its own, in a process of its own
+        time.sleep(5.0)
+        master = rosgraph.Master("/test_demonstrator")
+        pids = {}
+        for name in CONTROLLERS:
+            api = master.lookupNode("/" + name)
+            pids[name] = xmlrpc.client.ServerProxy(api).getPid("/test_demonstrator")[2]
+        self.assertEqual(len(set(pids.values())), len(CONTROLLERS), pids)
+        done = status.wait_for(lambda ms: ms and ms[-1].finished, timeout=850)
+        self.assertTrue(done, "orders not done: %s" % (status.msgs[-1] if status.msgs else "no status"))
+        st = status.msgs[-1]
+        self.assertEqual((st.total, st.done), (6, 6))
+        self.assertGreaterEqual(st.changeovers, 1)
+        time.sleep(1.0)
+        ev = [(m.device, m.event, json.loads(m.fields_json)) for m in events.msgs]
+        made = [f["workpiece"] for d, e, f in ev if e == "dropped"]
+        self.assertEqual(len(made), 6, "machined: %s" % made)
+        self.assertEqual(len(set(made)), 6, "a workpiece id twice: %s" % made)
+        last_frozen = {}
+        for d, e, f in ev:
+            if d == "workpieces" and e == "frozen":
+                last_frozen[f["workpiece"]] = f["onto"]
+            if d == "workpieces" and e == "unfrozen":
+                last_frozen.pop(f["workpiece"], None)
+        for w in made:
+            self.assertIn("/hook_", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
+        self.assertEqual([f for d, e, f in ev if e == "destroyed"], [], "a workpiece was lost")
+        bumps = [(d, f) for d, e, f in ev if e == "bumper" and f.get("value")]
+        self.assertEqual(bumps, [], "an AGV collided")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("emulator", "test_demonstrator_ros", Demonstrator)
