@@ -127,6 +127,7 @@ devices:
     ignore_collisions: [loader_1_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
     watchdog_timeout: 0.2
+    udp_address: 0.0.0.0
 - type: cnc_machine
   name: cnc_2
   pose:
@@ -160,6 +161,7 @@ devices:
     ignore_collisions: [loader_2_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
     watchdog_timeout: 0.2
+    udp_address: 0.0.0.0
 - type: agv
   name: agv_1
   pose:
@@ -236,6 +238,7 @@ devices:
     ignore_collisions: [unloader_2_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
     watchdog_timeout: 0.2
+    udp_address: 0.0.0.0
 - type: pnf_presence_sensor
   name: pnf_sensor_1
   params: {chain: pnf, at: 3.95, length: 0.6}
@@ -254,15 +257,16 @@ devices:
     ignore_collisions: [unloader_1_pedestal]
     grasp_size: [0.06, 0.06, 0.06]
     watchdog_timeout: 0.2
+    udp_address: 0.0.0.0
 - type: plant_camera
   name: view
   params:
     eye: [-9.5, -8.5, 6.5]
     target: [-0.5, 0.0, 0.5]
     fov_deg: 42
-    width: 960
-    height: 540
-    interval: 10.0
+    width: 800
+    height: 450
+    interval: 15.0
 - type: plant_camera
   name: plan
   params:
@@ -270,9 +274,9 @@ devices:
     target: [0, 0, 0]
     projection: orthographic
     ortho_width: 18.5
-    width: 900
-    height: 500
-    interval: 10.0
+    width: 720
+    height: 400
+    interval: 15.0
 - type: floor_map
   name: floor_map
   params:

@@ -81,7 +81,8 @@ def robot(name, x, y, yaw, urdf, port, ignore):
                        "grasp_size": [0.06, 0.06, 0.06],
                        # four arms from one Python motion-control process on a shared machine:
                        # 200 ms before a protective stop, not a real controller's few cycles
-                       "watchdog_timeout": 0.2}}
+                       "watchdog_timeout": 0.2,
+                       "udp_address": "0.0.0.0"}}  # a robot listens on its host's interfaces
 
 
 def to_base(base_xy, yaw, p):
@@ -174,10 +175,10 @@ def build():
                                       "hook_base": to_base((rx, ry), PI, hook), "agv_slots_base": slots})
     # pictures of the run, as the paper's figure 1 (from the front left, raised) and from above
     devices.append({"type": "plant_camera", "name": "view", "params": {
-        "eye": [-9.5, -8.5, 6.5], "target": [-0.5, 0.0, 0.5], "fov_deg": 42, "width": 960, "height": 540, "interval": 10.0}})
+        "eye": [-9.5, -8.5, 6.5], "target": [-0.5, 0.0, 0.5], "fov_deg": 42, "width": 800, "height": 450, "interval": 15.0}})
     devices.append({"type": "plant_camera", "name": "plan", "params": {
         "eye": [0, 0, 25], "target": [0, 0, 0], "projection": "orthographic", "ortho_width": 18.5,
-        "width": 900, "height": 500, "interval": 10.0}})
+        "width": 720, "height": 400, "interval": 15.0}})
     devices.append({"type": "floor_map", "name": "floor_map", "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
     scene = {
         "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "seed": 1},

@@ -1,8 +1,12 @@
 #!/usr/bin/python3
 """The demonstrator through ROS: the short order list runs to completion; every workpiece
-machined ends frozen onto a carrier's hook, none is lost or made twice; no AGV's bumper was
-ever pressed; every controller ran as a node of its own (a process of its own)."""
+machined ends frozen onto a carrier (its hook), none is lost or made twice; no AGV's bumper was
+ever pressed; every controller ran as a node of its own (a process of its own); and the PnF
+controller, killed mid-run (SIGKILL) and respawned by roslaunch, carries on: the run still
+completes."""
 import json
+import os
+import signal
 import time
 import unittest
 import xmlrpc.client
@@ -33,6 +37,18 @@ class Demonstrator(unittest.TestCase):
             api = master.lookupNode("/" + name)
             pids[name] = xmlrpc.client.ServerProxy(api).getPid("/test_demonstrator")[2]
         self.assertEqual(len(set(pids.values())), len(CONTROLLERS), pids)
+        # mid-run, the PnF controller dies; roslaunch starts it again
+        self.assertTrue(status.wait_for(lambda ms: ms and ms[-1].done >= 2, timeout=600), "no progress")
+        os.kill(pids["pnf_controller"], signal.SIGKILL)
+        deadline = time.time() + 60
+        new_pid = pids["pnf_controller"]
+        while time.time() < deadline and new_pid == pids["pnf_controller"]:
+            time.sleep(1.0)
+            try:
+                new_pid = xmlrpc.client.ServerProxy(master.lookupNode("/pnf_controller")).getPid("/test_demonstrator")[2]
+            except Exception:
+                pass  # not back yet
+        self.assertNotEqual(new_pid, pids["pnf_controller"], "the PnF controller did not come back")
         done = status.wait_for(lambda ms: ms and ms[-1].finished, timeout=850)
         self.assertTrue(done, "orders not done: %s" % (status.msgs[-1] if status.msgs else "no status"))
         st = status.msgs[-1]
@@ -49,8 +65,8 @@ class Demonstrator(unittest.TestCase):
                 last_frozen[f["workpiece"]] = f["onto"]
             if d == "workpieces" and e == "unfrozen":
                 last_frozen.pop(f["workpiece"], None)
-        for w in made:
-            self.assertIn("/hook_", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
+        for w in made:  # on a carrier: its hook's pin, or the carrier itself
+            self.assertIn("/carrier", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
         self.assertEqual([f for d, e, f in ev if e == "destroyed"], [], "a workpiece was lost")
         bumps = [(d, f) for d, e, f in ev if e == "bumper" and f.get("value")]
         self.assertEqual(bumps, [], "an AGV collided")

@@ -308,7 +308,8 @@ class MotionControllerNode:
             bases[arm.name] = base
         if not arms:
             rospy.logwarn("~robots is empty: nothing to control")
-        self.controller = JointDataController(arms, 1.0 / self.rate)
+        # ~abort_lag: how far (rad) the arm may lag its commands before a move is aborted
+        self.controller = JointDataController(arms, 1.0 / self.rate, abort_lag=rospy.get_param("~abort_lag", 0.1))
         self.cycles = self.late = self.missed = 0
         self.cycle_time_max = self.cycle_time_sum = 0.0
         self.stats_pub = rospy.Publisher("~stats", String, queue_size=1)

@@ -15,7 +15,7 @@ from production_control.srv import NextJob
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from production_control.plant import Latest, Reservations, find, stations
+from production_control.plant import Latest, Peer, Reservations, find, stations
 
 
 class Cell:
@@ -32,7 +32,7 @@ class Cell:
         self.machine = Latest("/%s/state" % cnc, MachineState)
         self.table = Latest("/%s/state" % tt, TurntableState)
         rospy.wait_for_service("/order_manager/next_job")
-        self.next_job = rospy.ServiceProxy("/order_manager/next_job", NextJob)
+        self.next_job = Peer("/order_manager/next_job", NextJob)
         self.res = Reservations(name)
         self.ready_pub = rospy.Publisher("~box_ready", Load, queue_size=1, latch=True)
         self.robot_side_full = False

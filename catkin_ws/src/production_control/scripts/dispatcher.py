@@ -76,15 +76,10 @@ class Dispatcher:
 
     def dismiss(self, req):
         agv = req.requester
-        with self.cv:
-            for name, area in self.stations.items():
-                if area == req.area:
-                    self.station_busy[name] = False
-            self.cv.notify_all()
-        threading.Thread(target=self._park, args=(agv,), daemon=True).start()
+        threading.Thread(target=self._park, args=(agv, req.area), daemon=True).start()
         return FetchResponse(True, "going to a buffer", agv)
 
-    def _park(self, agv):
+    def _park(self, agv, leaving):
         with self.cv:
             taken = set(self.idle.values()) | set(getattr(self, "_parking", {}).values())
             buf = [b for b in self.buffers if b not in taken][0]
@@ -94,6 +89,11 @@ class Dispatcher:
         with self.cv:
             del self._parking[agv]
             self.idle[agv] = buf
+            # the station is free once the AGV has left it: sending the next one in while it
+            # still stands there would have the two wait on each other's floor cells
+            for name, area in self.stations.items():
+                if area == leaving:
+                    self.station_busy[name] = False
             self.cv.notify_all()
 
 

@@ -11,7 +11,7 @@ from production_control.msg import Load
 from production_control.srv import Deliver, Fetch
 from std_msgs.msg import String
 
-from production_control.plant import Arm, Latest, Reservations, find, matrix_pose, pose_matrix, stations, yaw_matrix
+from production_control.plant import Arm, Peer, Latest, Reservations, find, matrix_pose, pose_matrix, stations, yaw_matrix
 
 GRASP_ABOVE = 0.025    # the tcp above a workpiece's origin when it grasps: fingertips 1 cm clear
 RELEASE_ABOVE = 0.026  # and when it lets go on an AGV: the workpiece 1 mm above the plate
@@ -26,8 +26,8 @@ class Loader:
         self.base = yaw_matrix(*self.cfg["robot_base"])
         self.locate = rospy.ServiceProxy("/%s/locate" % self.cfg["camera"], Locate)
         rospy.wait_for_service("/dispatcher/fetch")
-        self.fetch = rospy.ServiceProxy("/dispatcher/fetch", Fetch)
-        self.deliver = rospy.ServiceProxy("/dispatcher/deliver", Deliver)
+        self.fetch = Peer("/dispatcher/fetch", Fetch)
+        self.deliver = Peer("/dispatcher/deliver", Deliver)
         self.res = Reservations(self.cfg["robot"])
         self.emptied = rospy.Publisher("/%s_controller/box_emptied" % cell, String, queue_size=1)
         self.ready = Latest("/%s_controller/box_ready" % cell, Load)

@@ -10,13 +10,13 @@ from emulator_msgs.msg import PnfStopState
 from geometry_msgs.msg import PoseStamped
 from production_control.msg import Load
 from production_control.srv import Fetch, JobDone
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, String
 from std_srvs.srv import Trigger
 
-from production_control.plant import Arm, Latest, Reservations, find, pose_matrix, stations, yaw_matrix
+from production_control.plant import Arm, Peer, Latest, Reservations, find, pose_matrix, stations, yaw_matrix
 
 GRASP_ABOVE = 0.025  # as the loading robot grasps: fingertips 1 cm above the AGV's plate
-HANG_ABOVE = 0.027   # the workpiece's origin 2 mm into the hook's pin: let go touching it
+HANG_ABOVE = 0.025   # the workpiece's origin on the hook pin's axis: let go, it touches it whatever its shape
 
 
 class Unloader:
@@ -28,10 +28,10 @@ class Unloader:
         self.base_inv = np.linalg.inv(yaw_matrix(*self.cfg["robot_base"]))
         self.stop = Latest("/%s/state" % self.cfg["stop"], PnfStopState)
         self.presence = Latest("/%s/presence" % self.cfg["sensor"], Bool)
-        rospy.wait_for_service("/pnf_controller/%s/send_on" % self.cfg["stop"])
-        self.send_on = rospy.ServiceProxy("/pnf_controller/%s/send_on" % self.cfg["stop"], Trigger)
-        self.job_done = rospy.ServiceProxy("/order_manager/job_done", JobDone)
-        self.dismiss = rospy.ServiceProxy("/dispatcher/dismiss", Fetch)
+        self.empty = Latest("/pnf_controller/%s/empty_carrier" % self.cfg["stop"], String)
+        self.send_on = Peer("/pnf_controller/%s/send_on" % self.cfg["stop"], Trigger)
+        self.job_done = Peer("/order_manager/job_done", JobDone)
+        self.dismiss = Peer("/dispatcher/dismiss", Fetch)
         self.res = Reservations(self.cfg["robot"])
         self.loads = []
         rospy.Subscriber("~agv_arrived", Load, lambda m: self.loads.append(m), queue_size=4)
@@ -40,16 +40,25 @@ class Unloader:
         agv_world = pose_matrix(rospy.wait_for_message("/%s/pose" % load.agv, PoseStamped, timeout=10).pose)
         with self.res.hold(load.agv):
             for name, oid, slot in zip(load.workpieces, load.order_ids, load.slots):
-                with self.res.hold(self.cfg["stop"]):
-                    self.stop.wait(lambda s: s.holding and not s.releasing)
-                    self.presence.wait(lambda p: p.data)
+                while True:
+                    # an empty carrier at the stop (the PnF controller knows which are filled),
+                    # then the stop reserved, and the carrier still the same one
+                    carrier = self.empty.wait(lambda m: m.data != "").data
+                    self.res.reserve(self.cfg["stop"])
+                    if self.empty.msg.data == carrier and self.stop.msg.holding and self.stop.msg.held_trolley == carrier \
+                            and self.presence.wait(lambda p: p.data, timeout=2.0):
+                        break
+                    self.res.release(self.cfg["stop"])
+                    rospy.sleep(0.2)
+                try:
                     at = (self.base_inv @ agv_world @ pose_matrix(slot))[:3, 3]
                     hook = np.array(self.cfg["hook_base"]) + [0, 0, HANG_ABOVE]
                     got = self.arm.pick_place(at + [0, 0, GRASP_ABOVE], hook, approach=0.15)
-                    carrier = self.stop.msg.held_trolley
                     r = self.send_on()
                     if not r.success:
                         rospy.logwarn("%s: send on refused: %s", self.station, r.message)
+                finally:
+                    self.res.release(self.cfg["stop"])
                 self.job_done(order_id=oid, workpiece=got, carrier_stop="%s (%s)" % (self.cfg["stop"], carrier))
                 rospy.loginfo("%s: %s (%s) hung on %s", self.station, got, oid, carrier)
         self.dismiss(area=self.cfg["task_area"], requester=load.agv)

@@ -82,6 +82,27 @@ def tool_down(base_frame, xyz):
     return ps
 
 
+# --- services of other controllers -------------------------------------------------------------
+class Peer:
+    """A service of another controller, called so that its restart (killed, respawned) is
+    waited out rather than fatal: a call that cannot connect is retried for `patience` s."""
+
+    def __init__(self, name, cls, patience=120.0):
+        self.name, self.cls, self.patience = name, cls, patience
+
+    def __call__(self, *args, **kwargs):
+        end = rospy.get_time() + self.patience
+        while True:
+            try:
+                rospy.wait_for_service(self.name, timeout=5.0)
+                return rospy.ServiceProxy(self.name, self.cls)(*args, **kwargs)
+            except (rospy.ServiceException, rospy.ROSException) as e:
+                if rospy.is_shutdown() or rospy.get_time() > end:
+                    raise
+                rospy.logwarn("%s unreachable (%s): waiting for it", self.name, e)
+                rospy.sleep(1.0)
+
+
 # --- device reservations ----------------------------------------------------------------------
 class Reservations:
     """Client of the reservations node: `with res.hold("tt_1"):` keeps the device for this
@@ -94,18 +115,24 @@ class Reservations:
         self._reserve = rospy.ServiceProxy("/reservations/reserve", Reserve)
         self._release = rospy.ServiceProxy("/reservations/release", Release)
 
+    def reserve(self, device, timeout=0.0):
+        r = self._reserve(device=device, owner=self.owner, timeout=timeout)
+        if not r.granted:
+            raise RuntimeError("%s: %s not granted: %s" % (self.owner, device, r.message))
+
+    def release(self, device):
+        self._release(device=device, owner=self.owner)
+
     def hold(self, device, timeout=0.0):
         res = self
 
         class Held:
             def __enter__(self):
-                r = res._reserve(device=device, owner=res.owner, timeout=timeout)
-                if not r.granted:
-                    raise RuntimeError("%s: %s not granted: %s" % (res.owner, device, r.message))
+                res.reserve(device, timeout)
                 return self
 
             def __exit__(self, *exc):
-                res._release(device=device, owner=res.owner)
+                res.release(device)
                 return False
 
         return Held()

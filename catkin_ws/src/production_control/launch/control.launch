@@ -1,0 +1,51 @@
+<!-- The demonstrator's production control, on the control host: every controller its own node,
+     talking ROS only, and the robots' UDP protocol (through motion control) to robots_host.
+     Included by demonstrator.launch; alone for a distributed deployment:
+       roslaunch production_control control.launch robots_host:=<the emulator host's address> -->
+<launch>
+  <arg name="models" default="$(find emulator)/../../../models"/>
+  <arg name="orders" default="$(arg models)/demonstrator/orders/short.yaml"/>
+  <arg name="max_sim_time" default="1800"/>
+  <arg name="out" default="$(env PWD)/out/demonstrator"/>
+  <arg name="robots_host" default="127.0.0.1"/>
+
+  <param name="/plant/stations" value="$(arg models)/demonstrator/stations.yaml"/>
+
+  <!-- robot motion control: one process for the four arms -->
+  <node name="motion_controller" pkg="motion_control" type="motion_controller.py" respawn="true" respawn_delay="1">
+    <!-- the plant's cameras stall a frame for ~0.1 s when they take a picture -->
+    <param name="abort_lag" value="0.4"/>
+    <rosparam param="robots" subst_value="true">
+      - {name: loader_1, udp_port: 50101, udp_host: $(arg robots_host)}
+      - {name: loader_2, udp_port: 50102, udp_host: $(arg robots_host)}
+      - {name: unloader_1, udp_port: 50111, udp_host: $(arg robots_host)}
+      - {name: unloader_2, udp_port: 50112, udp_host: $(arg robots_host)}
+    </rosparam>
+  </node>
+
+  <!-- AGV navigation: planner, traffic manager, a path follower per AGV -->
+  <node name="planner" pkg="agv_navigation" type="planner"><param name="margin" value="0.1"/></node>
+  <node name="traffic_manager" pkg="agv_navigation" type="traffic_manager.py"/>
+  <node name="agv_1_follower" pkg="agv_navigation" type="path_follower.py">
+    <param name="agv" value="agv_1"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
+  <node name="agv_2_follower" pkg="agv_navigation" type="path_follower.py">
+    <param name="agv" value="agv_2"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
+  <node name="agv_3_follower" pkg="agv_navigation" type="path_follower.py">
+    <param name="agv" value="agv_3"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
+
+  <!-- production control -->
+  <node name="reservations" pkg="production_control" type="reservations.py"/>
+  <node name="order_manager" pkg="production_control" type="order_manager.py"><param name="orders" value="$(arg orders)"/></node>
+  <node name="cell_1_controller" pkg="production_control" type="cell_controller.py"><param name="cell" value="cell_1"/></node>
+  <node name="cell_2_controller" pkg="production_control" type="cell_controller.py"><param name="cell" value="cell_2"/></node>
+  <node name="loader_1_controller" pkg="production_control" type="loader_controller.py"><param name="cell" value="cell_1"/></node>
+  <node name="loader_2_controller" pkg="production_control" type="loader_controller.py"><param name="cell" value="cell_2"/></node>
+  <node name="dispatcher" pkg="production_control" type="dispatcher.py"/>
+  <node name="unload_1_controller" pkg="production_control" type="unloader_controller.py"><param name="station" value="unload_1"/></node>
+  <node name="unload_2_controller" pkg="production_control" type="unloader_controller.py"><param name="station" value="unload_2"/></node>
+  <!-- respawned when it dies: it keeps what it knows on the parameter server -->
+  <node name="pnf_controller" pkg="production_control" type="pnf_controller.py" respawn="true" respawn_delay="1"/>
+
+  <node name="run_monitor" pkg="production_control" type="run_monitor.py" required="true" output="screen">
+    <param name="max_sim_time" value="$(arg max_sim_time)"/><param name="out" value="$(arg out)"/></node>
+</launch>

@@ -1,0 +1,11 @@
+<!-- The emulated demonstrator plant, on the emulator host: the emulator with
+     models/demonstrator/demonstrator.yaml. Included by demonstrator.launch; alone for a
+     distributed deployment (its robots listen for UDP on every interface of this host). -->
+<launch>
+  <arg name="models" default="$(find emulator)/../../../models"/>
+  <arg name="mode" default="realtime"/>
+  <arg name="rate_factor" default="1"/>
+  <arg name="out" default="$(env PWD)/out/demonstrator"/>
+  <node name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
+        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --out $(arg out)"/>
+</launch>
