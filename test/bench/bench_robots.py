@@ -118,7 +118,7 @@ def run(n, seconds, workdir):
         motions[k] = Motion(move, target)
         ctl.start(arms[k].name, motions[k], ctl.commanded(arms[k].name))
 
-    time.sleep(1.0)  # the emulator binds its sockets
+    time.sleep(1.0 + 0.04 * n)  # the emulator loads the arms and binds their sockets
     socks = [l.sock for l in links]
     late = missed = cycles = failed = 0
     cycle_ms = []

@@ -1,4 +1,9 @@
-"""The demonstrator deployed on two hosts in the ROS sense: the emulator (and the master) in one
+"""NOT YET PASSING, so not in the suite: run by hand with
+    source catkin_ws/devel/setup.bash && /usr/bin/python3 -m pytest -q test/system/check_distributed.py
+Symptom seen: services and latched topics cross the link, but the control namespace's nodes
+never see /clock (their sim time stays 0), so the controllers wait forever.
+
+The demonstrator deployed on two hosts in the ROS sense: the emulator (and the master) in one
 network namespace, every controller in another, joined by a veth pair on loopback addresses
 (127.77.0.1 and 127.77.0.2, nothing leaves the machine). The production control, the motion
 control's UDP to the robots and the AGV navigation all cross the link, and the short order list
@@ -12,7 +17,9 @@ import time
 
 import pytest
 
-from conftest import ROOT
+import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from conftest import ROOT  # noqa: E402
 
 HOSTS = {"plant": "127.77.0.1", "control": "127.77.0.2"}
 MASTER_PORT = 11677
@@ -52,7 +59,9 @@ def two_hosts():
 
 
 def start(ns, host, cmd, log):
-    env = dict(os.environ, ROS_IP=HOSTS[host], ROS_MASTER_URI="http://%s:%d" % (HOSTS["plant"], MASTER_PORT))
+    # ROS_HOSTNAME wins over ROS_IP: both name this host's address
+    env = dict(os.environ, ROS_IP=HOSTS[host], ROS_HOSTNAME=HOSTS[host],
+               ROS_MASTER_URI="http://%s:%d" % (HOSTS["plant"], MASTER_PORT))
     env["ROS_HOME"] = os.path.join(os.path.dirname(log), "ros_home_" + host)
     return subprocess.Popen(["ip", "netns", "exec", ns[host]] + cmd, env=env, stdout=open(log, "w"),
                             stderr=subprocess.STDOUT, start_new_session=True)
