@@ -70,17 +70,17 @@ regions:
   tags: {kind: task, color: green}
 - name: buffer_1
   pose:
-    xyz: [-1.5, 3.0, 0.002]
+    xyz: [-1.5, 4.0, 0.002]
   size: [1.2, 0.9, 0.004]
   tags: {kind: buffer, color: yellow}
 - name: buffer_2
   pose:
-    xyz: [-1.5, 0.0, 0.002]
+    xyz: [0.0, 4.0, 0.002]
   size: [1.2, 0.9, 0.004]
   tags: {kind: buffer, color: yellow}
 - name: buffer_3
   pose:
-    xyz: [-1.5, -3.0, 0.002]
+    xyz: [1.5, 4.0, 0.002]
   size: [1.2, 0.9, 0.004]
   tags: {kind: buffer, color: yellow}
 - name: task_unload_2
@@ -165,7 +165,7 @@ devices:
 - type: agv
   name: agv_1
   pose:
-    xyz: [-1.5, 3.0, 0.0]
+    xyz: [-1.5, 4.0, 0.0]
   params:
     max_speed: [1.0, 0.5, 1.0]
     max_accel: [0.5, 0.5, 1.0]
@@ -174,7 +174,7 @@ devices:
 - type: agv
   name: agv_2
   pose:
-    xyz: [-1.5, 0.0, 0.0]
+    xyz: [0.0, 4.0, 0.0]
   params:
     max_speed: [1.0, 0.5, 1.0]
     max_accel: [0.5, 0.5, 1.0]
@@ -183,7 +183,7 @@ devices:
 - type: agv
   name: agv_3
   pose:
-    xyz: [-1.5, -3.0, 0.0]
+    xyz: [1.5, 4.0, 0.0]
   params:
     max_speed: [1.0, 0.5, 1.0]
     max_accel: [0.5, 0.5, 1.0]
@@ -206,14 +206,14 @@ devices:
         - [7.5, 3.5, 1.6]
         - [7.5, -3.5, 1.6]
     trolleys:
-    - {name: trolley_0, at: 4.0}
-    - {name: trolley_1, at: 2.0}
-    - {name: trolley_2, at: 0.8}
-    - {name: trolley_3, at: 18.4}
-    - {name: trolley_4, at: 17.2}
-    - {name: trolley_5, at: 16.0}
-    - {name: trolley_6, at: 14.8}
-    - {name: trolley_7, at: 13.6}
+    - {name: trolley_0, at: 0.6}
+    - {name: trolley_1, at: 17.542}
+    - {name: trolley_2, at: 16.342}
+    - {name: trolley_3, at: 15.142}
+    - {name: trolley_4, at: 13.942}
+    - {name: trolley_5, at: 12.742}
+    - {name: trolley_6, at: 11.542}
+    - {name: trolley_7, at: 10.342}
     carrier:
     - box: [0.4, 0.05, 0.6]
     carrier_offset: [0, 0, -0.5]
@@ -222,10 +222,10 @@ devices:
     hook_pin_length: 0.06
 - type: pnf_presence_sensor
   name: pnf_sensor_2
-  params: {chain: pnf, at: 1.95, length: 0.6}
+  params: {chain: pnf, at: 17.392, length: 0.6}
 - type: pnf_stop
   name: pnf_stop_2
-  params: {chain: pnf, at: 2.5, sensor: pnf_sensor_2}
+  params: {chain: pnf, at: 17.942, sensor: pnf_sensor_2}
 - type: robot
   name: unloader_2
   pose:
@@ -241,10 +241,10 @@ devices:
     udp_address: 0.0.0.0
 - type: pnf_presence_sensor
   name: pnf_sensor_1
-  params: {chain: pnf, at: 3.95, length: 0.6}
+  params: {chain: pnf, at: 0.45, length: 0.6}
 - type: pnf_stop
   name: pnf_stop_1
-  params: {chain: pnf, at: 4.5, sensor: pnf_sensor_1}
+  params: {chain: pnf, at: 1.0, sensor: pnf_sensor_1}
 - type: robot
   name: unloader_1
   pose:

@@ -42,7 +42,9 @@ UNLOADERS = [  # robots at the PnF loading stops: name suffix, y
 CELL_X = -6.0        # turntable axis
 UNLOAD_X = 4.0       # unloading robots' bases
 TRACK_X = UNLOAD_X + 0.6  # the loop's leg past the unloading robots, clear of their home pose
-BUFFERS = [("buffer_1", -1.5, 3.0), ("buffer_2", -1.5, 0.0), ("buffer_3", -1.5, -3.0)]
+# the buffers along the floor's edge, out of the aisles the trips take: the planner knows the
+# static floor only, so an AGV parked in a buffer on a route would block it for good
+BUFFERS = [("buffer_1", -1.5, 4.0), ("buffer_2", 0.0, 4.0), ("buffer_3", 1.5, 4.0)]
 AGVS = ["agv_1", "agv_2", "agv_3"]
 TYPES = ["bent_tube", "bracket", "plate"]
 
@@ -135,17 +137,21 @@ def build():
                                    "color": "orange"}})
     # --- the PnF conveyor: a loop at the far right, its first leg past the unloading robots ----
     loop = [[TRACK_X, -3.5, TRACK_Z], [TRACK_X, 3.5, TRACK_Z], [7.5, 3.5, TRACK_Z], [7.5, -3.5, TRACK_Z]]
-    # arc length along the loop from its first point to a point on the first leg at y
-    first_leg_s = lambda y: y - loop[0][1]
+    # The track's arc length s starts in the middle of its first leg (y = 0 here) and runs in
+    # the direction of its points (+y on the first leg); corners are rounded, each taking
+    # 2r of straight and giving a quarter circle.
+    radius = 0.5
+    length = 2 * ((loop[1][1] - loop[0][1]) + (loop[2][0] - loop[1][0])) - 4 * (2 * radius - math.pi * radius / 2)
+    first_leg_s = lambda y: round((y - (loop[0][1] + loop[1][1]) / 2) % length, 4)
     trolley_length, hook_along = 0.5, -0.06
-    # the loop is about 18.9 m with its rounded corners; trolleys queue up before the stops
-    length = 18.8
-    # one before each loading stop (y = 1 at s = 4.5, y = -1 at s = 2.5), the rest queued
-    fronts = [4.0, 2.0] + [(0.8 - 1.2 * k) % length for k in range(6)]
-    trolleys = [{"name": "trolley_%d" % k, "at": round(f, 3)} for k, f in enumerate(fronts)]
+    # one a little before each loading stop, the rest queued before the first (upstream) one
+    upstream = first_leg_s(min(y for _, y in UNLOADERS))
+    downstream = first_leg_s(max(y for _, y in UNLOADERS))
+    fronts = [downstream - 0.4, upstream - 0.4] + [upstream - 1.6 - 1.2 * k for k in range(6)]
+    trolleys = [{"name": "trolley_%d" % k, "at": round(f % length, 3)} for k, f in enumerate(fronts)]
     devices.append({"type": "pnf_chain", "name": "pnf", "params": {
         "speed": 0.4, "dog_pitch": 1.2, "trolley_length": trolley_length,
-        "track": {"corner_radius": 0.5, "segments": [{"name": "loop", "closed": True, "points": loop}]},
+        "track": {"corner_radius": radius, "segments": [{"name": "loop", "closed": True, "points": loop}]},
         "trolleys": trolleys,
         "carrier": [{"box": [0.4, 0.05, 0.6]}], "carrier_offset": [0, 0, -CARRIER_DROP],
         "hooks": [[hook_along, 0.025, -HOOK_DROP]], "hook_pin_length": 0.06}})

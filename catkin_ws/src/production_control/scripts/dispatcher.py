@@ -37,14 +37,16 @@ class Dispatcher:
         rospy.Service("~dismiss", Fetch, self.dismiss)
 
     def drive(self, agv, region):
-        for attempt in range(3):
+        # a transport must happen: a failed trip (the traffic manager's timeout, a bumper) is
+        # tried again until it succeeds, with a warning each time
+        while not rospy.is_shutdown():
             r = self.go[agv](region=region)
             if r.success:
                 self.trips += 1
                 return
             rospy.logwarn("dispatcher: %s to %s failed (%s), again", agv, region, r.message)
             rospy.sleep(2.0)
-        raise RuntimeError("%s could not reach %s" % (agv, region))
+        raise RuntimeError("%s could not reach %s: shutting down" % (agv, region))
 
     def fetch(self, req):
         with self.cv:

@@ -14,7 +14,7 @@ from std_msgs.msg import String
 from production_control.plant import Arm, Peer, Latest, Reservations, find, matrix_pose, pose_matrix, stations, yaw_matrix
 
 GRASP_ABOVE = 0.025    # the tcp above a workpiece's origin when it grasps: fingertips 1 cm clear
-RELEASE_ABOVE = 0.026  # and when it lets go on an AGV: the workpiece 1 mm above the plate
+RELEASE_ABOVE = 0.024  # and when it lets go on an AGV: 1 mm into the plate, so it freezes there at once, exactly where the layout says
 
 
 class Loader:
