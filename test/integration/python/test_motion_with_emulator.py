@@ -73,8 +73,8 @@ def measured(arm):
 
 def test_three_arms_track_lines_through_the_real_robots(cell):
     ctl, arms, chain, emu = cell
-    run(ctl, 0.3)  # the robots answer: states come back
-    assert all(a.state is not None and a.state.mode == u.MODE_RUNNING for a in arms), [a.state for a in arms]
+    # planned first: a pause in the 125 Hz cycles longer than the robots' 50 ms watchdog
+    # (planning three lines can take that) would stop them
     motions, starts = [], []
     for k, arm in enumerate(arms):
         q0 = ctl.commanded(arm.name)
@@ -82,9 +82,11 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
         starts.append(target[:3, 3].copy())
         target[:3, 3] += [0.1, -0.05 * k, -0.08]
         move, _ = linear_move(chain, q0, target, 0.25, 1.0, 1.0, 2.0)
-        m = Motion(move, target)
-        ctl.start(arm.name, m, q0)
-        motions.append(m)
+        motions.append(Motion(move, target))
+    run(ctl, 0.3)  # the robots answer: states come back
+    assert all(a.state is not None and a.state.mode == u.MODE_RUNNING for a in arms), [a.state for a in arms]
+    for arm, m in zip(arms, motions):
+        ctl.start(arm.name, m, ctl.commanded(arm.name))
     off_line = [0.0] * 3
 
     def watch():
@@ -110,9 +112,9 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
 
 def test_a_watchdog_stop_aborts_the_motion_and_holds_where_the_arm_stopped(cell):
     ctl, arms, chain, emu = cell
-    run(ctl, 0.3)
     q0 = ctl.commanded("robot_0")
     m = Motion(joint_move(chain, q0, q0 + 0.5, 1.0, 2.0))
+    run(ctl, 0.3)
     ctl.start("robot_0", m, q0)
     run(ctl, 0.4)
     time.sleep(0.2)  # the motion-control PC stalls: no commands for 200 ms, the watchdog is 50 ms
