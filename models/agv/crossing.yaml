@@ -1,4 +1,5 @@
-# Three AGVs whose trips cross in the middle of the floor: the traffic manager's rostest.
+# Three AGVs whose trips cross in the middle of the floor, and a fourth parked across agv_a's
+# straight line that never moves: the traffic manager's rostest.
 scene: {name: agv_crossing, frame_rate: 100, substeps: 1}
 entities:
   - name: floor
@@ -18,3 +19,4 @@ devices:
   - {type: agv, name: agv_a, pose: {xyz: [-4, 0, 0]}}
   - {type: agv, name: agv_b, pose: {xyz: [0, -4, 0], rpy: [0, 0, 1.5707963]}}
   - {type: agv, name: agv_c, pose: {xyz: [-3, 3, 0], rpy: [0, 0, -0.7853982]}}
+  - {type: agv, name: agv_d, pose: {xyz: [1.8, 0, 0], rpy: [0, 0, 1.5707963]}}

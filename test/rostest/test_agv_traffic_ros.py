@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """rostest: three AGVs sent off at once on crossing trips; the traffic manager lets them through
-one crossing at a time: all arrive and dock, and no bumper ever fires."""
+one crossing at a time: all arrive and dock, and no bumper ever fires. A fourth AGV, parked
+across agv_a's straight line and never sent anywhere, is driven round (the planner gets the
+traffic manager's parked cells), not waited for."""
 import threading
 import unittest
 
@@ -8,7 +10,7 @@ import rospy
 import rostest
 from emulator_msgs.msg import Event
 from emulator_msgs.srv import GoTo
-from geometry_msgs.msg import Pose2D
+from geometry_msgs.msg import Pose2D, PoseStamped
 from std_msgs.msg import String
 
 from ros_helpers import Collector, wait_service
@@ -20,6 +22,7 @@ class AgvTraffic(unittest.TestCase):
         rospy.init_node("agv_traffic_test")
         cls.events = Collector("/emulator/events", Event)
         cls.docked = {a: Collector("/%s/docked" % a, String) for a in ("agv_a", "agv_b", "agv_c")}
+        cls.parked_pose = Collector("/agv_d/pose", PoseStamped)
         cls.go = {a: wait_service("/%s_follower/go" % a, GoTo, timeout=60) for a in ("agv_a", "agv_b", "agv_c")}
 
     def test_crossing_trips(self):
@@ -39,6 +42,9 @@ class AgvTraffic(unittest.TestCase):
             self.assertIn(agv, results)
             self.assertTrue(results[agv].success, "%s: %s" % (agv, results[agv].message))
             self.assertEqual(self.docked[agv].msgs[-1].data, goal)
+        xs = [m.pose.position.x for m in self.parked_pose.msgs]
+        self.assertGreater(len(xs), 10)
+        self.assertLess(max(xs) - min(xs), 0.01)  # agv_d stayed where it was parked
         bumps = [(e.device, e.fields_json) for e in self.events.msgs if e.event == "bumper"]
         self.assertEqual(bumps, [])
 

@@ -8,12 +8,17 @@ Serves ~go (emulator_msgs/GoTo): plans with /planner/plan from where the AGV is 
 a pose), follows the path (pure pursuit on position, the path's heading for yaw: an omni
 drive), then docks on the goal within `~tolerance`, and replies when the AGV reports itself
 docked there (or why it could not).
+
+With ~traffic, the path is planned clear of the AGVs that stand still (/traffic_manager/parked)
+and reserved before the AGV moves; a reservation not granted within ~reserve_timeout s (another
+AGV parked on the path meanwhile, or a long queue) is given up and the trip planned again, up
+to ~attempts times.
 """
 import math
 import threading
 
 import rospy
-from emulator_msgs.srv import GoTo, GoToResponse, PlanPath, PlanPathRequest, Release, Reserve
+from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequest, Release, Reserve
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
 from std_msgs.msg import Bool, String
 
@@ -51,11 +56,25 @@ class Follower:
         rospy.wait_for_service("/planner/plan")
         self.plan = rospy.ServiceProxy("/planner/plan", PlanPath, persistent=False)
         self.traffic = rospy.get_param("~traffic", False)  # reserve the path with /traffic_manager first
+        self.reserve_timeout = rospy.get_param("~reserve_timeout", 20.0)
+        self.attempts = rospy.get_param("~attempts", 6)
         if self.traffic:
             rospy.wait_for_service("/traffic_manager/reserve")
             self.reserve = rospy.ServiceProxy("/traffic_manager/reserve", Reserve)
             self.release = rospy.ServiceProxy("/traffic_manager/release", Release)
+            self.parked = rospy.ServiceProxy("/traffic_manager/parked", Parked)
+            # where this AGV stands is held from the start: one that never moves is an obstacle too
+            self.hold_where_it_stands()
         rospy.Service("~go", GoTo, self.on_go)
+
+    def wait_for_pose(self):
+        while self.pose is None and not rospy.is_shutdown():
+            rospy.sleep(0.05)
+        return self.pose
+
+    def hold_where_it_stands(self):
+        x, y, yaw = self.wait_for_pose()
+        self.release(agv=self.agv, at=Pose2D(x, y, yaw), length=self.length, width=self.width)
 
     def on_pose(self, m):
         self.pose = (m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation))
@@ -70,29 +89,45 @@ class Follower:
             self.send(0, 0, 0)
             return GoToResponse(success=ok, message=msg, duration=rospy.get_time() - t0)
 
-    def go(self, req):
-        while self.pose is None and not rospy.is_shutdown():
-            rospy.sleep(0.05)
-        x, y, yaw = self.pose
+    def plan_from_here(self, req, obstacles):
+        x, y, yaw = self.wait_for_pose()
         pr = PlanPathRequest(start=Pose2D(x, y, yaw), goal=req.goal, goal_region=req.region, length=self.length,
-                             width=self.width, differential=False, time_limit=2.0)
-        plan = self.plan(pr)
-        if not plan.success:
-            return False, "no plan: " + plan.message
-        path = [(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation)) for p in plan.path.poses]
-        goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
-        if self.traffic:
-            r = self.reserve(agv=self.agv, path=plan.path, length=self.length, width=self.width, timeout=0)
+                             width=self.width, differential=False, time_limit=2.0, obstacles=obstacles)
+        return self.plan(pr)
+
+    def go(self, req):
+        if not self.traffic:
+            plan = self.plan_from_here(req, [])
+            if not plan.success:
+                return False, "no plan: " + plan.message
+            return self.follow(req, plan)
+        why = ""
+        for attempt in range(self.attempts):
+            if rospy.is_shutdown():
+                break
+            if attempt:
+                rospy.logwarn("%s: %s; planning again (%d of %d)", self.agv, why, attempt + 1, self.attempts)
+                rospy.sleep(1.0)
+            parked = self.parked(agv=self.agv)
+            plan = self.plan_from_here(req, parked.parked)
+            if not plan.success:
+                why = "no way past %s: %s" % (", ".join(sorted(set(parked.agvs))) or "the floor", plan.message)
+                continue
+            r = self.reserve(agv=self.agv, path=plan.path, length=self.length, width=self.width,
+                             timeout=self.reserve_timeout)
             if not r.granted:
-                return False, "traffic manager: " + r.message
+                why = "traffic manager: " + r.message
+                continue
             try:
-                return self.follow(req, path, goal)
+                return self.follow(req, plan)
             finally:
                 x, y, yaw = self.pose
                 self.release(agv=self.agv, at=Pose2D(x, y, yaw), length=self.length, width=self.width)
-        return self.follow(req, path, goal)
+        return False, why
 
-    def follow(self, req, path, goal):
+    def follow(self, req, plan):
+        path = [(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation)) for p in plan.path.poses]
+        goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
         rate = rospy.Rate(self.rate_hz)
         progress = 0
         deadline = rospy.get_time() + 30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)

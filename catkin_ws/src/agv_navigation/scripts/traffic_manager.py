@@ -7,13 +7,19 @@
 at every pose) are granted when no other AGV holds any of them; until then the request waits,
 in order of arrival, so a request never overtakes an earlier one that wants the same cells.
 ~release (emulator_msgs/Release): an AGV keeps only the cells under its footprint where it
-stands (a parked AGV is an obstacle until it leaves).
+stands (a parked AGV is an obstacle until it leaves). A follower releases once when it starts,
+so that an AGV that never moved is known where it stands too.
+~parked (emulator_msgs/Parked): the cells held by AGVs not on a trip, as squares grown by
+~margin: a path planned clear of them sweeps cells that can be granted, so nobody waits for
+an AGV that stays where it is (it may be waiting, itself, for the one that wants to pass).
 """
 import math
 import threading
 
 import rospy
-from emulator_msgs.srv import Release, ReleaseResponse, Reserve, ReserveResponse
+from emulator_msgs.msg import Footprint
+from emulator_msgs.srv import Parked, ParkedResponse, Release, ReleaseResponse, Reserve, ReserveResponse
+from geometry_msgs.msg import Pose2D
 
 
 def yaw_of(q):
@@ -27,9 +33,11 @@ class TrafficManager:
         self.held = {}       # cell -> agv
         self.queue = []      # waiting requests, in order of arrival: (ticket, agv, cells)
         self.ticket = 0
+        self.on_trip = set()  # AGVs granted a path and not yet released
         self.cv = threading.Condition()
         rospy.Service("~reserve", Reserve, self.on_reserve)
         rospy.Service("~release", Release, self.on_release)
+        rospy.Service("~parked", Parked, self.on_parked)
 
     def footprint_cells(self, x, y, yaw, length, width):
         hl, hw = length / 2 + self.margin, width / 2 + self.margin
@@ -62,6 +70,7 @@ class TrafficManager:
                 if not ahead and self.free_for(req.agv, cells):
                     for c in cells:
                         self.held[c] = req.agv
+                    self.on_trip.add(req.agv)
                     self.queue.remove(me)
                     self.cv.notify_all()
                     return ReserveResponse(granted=True, message="granted", cells=len(cells))
@@ -79,8 +88,20 @@ class TrafficManager:
                 del self.held[c]
             for c in keep:
                 self.held.setdefault(c, req.agv)
+            self.on_trip.discard(req.agv)
             self.cv.notify_all()
         return ReleaseResponse(success=True, message="kept %d cells" % len(keep))
+
+    def on_parked(self, req):
+        side = self.cell + 2 * self.margin
+        out = ParkedResponse()
+        with self.cv:
+            for (i, j), agv in sorted(self.held.items()):
+                if agv != req.agv and agv not in self.on_trip:
+                    out.parked.append(Footprint(pose=Pose2D((i + 0.5) * self.cell, (j + 0.5) * self.cell, 0.0),
+                                                length=side, width=side))
+                    out.agvs.append(agv)
+        return out
 
 
 if __name__ == "__main__":

@@ -35,6 +35,21 @@ void FloorGrid::prepare() {
     }
 }
 
+void FloorGrid::mark_rectangle(double x, double y, double yaw, double length, double wid) {
+  // a cell is touched when its centre lies within the rectangle grown by half a cell's diagonal
+  const double grow = resolution * std::sqrt(0.5), hl = length / 2 + grow, hw = wid / 2 + grow;
+  const double c = std::cos(yaw), s = std::sin(yaw), reach = std::hypot(hl, hw);
+  const int x0 = std::max(0, int(std::floor((x - reach - origin_x) / resolution)));
+  const int x1 = std::min(width - 1, int(std::floor((x + reach - origin_x) / resolution)));
+  const int y0 = std::max(0, int(std::floor((y - reach - origin_y) / resolution)));
+  const int y1 = std::min(height - 1, int(std::floor((y + reach - origin_y) / resolution)));
+  for (int cy = y0; cy <= y1; ++cy)
+    for (int cx = x0; cx <= x1; ++cx) {
+      const double dx = origin_x + (cx + 0.5) * resolution - x, dy = origin_y + (cy + 0.5) * resolution - y;
+      if (std::abs(c * dx + s * dy) <= hl && std::abs(-s * dx + c * dy) <= hw) cells[size_t(cy) * width + cx] = 100;
+    }
+}
+
 double FloorGrid::clearance_at(double x, double y) const {
   const int cx = int(std::floor((x - origin_x) / resolution)), cy = int(std::floor((y - origin_y) / resolution));
   if (cx < 0 || cy < 0 || cx >= width || cy >= height) return 0;

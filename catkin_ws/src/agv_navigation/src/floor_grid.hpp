@@ -19,6 +19,9 @@ struct FloorGrid {
   double clearance_at(double x, double y) const;
   // The footprint (length x width, centred, inflated by `margin` on every side) at (x, y, yaw)
   // touches nothing: its outline and inside are sampled every cell.
+  // Marks occupied every cell a rectangle (centred at x, y, turned by yaw) covers or touches: how
+  // the planner adds what moves (parked AGVs) to the static map. prepare() again afterwards.
+  void mark_rectangle(double x, double y, double yaw, double length, double width);
   bool footprint_free(double x, double y, double yaw, double length, double width, double margin) const;
   double min_x() const { return origin_x; }
   double min_y() const { return origin_y; }

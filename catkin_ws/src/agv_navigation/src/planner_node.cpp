@@ -67,7 +67,24 @@ bool serve(emulator_msgs::PlanPath::Request& req, emulator_msgs::PlanPath::Respo
   ros::param::param("~margin", r.margin, 0.05);
   ros::param::param("~turning_radius", r.turning_radius, 0.5);
   const auto t0 = std::chrono::steady_clock::now();
-  agvnav::PlanResult out = agvnav::plan(g_grid, r);
+  // what the request adds (parked AGVs) goes on a copy: the map itself stays the static floor
+  agvnav::FloorGrid with_obstacles;
+  const agvnav::FloorGrid* grid = &g_grid;
+  if (!req.obstacles.empty()) {
+    with_obstacles = g_grid;
+    for (const auto& o : req.obstacles) {
+      if (!std::isfinite(o.pose.x) || !std::isfinite(o.pose.y) || !std::isfinite(o.pose.theta) || !(o.length > 0) ||
+          !(o.width > 0)) {
+        res.success = false;
+        res.message = "obstacle " + std::to_string(&o - &req.obstacles[0]) + ": NaN pose or a size not above 0";
+        return true;
+      }
+      with_obstacles.mark_rectangle(o.pose.x, o.pose.y, o.pose.theta, o.length, o.width);
+    }
+    with_obstacles.prepare();
+    grid = &with_obstacles;
+  }
+  agvnav::PlanResult out = agvnav::plan(*grid, r);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   res.success = out.ok;
   res.message = out.message + " (" + std::to_string(int(ms)) + " ms)";

@@ -78,3 +78,25 @@ TEST(Planning, ImpossibleRequestsSayWhy) {
   EXPECT_FALSE(p.ok);
   EXPECT_EQ(p.message, "the start pose is in collision (or off the map)");
 }
+
+TEST(Planning, AroundAMarkedRectangle) {
+  // a parked AGV turned 30 degrees in the open half of the floor: the plan keeps clear of it
+  FloorGrid g = walled_floor();
+  g.mark_rectangle(3, 1.5, M_PI / 6, 0.9, 0.6);
+  g.prepare();
+  EXPECT_TRUE(g.occupied(3, 1.5));
+  EXPECT_TRUE(g.occupied(3 + 0.44 * std::cos(M_PI / 6), 1.5 + 0.44 * std::sin(M_PI / 6)));  // its front corner side
+  EXPECT_FALSE(g.occupied(3 + 0.6 * std::cos(M_PI / 6), 1.5 + 0.6 * std::sin(M_PI / 6)));
+  EXPECT_FALSE(g.occupied(3, 2.0));  // 0.5 m beside its axis: past its half width and a cell
+  PlanRequest r;
+  r.start = {1.2, 1.5, 0};
+  r.goal = {4.2, 1.5, 0};
+  PlanResult p = plan(g, r);
+  ASSERT_TRUE(p.ok) << p.message;
+  double nearest = 1e9;
+  for (const auto& q : p.poses) {
+    ASSERT_TRUE(g.footprint_free(q.x, q.y, q.yaw, r.length, r.width, 0.0)) << q.x << " " << q.y;
+    nearest = std::min(nearest, std::hypot(q.x - 3, q.y - 1.5));
+  }
+  EXPECT_GT(nearest, 0.6);  // it went round, not through
+}
