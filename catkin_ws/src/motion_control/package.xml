@@ -20,5 +20,6 @@
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
+  <exec_depend>emulator_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 </package>

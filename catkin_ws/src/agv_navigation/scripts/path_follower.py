@@ -18,6 +18,7 @@ import math
 import threading
 
 import rospy
+from emulator_msgs.lockstep import LockstepClient
 from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequest, Release, Reserve
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
 from std_msgs.msg import Bool, String
@@ -65,6 +66,8 @@ class Follower:
             self.parked = rospy.ServiceProxy("/traffic_manager/parked", Parked)
             # where this AGV stands is held from the start: one that never moves is an obstacle too
             self.hold_where_it_stands()
+        # in free mode the emulator waits for each of the cycles that drive (not for one between trips)
+        self.lockstep = LockstepClient(rospy.get_name(), 1.0 / self.rate_hz)
         rospy.Service("~go", GoTo, self.on_go)
 
     def wait_for_pose(self):
@@ -85,8 +88,11 @@ class Follower:
     def on_go(self, req):
         with self.lock:  # one trip at a time
             t0 = rospy.get_time()
-            ok, msg = self.go(req)
-            self.send(0, 0, 0)
+            try:
+                ok, msg = self.go(req)
+            finally:
+                self.send(0, 0, 0)
+                self.lockstep.leave()
             return GoToResponse(success=ok, message=msg, duration=rospy.get_time() - t0)
 
     def plan_from_here(self, req, obstacles):
@@ -153,6 +159,7 @@ class Follower:
             c, s = math.cos(yaw), math.sin(yaw)
             vx, vy = (c * dx + s * dy) / d * v, (-s * dx + c * dy) / d * v  # in the AGV frame
             self.send(vx, vy, clamp(1.5 * wrap(tyaw - yaw), 1.0))
+            self.lockstep.cycle_done()
             rate.sleep()
         # dock: close the remaining error in position and yaw
         settled = 0
@@ -172,6 +179,7 @@ class Follower:
                 settled = 0
                 c, s = math.cos(yaw), math.sin(yaw)
                 self.send(clamp(1.2 * (c * ex + s * ey), 0.2), clamp(1.2 * (-s * ex + c * ey), 0.2), clamp(1.5 * eyaw, 0.5))
+            self.lockstep.cycle_done()
             rate.sleep()
         # the AGV itself says where it is docked
         end = rospy.get_time() + 3

@@ -5,6 +5,24 @@
 
 namespace agvnav {
 
+bool overlap(const Rect& a, const Rect& b) {
+  // the rectangles are apart when, along one of the four edge normals, their projections are
+  const Rect* r[2] = {&a, &b};
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  for (const Rect* axis_of : r)
+    for (int k = 0; k < 2; ++k) {
+      const double ax = k ? -std::sin(axis_of->yaw) : std::cos(axis_of->yaw);
+      const double ay = k ? std::cos(axis_of->yaw) : std::sin(axis_of->yaw);
+      double reach = 0;
+      for (const Rect* q : r) {
+        const double c = std::cos(q->yaw), s = std::sin(q->yaw);
+        reach += q->length / 2 * std::abs(c * ax + s * ay) + q->width / 2 * std::abs(-s * ax + c * ay);
+      }
+      if (std::abs(dx * ax + dy * ay) > reach) return false;
+    }
+  return true;
+}
+
 bool FloorGrid::occupied(double x, double y) const {
   const int cx = int(std::floor((x - origin_x) / resolution)), cy = int(std::floor((y - origin_y) / resolution));
   if (cx < 0 || cy < 0 || cx >= width || cy >= height) return true;  // off the map

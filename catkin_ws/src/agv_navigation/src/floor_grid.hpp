@@ -5,6 +5,13 @@
 
 namespace agvnav {
 
+// A rectangle on the floor: centre, heading, full length (along the heading) and width.
+struct Rect {
+  double x = 0, y = 0, yaw = 0, length = 0, width = 0;
+};
+// Whether two rectangles overlap (separating axis test; touching counts as overlapping).
+bool overlap(const Rect& a, const Rect& b);
+
 struct FloorGrid {
   double origin_x = 0, origin_y = 0, resolution = 0.05;
   int width = 0, height = 0;

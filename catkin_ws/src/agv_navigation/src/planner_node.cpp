@@ -67,11 +67,17 @@ bool serve(emulator_msgs::PlanPath::Request& req, emulator_msgs::PlanPath::Respo
   ros::param::param("~margin", r.margin, 0.05);
   ros::param::param("~turning_radius", r.turning_radius, 0.5);
   const auto t0 = std::chrono::steady_clock::now();
-  // what the request adds (parked AGVs) goes on a copy: the map itself stays the static floor
+  // what the request adds (parked AGVs) goes on a copy: the map itself stays the static floor.
+  // An obstacle that overlaps the AGV where it starts or where it is to end is left out: those
+  // are near neighbours (in the next buffer, at the next station), and keeping the two apart
+  // there is the traffic manager's job; marked, they would leave no valid start or goal.
   agvnav::FloorGrid with_obstacles;
   const agvnav::FloorGrid* grid = &g_grid;
   if (!req.obstacles.empty()) {
     with_obstacles = g_grid;
+    const double grow = 2 * r.margin;
+    const agvnav::Rect start{r.start.x, r.start.y, r.start.yaw, r.length + grow, r.width + grow};
+    const agvnav::Rect goal{r.goal.x, r.goal.y, r.goal.yaw, r.length + grow, r.width + grow};
     for (const auto& o : req.obstacles) {
       if (!std::isfinite(o.pose.x) || !std::isfinite(o.pose.y) || !std::isfinite(o.pose.theta) || !(o.length > 0) ||
           !(o.width > 0)) {
@@ -79,6 +85,8 @@ bool serve(emulator_msgs::PlanPath::Request& req, emulator_msgs::PlanPath::Respo
         res.message = "obstacle " + std::to_string(&o - &req.obstacles[0]) + ": NaN pose or a size not above 0";
         return true;
       }
+      const agvnav::Rect rect{o.pose.x, o.pose.y, o.pose.theta, o.length, o.width};
+      if (agvnav::overlap(rect, start) || agvnav::overlap(rect, goal)) continue;
       with_obstacles.mark_rectangle(o.pose.x, o.pose.y, o.pose.theta, o.length, o.width);
     }
     with_obstacles.prepare();

@@ -100,3 +100,14 @@ TEST(Planning, AroundAMarkedRectangle) {
   }
   EXPECT_GT(nearest, 0.6);  // it went round, not through
 }
+
+TEST(Planning, RectanglesOverlap) {
+  const Rect agv{0, 0, 0, 0.9, 0.6};
+  EXPECT_TRUE(overlap(agv, Rect{0.6, 0, 0, 0.4, 0.4}));
+  EXPECT_FALSE(overlap(agv, Rect{0.7, 0, 0, 0.4, 0.4}));           // 0.05 m in front of it
+  EXPECT_FALSE(overlap(agv, Rect{0, 0.55, 0, 0.4, 0.4}));          // beside it
+  EXPECT_TRUE(overlap(Rect{0, 0, M_PI / 2, 0.9, 0.6}, Rect{0, 0.55, 0, 0.4, 0.4}));  // turned, it reaches
+  // corner to corner: apart along the diagonal although the bounding boxes overlap
+  EXPECT_FALSE(overlap(Rect{0, 0, M_PI / 4, 1, 1}, Rect{0.9, 0.9, 0, 0.5, 0.5}));
+  EXPECT_TRUE(overlap(Rect{0, 0, M_PI / 4, 1, 1}, Rect{0.5, 0.5, 0, 0.5, 0.5}));
+}

@@ -28,6 +28,7 @@ from motion_control.interpolator import matrix_to_quaternion, quaternion_to_matr
 from motion_control.kinematics import Chain
 from motion_control.planning import Unreachable, joint_move, linear_move, pose_ik
 from motion_control.udp_robot import UdpRobot
+from emulator_msgs.lockstep import LockstepClient
 
 
 def pose_to_matrix(p):
@@ -345,7 +346,9 @@ class MotionControllerNode:
         than one period late is counted late, and the periods it skipped as missed: it never
         runs catch-up cycles (they would send stale targets in a burst)."""
         period = 1.0 / self.rate
+        lockstep = LockstepClient(rospy.get_name(), period)  # free mode waits for every cycle
         while not rospy.is_shutdown() and rospy.get_time() == 0.0:
+            lockstep.cycle_done()       # here: a free-mode emulator waiting for us may start
             time.sleep(0.01)            # sim time not yet received
         next_t = rospy.get_time()
         stats_every = max(1, int(round(self.rate)))
@@ -374,6 +377,7 @@ class MotionControllerNode:
             self.cycle_time_sum += spent
             self.cycle_time_max = max(self.cycle_time_max, spent)
             next_t += period
+            lockstep.cycle_done(next_t)
             if self.cycles % stats_every == 0:
                 self.publish_stats()
 

@@ -8,6 +8,9 @@
   <arg name="max_sim_time" default="1800"/>
   <arg name="out" default="$(env PWD)/out/demonstrator"/>
   <arg name="robots_host" default="127.0.0.1"/>
+  <!-- the run monitor ends the launch when the orders are done or at the limit (not under
+       rostest: there the test node must finish and report, whatever the run did) -->
+  <arg name="monitor_required" default="true"/>
 
   <param name="/plant/stations" value="$(arg models)/demonstrator/stations.yaml"/>
 
@@ -46,6 +49,6 @@
   <!-- respawned when it dies: it keeps what it knows on the parameter server -->
   <node name="pnf_controller" pkg="production_control" type="pnf_controller.py" respawn="true" respawn_delay="1"/>
 
-  <node name="run_monitor" pkg="production_control" type="run_monitor.py" required="true" output="screen">
+  <node name="run_monitor" pkg="production_control" type="run_monitor.py" required="$(arg monitor_required)" output="screen">
     <param name="max_sim_time" value="$(arg max_sim_time)"/><param name="out" value="$(arg out)"/></node>
 </launch>

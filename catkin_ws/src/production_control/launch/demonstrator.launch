@@ -1,13 +1,17 @@
 <!-- The demonstrator plant, emulated, with its production control, on one host: plant.launch
      (the emulator) and control.launch (the controllers).
-       roslaunch production_control demonstrator.launch [orders:=FILE] [rate_factor:=X] [max_sim_time:=S] [out:=DIR] -->
+       roslaunch production_control demonstrator.launch [orders:=FILE] [mode:=free|realtime]
+                 [rate_factor:=X] [max_sim_time:=S] [out:=DIR]
+     Free mode runs as fast as the controllers keep up: the emulator waits for the motion
+     controller's and the driving path followers' cycles (lockstep, see the emulator's README). -->
 <launch>
   <arg name="models" default="$(find emulator)/../../../models"/>
   <arg name="orders" default="$(arg models)/demonstrator/orders/short.yaml"/>
-  <arg name="mode" default="realtime"/>
+  <arg name="mode" default="free"/>
   <arg name="rate_factor" default="1"/>
   <arg name="max_sim_time" default="1800"/>
   <arg name="out" default="$(env PWD)/out/demonstrator"/>
+  <arg name="monitor_required" default="true"/>
   <include file="$(find production_control)/launch/plant.launch">
     <arg name="models" value="$(arg models)"/><arg name="mode" value="$(arg mode)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/><arg name="out" value="$(arg out)"/>
@@ -15,5 +19,6 @@
   <include file="$(find production_control)/launch/control.launch">
     <arg name="models" value="$(arg models)"/><arg name="orders" value="$(arg orders)"/>
     <arg name="max_sim_time" value="$(arg max_sim_time)"/><arg name="out" value="$(arg out)"/>
+    <arg name="monitor_required" value="$(arg monitor_required)"/>
   </include>
 </launch>

@@ -3,9 +3,11 @@
      distributed deployment (its robots listen for UDP on every interface of this host). -->
 <launch>
   <arg name="models" default="$(find emulator)/../../../models"/>
-  <arg name="mode" default="realtime"/>
+  <arg name="mode" default="free"/>
   <arg name="rate_factor" default="1"/>
   <arg name="out" default="$(env PWD)/out/demonstrator"/>
+  <!-- free mode: run no frame before this many controllers are in lockstep (motion control) -->
+  <arg name="lockstep_wait" default="1"/>
   <node name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
-        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --out $(arg out)"/>
+        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --out $(arg out)"/>
 </launch>

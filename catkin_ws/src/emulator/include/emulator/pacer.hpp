@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "emulator/emulator.hpp"
+#include "emulator/lockstep.hpp"
 
 namespace emu {
 
@@ -25,6 +26,13 @@ class Pacer {
   // Called on the sim thread while nothing is due (paused or step mode): deliver what is queued,
   // waiting at most `max_wait_s` for it. Without it the pacer just sleeps.
   void set_idle(std::function<void(double max_wait_s)> idle) { idle_ = std::move(idle); }
+
+  // Free mode waits for these controllers (see lockstep.hpp); with wait_for > 0 it runs no frame
+  // before that many have joined (so that start-up does not race through idle sim time).
+  void set_lockstep(Lockstep* lockstep, std::size_t wait_for = 0) {
+    lockstep_ = lockstep;
+    lockstep_wait_for_ = wait_for;
+  }
 
   // Runs frames until `duration` seconds of sim time (<= 0: no limit) or until stop() is called.
   void run(double duration);
@@ -48,6 +56,10 @@ class Pacer {
   PaceMode mode_;
   double factor_;
   std::function<void(double)> idle_;
+  Lockstep* lockstep_ = nullptr;
+  std::size_t lockstep_wait_for_ = 0;
+  bool lockstep_ready_ = false;
+  bool wait_for_lockstep();  // true when the next frame may run (false: stop, or keep waiting)
   std::atomic<bool> stop_{false};
   std::atomic<bool> paused_{false};
   std::atomic<bool> reanchor_{true};

@@ -68,6 +68,23 @@ bool Pacer::step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double
   return ok && emu_.frame() >= target;
 }
 
+bool Pacer::wait_for_lockstep() {
+  const double wall = now_ns() * 1e-9;
+  std::vector<Lockstep::Change> changes;
+  const double horizon = lockstep_->horizon(wall, &changes);
+  for (const auto& c : changes)
+    emu_.events().write("emulator", "lockstep", JsonFields().add("client", c.client).add("what", c.what));
+  if (!lockstep_ready_) lockstep_ready_ = lockstep_->clients() >= lockstep_wait_for_;
+  // a frame that begins before every client's next cycle may run: the clock then reaches (or
+  // passes, by less than a frame) that cycle's time, and the client wakes
+  if (lockstep_ready_ && emu_.sim_time() + 1e-9 < horizon) return true;
+  // keep serving device calls while waiting: a client's commands for this frame may come
+  // through them, and an ack wakes the wait at once
+  if (idle_) idle_(0.0);
+  lockstep_->wait_for_ack(0.001);
+  return false;
+}
+
 void Pacer::run(double duration) {
   const std::int64_t period_ns = std::int64_t(emu_.frame_period() / factor_ * 1e9);
   std::int64_t anchor = 0;          // wall time of frame `anchor_frame`'s scheduled start
@@ -105,6 +122,7 @@ void Pacer::run(double duration) {
         anchor_frame = emu_.frame();
       }
     }
+    if (mode_ == PaceMode::Free && !requested && lockstep_ && !wait_for_lockstep()) continue;  // not yet
     const std::int64_t t0 = now_ns();
     emu_.step();
     if (mode_ == PaceMode::Realtime && !requested && now_ns() - t0 > period_ns) emu_.count_overrun();

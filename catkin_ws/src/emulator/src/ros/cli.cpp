@@ -16,6 +16,10 @@ options:
   --mode realtime|free|step  pacing: to the wall clock (default), as fast as possible, or only
                              on ~step requests (also ~pause / ~resume in the other modes)
   --rate-factor X            realtime mode: run X times faster than the wall clock (default 1)
+  --lockstep-wait N          free mode: run no frame before N controllers are in lockstep (they
+                             ack each cycle on /lockstep; free mode never runs ahead of them)
+  --lockstep-drop S          free mode: stop waiting for a lockstep controller silent for S
+                             seconds of wall time (default 5)
   --duration S               stop after S seconds of sim time (default: run until SIGINT/SIGTERM)
   --out DIR                  write DIR/events.jsonl and DIR/perf.csv
   --seed N                   seed of every device's random numbers (default: the scene's)
@@ -59,6 +63,13 @@ CliOptions parse_cli(int argc, char** argv) {
     } else if (a == "--rate-factor") {
       o.rate_factor = number(a, value());
       if (o.rate_factor <= 0) throw std::invalid_argument("--rate-factor must be positive");
+    } else if (a == "--lockstep-wait") {
+      const double n = number(a, value());
+      if (n < 0 || n != std::floor(n)) throw std::invalid_argument("--lockstep-wait must be a whole number >= 0");
+      o.lockstep_wait = static_cast<std::size_t>(n);
+    } else if (a == "--lockstep-drop") {
+      o.lockstep_drop = number(a, value());
+      if (o.lockstep_drop <= 0) throw std::invalid_argument("--lockstep-drop must be positive");
     } else if (a == "--duration") {
       o.duration = number(a, value());
       if (o.duration < 0) throw std::invalid_argument("--duration must not be negative");
@@ -79,6 +90,8 @@ CliOptions parse_cli(int argc, char** argv) {
   }
   if (!o.help && !o.list_devices && o.scene.empty()) throw std::invalid_argument("no scene file given (see --help)");
   if (o.no_ros && o.mode == PaceMode::Step) throw std::invalid_argument("--mode step needs ROS (the ~step service); drop --no-ros");
+  if (o.lockstep_wait > 0 && o.no_ros)
+    throw std::invalid_argument("--lockstep-wait needs ROS (lockstep clients ack on /lockstep); drop --no-ros");
   return o;
 }
 

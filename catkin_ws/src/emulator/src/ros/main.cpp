@@ -127,9 +127,16 @@ int main(int argc, char** argv) {
     emu::Pacer pacer(emulator, opt.mode, opt.rate_factor);
     g_pacer = &pacer;
     if (g_stop) pacer.stop();
+    emu::Lockstep lockstep(opt.lockstep_drop);
     if (bridge) {
       bridge->attach(pacer);
       pacer.set_idle([&](double s) { bridge->idle(s); });
+      if (opt.mode == emu::PaceMode::Free) {
+        bridge->attach_lockstep(lockstep);
+        pacer.set_lockstep(&lockstep, opt.lockstep_wait);
+      } else if (opt.lockstep_wait > 0) {
+        std::fprintf(stderr, "[emulator] --lockstep-wait ignored: only free mode waits for lockstep clients\n");
+      }
     }
     std::fprintf(stderr, "[emulator] scene '%s': %zu entities, %zu devices, %s mode, %.0f Hz frames x %d substeps%s%s\n",
                  scene.settings.name.c_str(), emulator.world().entity_count(), emulator.device_count(),

@@ -4,6 +4,7 @@
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <emulator_msgs/Event.h>
+#include <emulator_msgs/LockstepAck.h>
 #include <emulator_msgs/Step.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <rosgraph_msgs/Clock.h>
@@ -112,6 +113,19 @@ void RosBridge::attach(Pacer& pacer) {
   control_spinner_->start();
 }
 
+void RosBridge::attach_lockstep(Lockstep& lockstep) {
+  ros::NodeHandle ctl;
+  ctl.setCallbackQueue(&control_queue_);
+  lockstep_sub_ = ctl.subscribe<emulator_msgs::LockstepAck>(
+      "/lockstep", 100,
+      [&lockstep](const emulator_msgs::LockstepAck::ConstPtr& m) {
+        if (!lockstep.ack(m->client, m->done.toSec(), m->period, m->leaving, wall_now()))
+          ROS_WARN_THROTTLE(5, "emulator: /lockstep from '%s' ignored: period %g is not a positive number",
+                            m->client.c_str(), m->period);
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+}
+
 ros::NodeHandle* RosBridge::device_node(const std::string& device) {
   auto nh = std::make_unique<ros::NodeHandle>("/" + device);
   nh->setCallbackQueue(&device_queue_);
@@ -121,7 +135,19 @@ ros::NodeHandle* RosBridge::device_node(const std::string& device) {
 
 void RosBridge::deliver() { device_queue_.callAvailable(); }
 
-void RosBridge::idle(double max_wait_s) { device_queue_.callAvailable(ros::WallDuration(max_wait_s)); }
+void RosBridge::idle(double max_wait_s) {
+  device_queue_.callAvailable(ros::WallDuration(max_wait_s));
+  // while no frame runs (paused, step mode, free mode waiting for its lockstep clients) the clock
+  // is said again now and then: a node that starts meanwhile learns the time, and a controller
+  // waiting for its first /clock can join the lockstep
+  const double wall = wall_now();
+  if (wall - last_idle_clock_wall_ > 0.1) {
+    last_idle_clock_wall_ = wall;
+    rosgraph_msgs::Clock c;
+    c.clock = ros::Time(emu_.sim_time());
+    clock_pub_.publish(c);
+  }
+}
 
 void RosBridge::publish(const StepInfo& info) {
   const ros::Time stamp(info.sim_time);

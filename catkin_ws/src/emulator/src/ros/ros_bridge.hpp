@@ -23,6 +23,9 @@ class RosBridge final : public FrameHooks {
   RosBridge(Emulator& emu, BridgeOptions opts);
   ~RosBridge() override;
   void attach(Pacer& pacer);    // control services need the pacer
+  // Free mode: acks on /lockstep (emulator_msgs/LockstepAck) feed `lockstep`, on the control
+  // thread, so they arrive while the sim thread waits for them.
+  void attach_lockstep(Lockstep& lockstep);
   ros::NodeHandle* device_node(const std::string& device) override;
   void deliver() override;
   void publish(const StepInfo& info) override;
@@ -44,12 +47,14 @@ class RosBridge final : public FrameHooks {
   ros::NodeHandle nh_, pnh_;
   ros::Publisher clock_pub_, tf_pub_, tf_static_pub_, diag_pub_, markers_pub_, events_pub_;
   std::vector<ros::ServiceServer> control_services_;
+  ros::Subscriber lockstep_sub_;
   std::uint64_t last_tf_frame_ = 0;
   double next_tf_ = 0, next_diag_ = 0, next_tf_refresh_ = 0;
   std::uint64_t published_structure_ = ~0ull;
   double last_diag_time_ = 0;
   std::uint64_t last_diag_frame_ = 0;
   double last_diag_wall_ = 0;
+  double last_idle_clock_wall_ = 0;
 };
 
 }  // namespace emu

@@ -1,0 +1,57 @@
+#include "emulator/lockstep.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace emu {
+
+bool Lockstep::ack(const std::string& client, double done, double period, bool leaving, double wall_now) {
+  std::lock_guard<std::mutex> lk(m_);
+  if (leaving) {
+    if (clients_.erase(client)) changes_.push_back({client, "left"});
+  } else {
+    if (!std::isfinite(done) || !std::isfinite(period) || period <= 0) return false;
+    auto it = clients_.find(client);
+    if (it == clients_.end()) {
+      it = clients_.emplace(client, Client{}).first;
+      changes_.push_back({client, "joined"});
+    }
+    it->second.until = done + period;
+    it->second.last_wall = wall_now;
+  }
+  ++acks_;
+  cv_.notify_all();
+  return true;
+}
+
+double Lockstep::horizon(double wall_now, std::vector<Change>* changes) {
+  std::lock_guard<std::mutex> lk(m_);
+  double h = std::numeric_limits<double>::infinity();
+  for (auto it = clients_.begin(); it != clients_.end();) {
+    if (wall_now - it->second.last_wall > drop_after_s_) {
+      changes_.push_back({it->first, "dropped"});
+      it = clients_.erase(it);
+      continue;
+    }
+    h = std::min(h, it->second.until);
+    ++it;
+  }
+  if (changes) {
+    changes->insert(changes->end(), changes_.begin(), changes_.end());
+    changes_.clear();
+  }
+  return h;
+}
+
+bool Lockstep::wait_for_ack(double max_wait_s) {
+  std::unique_lock<std::mutex> lk(m_);
+  const std::uint64_t seen = acks_;
+  return cv_.wait_for(lk, std::chrono::duration<double>(max_wait_s), [&] { return acks_ != seen; });
+}
+
+std::size_t Lockstep::clients() const {
+  std::lock_guard<std::mutex> lk(m_);
+  return clients_.size();
+}
+
+}  // namespace emu

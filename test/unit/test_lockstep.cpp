@@ -1,0 +1,96 @@
+// Lockstep: free mode never runs a frame past a client's next cycle; silent clients are dropped;
+// the pacer waits for the clients it was told to wait for. A real client thread acks here the way
+// a rospy controller does on /lockstep (without ROS: the bridge only forwards the acks).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "emulator/emulator.hpp"
+#include "emulator/pacer.hpp"
+
+using namespace emu;
+namespace fs = std::filesystem;
+
+TEST(Lockstep, TheHorizonIsTheEarliestNextCycle) {
+  Lockstep ls(5.0);
+  EXPECT_TRUE(std::isinf(ls.horizon(0)));
+  EXPECT_TRUE(ls.ack("arms", 1.0, 0.008, false, 0));
+  EXPECT_TRUE(ls.ack("agv_1", 0.95, 0.05, false, 0));
+  EXPECT_DOUBLE_EQ(ls.horizon(0), 1.0);  // agv_1's next cycle (1.00) before the arms' (1.008)
+  EXPECT_TRUE(ls.ack("agv_1", 1.0, 0.05, false, 0));
+  EXPECT_DOUBLE_EQ(ls.horizon(0), 1.008);
+  std::vector<Lockstep::Change> changes;
+  ls.horizon(0, &changes);
+  ASSERT_EQ(changes.size(), 2u);
+  EXPECT_EQ(changes[0].client, "arms");
+  EXPECT_EQ(changes[0].what, "joined");
+  EXPECT_TRUE(ls.ack("arms", 0, 0, true, 0));  // leaving
+  EXPECT_DOUBLE_EQ(ls.horizon(0), 1.05);
+  EXPECT_EQ(ls.clients(), 1u);
+}
+
+TEST(Lockstep, BadAcksAreRefusedAndSilentClientsDropped) {
+  Lockstep ls(2.0);
+  EXPECT_FALSE(ls.ack("x", 1.0, 0, false, 0));
+  EXPECT_FALSE(ls.ack("x", 1.0, -1, false, 0));
+  EXPECT_FALSE(ls.ack("x", std::nan(""), 0.01, false, 0));
+  EXPECT_EQ(ls.clients(), 0u);
+  ls.ack("hung", 3.0, 0.01, false, 10.0);
+  EXPECT_DOUBLE_EQ(ls.horizon(11.9), 3.01);
+  std::vector<Lockstep::Change> changes;
+  EXPECT_TRUE(std::isinf(ls.horizon(12.1, &changes)));  // silent for more than 2 s of wall time
+  ASSERT_EQ(changes.size(), 2u);
+  EXPECT_EQ(changes[1].what, "dropped");
+  ls.ack("hung", 3.5, 0.01, false, 13.0);  // back: a client again
+  EXPECT_DOUBLE_EQ(ls.horizon(13.0), 3.51);
+}
+
+namespace {
+Scene empty_scene() {
+  fs::path p = fs::temp_directory_path() / ("emu_lockstep_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(p) << "scene: {frame_rate: 100}\n";
+  Scene s = load_scene(p.string());
+  fs::remove(p);
+  return s;
+}
+}  // namespace
+
+TEST(Lockstep, FreeModeWaitsForItsClientsEveryCycle) {
+  // a client cycling every 35 ms of sim time that takes 2 ms of wall time per cycle: in free mode
+  // the world would otherwise run ~100 frames ahead during each of its cycles
+  DeviceRegistry reg;
+  Emulator emu(empty_scene(), reg, EmulatorOptions());
+  emu.configure();
+  Lockstep ls(5.0);
+  Pacer pacer(emu, PaceMode::Free);
+  pacer.set_lockstep(&ls, 1);
+  std::atomic<int> cycles{0}, late{0};
+  const double period = 0.035;  // not a whole number of 10 ms frames
+  std::thread client([&] {
+    double next = 0.0;
+    while (cycles < 20) {
+      // wait for the clock to reach the cycle's time, like rospy.Rate on /clock
+      double now;
+      while ((now = emu.sim_time()) + 1e-9 < next) std::this_thread::yield();
+      if (now > next + 0.01 + 1e-9) ++late;  // the world ran more than a frame past the cycle
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      ls.ack("client", now, period, false, std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
+      next = now + period;
+      ++cycles;
+    }
+    ls.ack("client", 0, 0, true, 0);
+  });
+  std::thread stopper([&] {
+    while (cycles < 20) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    pacer.stop();
+  });
+  pacer.run(0);
+  client.join();
+  stopper.join();
+  EXPECT_EQ(late.load(), 0);
+  EXPECT_GE(emu.sim_time(), 20 * period);
+}
