@@ -1,13 +1,9 @@
-"""NOT YET PASSING, so not in the suite: run by hand with
-    source catkin_ws/devel/setup.bash && /usr/bin/python3 -m pytest -q test/system/check_distributed.py
-Symptom seen: services and latched topics cross the link, but the control namespace's nodes
-never see /clock (their sim time stays 0), so the controllers wait forever.
-
-The demonstrator deployed on two hosts in the ROS sense: the emulator (and the master) in one
+"""The demonstrator deployed on two hosts in the ROS sense: the emulator (and the master) in one
 network namespace, every controller in another, joined by a veth pair on loopback addresses
 (127.77.0.1 and 127.77.0.2, nothing leaves the machine). The production control, the motion
 control's UDP to the robots and the AGV navigation all cross the link, and the short order list
-runs to completion. Needs root and iproute2 (the CI runs as root); skipped otherwise."""
+runs to completion, in free mode: the emulator waits for the motion controller's acks that come
+over the link. Needs root and iproute2 (the CI runs as root); skipped otherwise."""
 import json
 import os
 import shutil
@@ -53,15 +49,22 @@ def two_hosts():
             sh(*ex, "ip", "link", "set", veth[h], "up")
         yield ns
     finally:
-        for h in HOSTS:
-            subprocess.run(["ip", "netns", "pids", ns[h]], capture_output=True)
+        for h in HOSTS:  # nothing may outlive the test in a namespace
+            pids = subprocess.run(["ip", "netns", "pids", ns[h]], capture_output=True, text=True).stdout.split()
+            for pid in pids:
+                try:
+                    os.kill(int(pid), signal.SIGKILL)
+                except (ProcessLookupError, ValueError):
+                    pass
             subprocess.run(["ip", "netns", "del", ns[h]], capture_output=True)
 
 
 def start(ns, host, cmd, log):
-    # ROS_HOSTNAME wins over ROS_IP: both name this host's address
-    env = dict(os.environ, ROS_IP=HOSTS[host], ROS_HOSTNAME=HOSTS[host],
-               ROS_MASTER_URI="http://%s:%d" % (HOSTS["plant"], MASTER_PORT))
+    # ROS_HOSTNAME names this host's address, and ROS_IP must not be set: roscpp, given a ROS_IP
+    # in 127/8, binds its TCPROS server to 127.0.0.1 alone and refuses every other peer, so the
+    # emulator's /clock and the planner's service would be out of reach from the other host
+    env = dict(os.environ, ROS_HOSTNAME=HOSTS[host], ROS_MASTER_URI="http://%s:%d" % (HOSTS["plant"], MASTER_PORT))
+    env.pop("ROS_IP", None)
     env["ROS_HOME"] = os.path.join(os.path.dirname(log), "ros_home_" + host)
     return subprocess.Popen(["ip", "netns", "exec", ns[host]] + cmd, env=env, stdout=open(log, "w"),
                             stderr=subprocess.STDOUT, start_new_session=True)
@@ -83,7 +86,7 @@ def test_the_demonstrator_runs_with_its_controllers_on_another_host(two_hosts, t
     try:
         procs.append(start(two_hosts, "plant", ["roscore", "-p", str(MASTER_PORT)], str(tmp_path / "master.log")))
         time.sleep(3.0)
-        procs.append(start(two_hosts, "plant", ["roslaunch", "production_control", "plant.launch", "rate_factor:=2", "out:=" + out],
+        procs.append(start(two_hosts, "plant", ["roslaunch", "production_control", "plant.launch", "out:=" + out],
                            str(tmp_path / "plant.log")))
         time.sleep(3.0)
         ctl = start(two_hosts, "control", ["roslaunch", "production_control", "control.launch", "robots_host:=" + HOSTS["plant"],
