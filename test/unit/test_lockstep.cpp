@@ -94,3 +94,22 @@ TEST(Lockstep, FreeModeWaitsForItsClientsEveryCycle) {
   EXPECT_EQ(late.load(), 0);
   EXPECT_GE(emu.sim_time(), 20 * period);
 }
+
+TEST(Lockstep, ACycleAFloatHairAfterAFrameStopsTheWorldThere) {
+  // 26.62 + 0.04 is 26.660000000000004: the world must stop at the frame starting at 26.66 (the
+  // client takes itself as due there), not run one more because 26.66 < 26.660000000000004
+  DeviceRegistry reg;
+  Emulator emu(empty_scene(), reg, EmulatorOptions());
+  emu.configure();
+  Lockstep ls(5.0);
+  Pacer pacer(emu, PaceMode::Free);
+  pacer.set_lockstep(&ls, 1);
+  ls.ack("agv", 0.02, 0.04 + 4e-15, false, std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    pacer.stop();
+  });
+  pacer.run(0);
+  stopper.join();
+  EXPECT_NEAR(emu.sim_time(), 0.06, 1e-12);
+}

@@ -18,7 +18,7 @@ import math
 import threading
 
 import rospy
-from emulator_msgs.lockstep import LockstepClient
+from emulator_msgs.lockstep import LockstepClient, due, sleep_until
 from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequest, Release, Reserve
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
 from std_msgs.msg import Bool, String
@@ -92,7 +92,6 @@ class Follower:
                 ok, msg = self.go(req)
             finally:
                 self.send(0, 0, 0)
-                self.lockstep.leave()
             return GoToResponse(success=ok, message=msg, duration=rospy.get_time() - t0)
 
     def plan_from_here(self, req, obstacles):
@@ -131,10 +130,26 @@ class Follower:
                 self.release(agv=self.agv, at=Pose2D(x, y, yaw), length=self.length, width=self.width)
         return False, why
 
+    def tick(self):
+        """The end of a control cycle: the next is due one period after this one's (one period
+        from now if that has passed); in free mode the emulator waits for it."""
+        period = 1.0 / self.rate_hz
+        now = rospy.get_time()
+        self.next_cycle = getattr(self, "next_cycle", 0.0) + period
+        if due(self.next_cycle, now):
+            self.next_cycle = now + period
+        self.lockstep.cycle_done(self.next_cycle)
+        sleep_until(self.next_cycle)
+
     def follow(self, req, plan):
+        try:
+            return self.drive(req, plan)
+        finally:
+            self.lockstep.leave()  # not waited for while it plans, waits for cells, or stands
+
+    def drive(self, req, plan):
         path = [(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation)) for p in plan.path.poses]
         goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
-        rate = rospy.Rate(self.rate_hz)
         progress = 0
         deadline = rospy.get_time() + 30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)
         # follow
@@ -159,8 +174,7 @@ class Follower:
             c, s = math.cos(yaw), math.sin(yaw)
             vx, vy = (c * dx + s * dy) / d * v, (-s * dx + c * dy) / d * v  # in the AGV frame
             self.send(vx, vy, clamp(1.5 * wrap(tyaw - yaw), 1.0))
-            self.lockstep.cycle_done()
-            rate.sleep()
+            self.tick()
         # dock: close the remaining error in position and yaw
         settled = 0
         while not rospy.is_shutdown():
@@ -179,8 +193,7 @@ class Follower:
                 settled = 0
                 c, s = math.cos(yaw), math.sin(yaw)
                 self.send(clamp(1.2 * (c * ex + s * ey), 0.2), clamp(1.2 * (-s * ex + c * ey), 0.2), clamp(1.5 * eyaw, 0.5))
-            self.lockstep.cycle_done()
-            rate.sleep()
+            self.tick()
         # the AGV itself says where it is docked
         end = rospy.get_time() + 3
         while rospy.get_time() < end and not rospy.is_shutdown():
@@ -188,7 +201,7 @@ class Follower:
                 return True, "docked in %s" % req.region
             if not req.region and math.hypot(goal[0] - self.pose[0], goal[1] - self.pose[1]) < self.tolerance * 2:
                 return True, "at the goal"
-            rospy.sleep(0.05)
+            self.tick()
         return False, "stopped at the goal but the AGV reports docked=%r" % self.docked
 
 

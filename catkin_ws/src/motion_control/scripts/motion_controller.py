@@ -6,9 +6,11 @@ callbacks plan (inverse kinematics, the line checked end to end) and queue motio
 loop thread alone talks to the robots, over each one's UDP protocol.
 
 Parameters: ~robots (list of {name, udp_port, udp_host, urdf, base_link, tool_link}), ~rate
-(125 Hz), and the default speeds (see the package README).
+(125 Hz), ~lockstep_idle (s, default 0: see loop()), and the default speeds (see the package
+README).
 """
 import json
+import sys
 import threading
 import time
 
@@ -28,7 +30,7 @@ from motion_control.interpolator import matrix_to_quaternion, quaternion_to_matr
 from motion_control.kinematics import Chain
 from motion_control.planning import Unreachable, joint_move, linear_move, pose_ik
 from motion_control.udp_robot import UdpRobot
-from emulator_msgs.lockstep import LockstepClient
+from emulator_msgs.lockstep import LockstepClient, due, sleep_until
 
 
 def pose_to_matrix(p):
@@ -125,7 +127,7 @@ class RobotServers:
         if frame in self.base_frames:
             return t
         try:
-            tf = self.node.tf_buffer.lookup_transform(self.base_tf_frame, frame, rospy.Time(0), rospy.Duration(1.0))
+            tf = self.node.tf_buffer().lookup_transform(self.base_tf_frame, frame, rospy.Time(0), rospy.Duration(2.0))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
             raise Unreachable("no transform from '%s' to '%s': %s" % (frame, self.base_tf_frame, e))
         return transform_to_matrix(tf) @ t
@@ -300,8 +302,8 @@ class MotionControllerNode:
     def __init__(self):
         self.rate = float(rospy.get_param("~rate", 125.0))
         self.limits = Limits()
-        self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self._tf_buffer = None
+        self.tf_lock = threading.Lock()
         chains, arms, bases = {}, [], {}
         for spec in rospy.get_param("~robots", []):
             arm, base = self.make_arm(spec, chains)
@@ -341,12 +343,24 @@ class MotionControllerNode:
         link = UdpRobot(spec.get("udp_host", "127.0.0.1"), spec["udp_port"], chain.n)
         return Arm(name, chain, link), base
 
+    def tf_buffer(self):
+        """/tf is listened to from the first goal given in a frame other than the arm's base: the
+        whole plant's /tf, deserialized in Python, cost more than the control loop itself."""
+        with self.tf_lock:
+            if self._tf_buffer is None:
+                self._tf_buffer = tf2_ros.Buffer()
+                self._tf_listener = tf2_ros.TransformListener(self._tf_buffer)
+            return self._tf_buffer
+
     def loop(self):
         """The control loop on ROS time (sim time under /use_sim_time). A cycle that starts more
         than one period late is counted late, and the periods it skipped as missed: it never
         runs catch-up cycles (they would send stale targets in a burst)."""
         period = 1.0 / self.rate
-        lockstep = LockstepClient(rospy.get_name(), period)  # free mode waits for every cycle
+        # free mode waits for every cycle while an arm moves; with none moving, for one cycle in
+        # ~lockstep_idle s (below the robots' watchdog): holding arms need no 125 Hz
+        idle_wait = float(rospy.get_param("~lockstep_idle", 0.0))
+        lockstep = LockstepClient(rospy.get_name(), period)
         while not rospy.is_shutdown() and rospy.get_time() == 0.0:
             lockstep.cycle_done()       # here: a free-mode emulator waiting for us may start
             time.sleep(0.01)            # sim time not yet received
@@ -356,13 +370,8 @@ class MotionControllerNode:
             now = rospy.get_time()
             if now < next_t - 1.0:      # time went backwards (the emulator restarted): start over
                 next_t = now
-            if now < next_t:
-                try:
-                    rospy.sleep(next_t - now)
-                except rospy.ROSTimeMovedBackwardsException:
-                    next_t = rospy.get_time()
-                except rospy.ROSInterruptException:
-                    break
+            if not due(next_t, now):
+                sleep_until(next_t)     # to the cycle's time itself (see emulator_msgs.lockstep)
                 continue
             behind = now - next_t
             if behind > period:
@@ -377,7 +386,7 @@ class MotionControllerNode:
             self.cycle_time_sum += spent
             self.cycle_time_max = max(self.cycle_time_max, spent)
             next_t += period
-            lockstep.cycle_done(next_t)
+            lockstep.cycle_done(next_t if idle_wait <= 0 or self.controller.moving() else now + idle_wait)
             if self.cycles % stats_every == 0:
                 self.publish_stats()
 
@@ -391,6 +400,9 @@ class MotionControllerNode:
 
 def main():
     rospy.init_node("motion_controller")
+    # the control loop must get the interpreter back quickly from the planning threads: at the
+    # default 5 ms a cycle could wait most of a period for the GIL
+    sys.setswitchinterval(0.0005)
     node = MotionControllerNode()
     loop = threading.Thread(target=node.loop, name="control_loop", daemon=True)
     loop.start()

@@ -18,6 +18,8 @@
   <node name="motion_controller" pkg="motion_control" type="motion_controller.py" respawn="true" respawn_delay="1">
     <!-- the plant's cameras stall a frame for ~0.1 s when they take a picture -->
     <param name="abort_lag" value="0.4"/>
+    <!-- free mode: with no arm moving, wait for a cycle in 50 ms only (the watchdog is 0.2 s) -->
+    <param name="lockstep_idle" value="0.05"/>
     <rosparam param="robots" subst_value="true">
       - {name: loader_1, udp_port: 50101, udp_host: $(arg robots_host)}
       - {name: loader_2, udp_port: 50102, udp_host: $(arg robots_host)}

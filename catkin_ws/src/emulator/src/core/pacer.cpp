@@ -76,8 +76,10 @@ bool Pacer::wait_for_lockstep() {
     emu_.events().write("emulator", "lockstep", JsonFields().add("client", c.client).add("what", c.what));
   if (!lockstep_ready_) lockstep_ready_ = lockstep_->clients() >= lockstep_wait_for_;
   // a frame that begins before every client's next cycle may run: the clock then reaches (or
-  // passes, by less than a frame) that cycle's time, and the client wakes
-  if (lockstep_ready_ && emu_.sim_time() + 1e-9 < horizon) return true;
+  // passes, by less than a frame) that cycle's time, and the client wakes. Within 1 us counts
+  // as at the cycle: the clients' cycle times are float sums, the clock whole nanoseconds, and
+  // a client takes itself as due within the same 1 us (emulator_msgs.lockstep.DUE_EPS).
+  if (lockstep_ready_ && emu_.sim_time() + 1e-6 < horizon) return true;
   // keep serving device calls while waiting: a client's commands for this frame may come
   // through them, and an ack wakes the wait at once
   if (idle_) idle_(0.0);

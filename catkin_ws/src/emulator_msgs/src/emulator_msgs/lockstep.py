@@ -6,7 +6,14 @@ period, or `next_cycle`) until the next call, so the controller never falls behi
 runs as fast as it can.
 `leave()` when it stops cycling (a path follower between trips). With /use_sim_time false (a
 real plant) it publishes nothing: the controller runs unchanged.
+
+Sleep to the next cycle with `sleep_until(t)`, not rospy.sleep(t - now) or rospy.Rate: those
+read the clock a second time and sleep for the difference from there, so a /clock that arrives
+in between moves the wake-up past t, possibly past the frame the emulator stopped at for this
+client: both would wait for each other (until the emulator drops the client).
 """
+import time
+
 import rospy
 
 from emulator_msgs.msg import LockstepAck
@@ -34,3 +41,36 @@ class LockstepClient:
             return
         self.active = False
         self.pub.publish(LockstepAck(client=self.client, leaving=True))
+
+
+_sim_time = None  # /use_sim_time, read once (a parameter read is a call to the master)
+
+# A cycle at t is due once the clock is within this of t: cycle times are sums of float periods
+# (26.62 + 0.04 = 26.660000000000004), the clock is whole nanoseconds (26.66), and the emulator
+# stops at 26.66 for a client due then. Without it both would wait for each other.
+DUE_EPS = 1e-6
+
+
+def due(t, now=None):
+    return (rospy.get_time() if now is None else now) >= t - DUE_EPS
+
+
+def sleep_until(t):
+    """Sleeps until ROS time t (seconds); returns at once if it has passed, or when the clock
+    goes back (a restarted emulator) or the node shuts down."""
+    global _sim_time
+    if _sim_time is None:
+        _sim_time = bool(rospy.get_param("/use_sim_time", False))
+    if not _sim_time:
+        rest = t - rospy.get_time()
+        if rest > DUE_EPS:
+            time.sleep(rest)
+        return
+    cond = rospy.rostime.get_rostime_cond()
+    start = rospy.get_time()
+    with cond:
+        while not rospy.is_shutdown():
+            now = rospy.get_time()
+            if due(t, now) or now < start:
+                return
+            cond.wait(0.1)

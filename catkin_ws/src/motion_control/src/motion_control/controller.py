@@ -109,6 +109,11 @@ class JointDataController:
                 raise Busy("%s is busy with another motion" % name)
             return arm.q_cmd.copy()
 
+    def moving(self):
+        """Whether any arm has a motion (queued, running or braking)."""
+        with self._lock:
+            return any(arm.motion is not None for arm in self.arms.values())
+
     def start(self, name, motion, q_start):
         """Queue a planned motion; the next cycle starts it. q_start is what it was planned from."""
         with self._lock:

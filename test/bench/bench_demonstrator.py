@@ -1,0 +1,205 @@
+#!/usr/bin/python3
+"""The demonstrator's performance: the whole plant (models/demonstrator, 100 Hz frames) with all
+its production controllers, running the short order list, once per mode:
+
+- realtime (x1): the emulator's frame time p50 / p99 / max and overruns (target: none), from its
+  perf.csv;
+- free (lockstep with the motion controller and the driving AGVs): the real-time factor, sim
+  seconds per wall second from the first frame to the end (target: 20x or more);
+- both: the CPU each process used, as a share of one core over the run, and the emulator's share
+  of all the CPU the run used (is the emulator, or are the controllers, the cost?).
+
+  test/bench/bench_demonstrator.py [--modes realtime,free] [--orders FILE] [--max-sim-time S] [--out DIR]
+
+Writes demonstrator.csv (one row per mode), demonstrator_cpu.csv (one row per mode and process)
+and demonstrator.png. Measures; asserts nothing. Each run has a master of its own on a free
+loopback port and its own ROS_HOME.
+"""
+import argparse
+import json
+import os
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from benchlib import ROOT, percentile, write_csv
+
+TICK = os.sysconf("SC_CLK_TCK")
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def descendants(root_pid):
+    """pid -> (name, cpu seconds) of root_pid and every process below it."""
+    procs = {}
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % d) as f:
+                stat = f.read()
+            with open("/proc/%s/cmdline" % d, "rb") as f:
+                cmd = f.read().split(b"\0")
+        except OSError:
+            continue
+        rest = stat[stat.rindex(")") + 2:].split()
+        procs[int(d)] = (int(rest[1]), (int(rest[11]) + int(rest[12])) / TICK, cmd)
+    out, todo = {}, [root_pid]
+    while todo:
+        p = todo.pop()
+        if p in procs:
+            out[p] = procs[p]
+            todo += [c for c, v in procs.items() if v[0] == p]
+    return out
+
+
+def node_name(cmd):
+    for a in cmd:
+        if a.startswith(b"__name:="):
+            return a[8:].decode()
+    args = [os.path.basename(a.decode()) for a in cmd if a]
+    if args and args[0].startswith("python") and len(args) > 1:
+        args = args[1:]  # a script: its name (roslaunch, rosmaster)
+    return args[0] if args else None
+
+
+def last_sim_time(perf):
+    try:
+        with open(perf, "rb") as f:
+            f.seek(0, 2)
+            f.seek(max(0, f.tell() - 400))
+            lines = f.read().decode(errors="replace").strip().splitlines()
+        return float(lines[-1].split(",")[1]) if len(lines) > 1 and lines[-1][0].isdigit() else None
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def run(mode, orders, max_sim_time, workdir):
+    out = os.path.join(workdir, mode)
+    os.makedirs(out, exist_ok=True)
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
+               ROS_HOME=os.path.join(workdir, "ros_home_" + mode))
+    cmd = ["roslaunch", "-p", str(port), "production_control", "demonstrator.launch", "mode:=" + mode,
+           "rate_factor:=1", "orders:=" + orders, "max_sim_time:=%g" % max_sim_time, "out:=" + out]
+    launch = subprocess.Popen(cmd, env=env, stdout=open(os.path.join(out, "roslaunch.log"), "w"),
+                              stderr=subprocess.STDOUT, start_new_session=True)
+    perf = os.path.join(out, "perf.csv")
+    cpu = {}   # pid -> (name, cpu s): the last reading of every process, also of those gone since
+    first = None
+    sim_at_end = None
+    try:
+        while launch.poll() is None:
+            for pid, (ppid, secs, argv) in descendants(launch.pid).items():
+                # the name from the first reading: a process that has exited has no command line
+                cpu[pid] = (cpu[pid][0] if pid in cpu else node_name(argv) or "?", secs)
+            t = last_sim_time(perf)
+            if t is not None:
+                if first is None:
+                    first = (time.monotonic(), t)
+                sim_at_end = (time.monotonic(), t)
+            time.sleep(0.5)
+    finally:
+        # a plant left running would hold the robots' UDP ports and the CPU for the next run
+        if launch.poll() is None:
+            os.killpg(launch.pid, signal.SIGINT)
+            try:
+                launch.wait(30)
+            except subprocess.TimeoutExpired:
+                os.killpg(launch.pid, signal.SIGKILL)
+    result = {}
+    try:
+        result = json.load(open(os.path.join(out, "run_end.json")))
+    except (OSError, ValueError):
+        pass
+    frames = np.loadtxt(perf, delimiter=",", skiprows=1, usecols=(1, 2, 3))
+    wall = sim_at_end[0] - first[0]
+    row = {
+        "mode": mode,
+        "why_ended": result.get("why", "?"),
+        "workpieces": result.get("status", {}).get("done", 0),
+        "sim_s": round(float(frames[-1, 0]), 2),
+        "wall_s": round(wall, 1),
+        "real_time_factor": round((sim_at_end[1] - first[1]) / wall, 2) if wall > 0 else 0,
+        "frames": len(frames),
+        "frame_ms_p50": round(percentile(frames[:, 1], 0.5), 3),
+        "frame_ms_p99": round(percentile(frames[:, 1], 0.99), 3),
+        "frame_ms_max": round(float(frames[:, 1].max()), 1),
+        "overruns": int(frames[-1, 2]),
+    }
+    by_name = {}
+    for name, secs in cpu.values():
+        by_name[name] = by_name.get(name, 0.0) + secs
+    total = sum(by_name.values())
+    row["emulator_core_share"] = round(by_name.get("emulator", 0) / wall, 3) if wall > 0 else 0
+    row["emulator_cpu_fraction"] = round(by_name.get("emulator", 0) / total, 3) if total else 0
+    cpu_rows = [{"mode": mode, "process": n, "cpu_s": round(s, 2), "core_share": round(s / wall, 3)}
+                for n, s in sorted(by_name.items(), key=lambda kv: -kv[1])]
+    return row, cpu_rows, frames
+
+
+def plot(path, runs):
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
+    for mode, (row, cpu_rows, frames) in runs.items():
+        v = np.sort(frames[:, 1])
+        ax[0].semilogx(v, np.linspace(0, 1, len(v)), label="%s (p99 %.2f ms)" % (mode, row["frame_ms_p99"]))
+    ax[0].axvline(10.0, color="grey", ls=":", lw=0.8)
+    ax[0].set_xlabel("frame time (ms); the 100 Hz budget is 10 ms")
+    ax[0].set_ylabel("fraction of frames")
+    ax[0].legend()
+    ax[0].grid(True, which="both", alpha=0.3)
+    modes = list(runs)
+    names = []
+    for m in modes:
+        for r in runs[m][1][:8]:
+            if r["process"] not in names:
+                names.append(r["process"])
+    width = 0.8 / len(modes)
+    for i, m in enumerate(modes):
+        share = {r["process"]: r["core_share"] for r in runs[m][1]}
+        ax[1].bar(np.arange(len(names)) + i * width, [share.get(n, 0) for n in names], width,
+                  label="%s (RTF %.1f)" % (m, runs[m][0]["real_time_factor"]))
+    ax[1].set_xticks(np.arange(len(names)) + width * (len(modes) - 1) / 2)
+    ax[1].set_xticklabels(names, rotation=35, ha="right", fontsize=8)
+    ax[1].set_ylabel("share of one core over the run")
+    ax[1].legend()
+    fig.suptitle("demonstrator: frame times and CPU per process")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--modes", default="realtime,free")
+    ap.add_argument("--orders", default=os.path.join(ROOT, "models", "demonstrator", "orders", "short.yaml"))
+    ap.add_argument("--max-sim-time", type=float, default=600)
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    workdir = tempfile.mkdtemp(prefix="bench_demonstrator_")
+    runs = {}
+    for mode in a.modes.split(","):
+        runs[mode] = run(mode, os.path.abspath(a.orders), a.max_sim_time, workdir)
+        print(json.dumps(runs[mode][0]), flush=True)
+        for r in runs[mode][1][:6]:
+            print("   %-22s %6.1f s CPU, %.2f of a core" % (r["process"], r["cpu_s"], r["core_share"]))
+    write_csv(os.path.join(a.out, "demonstrator.csv"), [r[0] for r in runs.values()])
+    write_csv(os.path.join(a.out, "demonstrator_cpu.csv"), [c for r in runs.values() for c in r[1]])
+    plot(os.path.join(a.out, "demonstrator.png"), runs)
+    print("wrote demonstrator.csv, demonstrator_cpu.csv, demonstrator.png in", a.out, "(runs in %s)" % workdir)
+
+
+if __name__ == "__main__":
+    main()
