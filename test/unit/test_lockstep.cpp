@@ -56,17 +56,27 @@ Scene empty_scene() {
   fs::remove(p);
   return s;
 }
+
+double wall_now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// An empty 100 Hz world in free mode, waiting for one lockstep client.
+struct FreeWorld {
+  DeviceRegistry reg;
+  Emulator emu{empty_scene(), reg, EmulatorOptions()};
+  Lockstep ls{5.0};
+  Pacer pacer{emu, PaceMode::Free};
+  FreeWorld() {
+    emu.configure();
+    pacer.set_lockstep(&ls, 1);
+  }
+};
 }  // namespace
 
 TEST(Lockstep, FreeModeWaitsForItsClientsEveryCycle) {
   // a client cycling every 35 ms of sim time that takes 2 ms of wall time per cycle: in free mode
   // the world would otherwise run ~100 frames ahead during each of its cycles
-  DeviceRegistry reg;
-  Emulator emu(empty_scene(), reg, EmulatorOptions());
-  emu.configure();
-  Lockstep ls(5.0);
-  Pacer pacer(emu, PaceMode::Free);
-  pacer.set_lockstep(&ls, 1);
+  FreeWorld w;
+  auto& [reg, emu, ls, pacer] = w;
   std::atomic<int> cycles{0}, late{0};
   const double period = 0.035;  // not a whole number of 10 ms frames
   std::thread client([&] {
@@ -74,10 +84,10 @@ TEST(Lockstep, FreeModeWaitsForItsClientsEveryCycle) {
     while (cycles < 20) {
       // wait for the clock to reach the cycle's time, like rospy.Rate on /clock
       double now;
-      while ((now = emu.sim_time()) + 1e-9 < next) std::this_thread::yield();
+      while ((now = emu.sim_time()) + 1e-6 < next) std::this_thread::yield();
       if (now > next + 0.01 + 1e-9) ++late;  // the world ran more than a frame past the cycle
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      ls.ack("client", now, period, false, std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
+      ls.ack("client", now, period, false, wall_now());
       next = now + period;
       ++cycles;
     }
@@ -98,13 +108,9 @@ TEST(Lockstep, FreeModeWaitsForItsClientsEveryCycle) {
 TEST(Lockstep, ACycleAFloatHairAfterAFrameStopsTheWorldThere) {
   // 26.62 + 0.04 is 26.660000000000004: the world must stop at the frame starting at 26.66 (the
   // client takes itself as due there), not run one more because 26.66 < 26.660000000000004
-  DeviceRegistry reg;
-  Emulator emu(empty_scene(), reg, EmulatorOptions());
-  emu.configure();
-  Lockstep ls(5.0);
-  Pacer pacer(emu, PaceMode::Free);
-  pacer.set_lockstep(&ls, 1);
-  ls.ack("agv", 0.02, 0.04 + 4e-15, false, std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
+  FreeWorld w;
+  auto& [reg, emu, ls, pacer] = w;
+  ls.ack("agv", 0.02, 0.04 + 4e-15, false, wall_now());
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     pacer.stop();
