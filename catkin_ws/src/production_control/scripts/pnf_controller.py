@@ -41,6 +41,9 @@ class PnfController:
             self.release[s] = rospy.ServiceProxy("/%s/release_one" % s, Trigger)
             self.empty_pub[s] = rospy.Publisher("~%s/empty_carrier" % s, String, queue_size=1, latch=True)
             rospy.Service("~%s/send_on" % s, Trigger, lambda req, s=s: self.send_on(s))
+            # a predecessor killed while it held the stop (letting a carrier go) would keep it held
+            # for good: an empty carrier there would never be worked on (seen in the rostest)
+            self.res.release(s)
 
     def save(self):
         with self.lock:
