@@ -19,7 +19,6 @@ import argparse
 import json
 import os
 import signal
-import socket
 import subprocess
 import tempfile
 import time
@@ -27,17 +26,9 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from benchlib import ROOT, percentile, write_csv
+from benchlib import ROOT, free_port, percentile, write_csv
 
 TICK = os.sysconf("SC_CLK_TCK")
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def descendants(root_pid):

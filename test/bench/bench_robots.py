@@ -22,7 +22,6 @@ import argparse
 import csv
 import os
 import select
-import socket
 import subprocess
 import sys
 import tempfile
@@ -30,7 +29,7 @@ import time
 
 import numpy as np
 
-from benchlib import ROOT, percentile, write_csv
+from benchlib import ROOT, free_ports, percentile, write_csv
 
 sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src"))
 from motion_control.controller import Arm, JointDataController, Motion  # noqa: E402
@@ -71,18 +70,8 @@ class TimedUdpRobot(UdpRobot):
         return newest
 
 
-def free_ports(n):
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in socks]
-    for s in socks:
-        s.close()
-    return ports
-
-
 def run(n, seconds, workdir):
-    ports = free_ports(n)
+    ports = free_ports(n, udp=True)
     cols = int(np.ceil(np.sqrt(n)))
     devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, params: {urdf: %s, initial: %s, udp_port: %d}}\n"
                       % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k]) for k in range(n))

@@ -1,7 +1,8 @@
-"""What the benchmark scripts share: CSV writing, percentiles, and the amortized-cost plot the
-paper draws for its experiments."""
+"""What the benchmark scripts share: CSV writing, percentiles, free loopback ports, and the
+amortized-cost plot the paper draws for its experiments."""
 import csv
 import os
+import socket
 
 import matplotlib
 
@@ -17,6 +18,21 @@ def write_csv(path, rows):
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+
+
+def free_ports(n, udp=False):
+    """n loopback ports free at the time of asking (TCP, or UDP), all held until all are known."""
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM if udp else socket.SOCK_STREAM) for _ in range(n)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+def free_port():
+    return free_ports(1)[0]
 
 
 def percentile(values, q):

@@ -16,7 +16,6 @@ import argparse
 import csv
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -26,7 +25,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from benchlib import write_csv  # noqa: E402
+from benchlib import free_port, write_csv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator")
@@ -74,14 +73,6 @@ def bench_frames(out, quick):
     fig.savefig(os.path.join(out, "core_frame.png"), dpi=110)
     plt.close(fig)
     return rows
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 SUBSCRIBER = r'''

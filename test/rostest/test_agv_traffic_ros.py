@@ -24,6 +24,9 @@ class AgvTraffic(unittest.TestCase):
         cls.docked = {a: Collector("/%s/docked" % a, String) for a in ("agv_a", "agv_b", "agv_c")}
         cls.parked_pose = Collector("/agv_d/pose", PoseStamped)
         cls.go = {a: wait_service("/%s_follower/go" % a, GoTo, timeout=60) for a in ("agv_a", "agv_b", "agv_c")}
+        # the parked AGV's follower offers ~go only once the traffic manager holds where it stands:
+        # sent off before that, agv_a would plan straight through it
+        wait_service("/agv_d_follower/go", GoTo, timeout=60)
 
     def test_crossing_trips(self):
         for a, start in (("agv_a", "a_start"), ("agv_b", "b_start"), ("agv_c", "c_start")):

@@ -68,6 +68,7 @@ class Follower:
             self.hold_where_it_stands()
         # in free mode the emulator waits for each of the cycles that drive (not for one between trips)
         self.lockstep = LockstepClient(rospy.get_name(), 1.0 / self.rate_hz)
+        self.next_cycle = 0.0  # sim time of the next control cycle of a trip
         rospy.Service("~go", GoTo, self.on_go)
 
     def wait_for_pose(self):
@@ -135,7 +136,7 @@ class Follower:
         from now if that has passed); in free mode the emulator waits for it."""
         period = 1.0 / self.rate_hz
         now = rospy.get_time()
-        self.next_cycle = getattr(self, "next_cycle", 0.0) + period
+        self.next_cycle += period
         if due(self.next_cycle, now):
             self.next_cycle = now + period
         self.lockstep.cycle_done(self.next_cycle)
