@@ -3,128 +3,102 @@
 beams in, so that carriers wait at them; it sends filled carriers on (towards the painting
 line) and lets an empty carrier go on from a stop to the next stop downstream when that one
 has none (the stops are in series on the track: otherwise the first stop's carrier would
-starve the others). An unloading robot's controller holds a stop's reservation while it hangs
-a workpiece; when done it calls /pnf_controller/<stop>/send_on (Trigger). The controller only
-operates a stop it can reserve, so a carrier never leaves while a robot works on it; it tells
-the robot on /pnf_controller/<stop>/empty_carrier (String, latched: the trolley, or "") when an
-empty carrier waits at its stop — a filled one may stand there on its way through."""
-import threading
-
+starve the others; see production_control.carrier_flow). An unloading robot's controller holds
+a stop's reservation while it hangs a workpiece; when done it calls
+/pnf_controller/<stop>/send_on (SendOn, naming the trolley). The controller only operates a
+stop it can reserve, so a carrier never leaves while a robot works on it; it tells the robot on
+/pnf_controller/<stop>/empty_carrier (String, latched: the trolley, or "") when an empty
+carrier waits at its stop — a filled one may stand there on its way through."""
 import rospy
 from emulator_msgs.msg import PnfStopState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger, TriggerResponse
 
+from production_control.carrier_flow import CarrierFlow, held
 from production_control.plant import Latest, Reservations, stations
+from production_control.srv import SendOn, SendOnResponse
 
 
 class PnfController:
     def __init__(self):
-        st = stations()
-        self.stops = list(st["pnf"]["stops_in_flow_order"])
+        stops = list(stations()["pnf"]["stops_in_flow_order"])
+        # what the stops do not tell is kept on the parameter server, so that a restarted
+        # controller (killed, respawned) carries on where it was
+        self.flow = CarrierFlow(stops, rospy.get_param("~filled", []), rospy.get_param("~on_the_way", {}))
+        self.saved = None
         self.res = Reservations("pnf_controller")
-        self.state = {}
-        self.release = {}
-        self.empty_pub = {}          # stop -> the empty carrier's trolley held there, or ""
-        # What it knows that the devices do not tell, kept on the parameter server so that a
-        # restarted controller (killed, respawned) carries on where it was.
-        self.filled = set(rospy.get_param("~filled", []))      # trolleys whose carrier holds a workpiece
-        self.on_the_way = dict(rospy.get_param("~on_the_way", {}))  # stop -> trolleys let go towards it
-        self.last_held = dict(rospy.get_param("~last_held", {}))    # stop -> the trolley it held when last looked
-        self.lock = threading.Lock()
-        self.sent_on = 0
-        for s in self.stops:
+        self.state, self.release, self.empty_pub = {}, {}, {}
+        for s in stops:
             rospy.wait_for_service("/%s/block" % s)
             rospy.ServiceProxy("/%s/block" % s, SetBool)(True)
             self.state[s] = Latest("/%s/state" % s, PnfStopState)
-            self.on_the_way.setdefault(s, 0)
             self.release[s] = rospy.ServiceProxy("/%s/release_one" % s, Trigger)
             self.empty_pub[s] = rospy.Publisher("~%s/empty_carrier" % s, String, queue_size=1, latch=True)
-            rospy.Service("~%s/send_on" % s, Trigger, lambda req, s=s: self.send_on(s))
+            rospy.Service("~%s/send_on" % s, SendOn, lambda req, s=s: self.send_on(s, req.trolley))
             # a predecessor killed while it held the stop (letting a carrier go) would keep it held
             # for good: an empty carrier there would never be worked on (seen in the rostest)
             self.res.release(s)
 
     def save(self):
-        with self.lock:
-            rospy.set_param("~filled", sorted(self.filled))
-            rospy.set_param("~on_the_way", dict(self.on_the_way))
-            rospy.set_param("~last_held", dict(self.last_held))
+        now = self.flow.snapshot()
+        if now != self.saved:
+            rospy.set_param("~filled", now[0])
+            rospy.set_param("~on_the_way", now[1])
+            self.saved = now
+        for w in self.flow.warnings:
+            rospy.logwarn("pnf controller: %s", w)
+        del self.flow.warnings[:]
 
-    def send_on(self, stop):
+    def send_on(self, stop, trolley):
         # called by the stop's unloading robot, which holds the stop: its carrier is filled
-        m = self.state[stop].msg
-        with self.lock:
-            if m is not None and m.held_trolley:
-                self.filled.add(m.held_trolley)
-        r = self.release[stop]()
-        if r.success:
-            self.sent_on += 1
-            self.towards_next(stop)
+        if not trolley:
+            return SendOnResponse(False, "send_on at %s: name the trolley" % stop)
+        at = held(self.state[stop].msg)
+        if at != trolley:
+            if self.flow.is_filled(trolley):  # repeated: the first call was done, by this or a killed predecessor
+                return SendOnResponse(True, "%s was already sent on from %s" % (trolley, stop))
+            return SendOnResponse(False, "send_on at %s: %s is not held there (held: %s)" % (stop, trolley, at or "none"))
+        self.flow.fill(trolley)
+        r = self.let_go(stop, trolley)
+        return SendOnResponse(r.success, r.message)
+
+    def let_go(self, stop, trolley):
+        self.flow.leaving(stop, trolley)
         self.save()
-        return TriggerResponse(r.success, r.message)
+        try:
+            r = self.release[stop]()
+        except rospy.ServiceException as e:  # the emulator restarting: the next look tries again
+            r = TriggerResponse(False, "%s/release_one: %s" % (stop, e))
+        if not r.success:
+            self.flow.not_left(stop, trolley)
+        elif self.flow.downstream[stop]:
+            nxt = self.flow.downstream[stop]
+            rospy.loginfo("pnf controller: %s on its way from %s to %s (on the way there: %s)",
+                          trolley, stop, nxt, self.flow.others_on_the_way(nxt))
+        self.save()
+        return r
 
-    def towards_next(self, stop):
-        """A trolley left `stop`: the next stop downstream will get it (the last sends it on
-        to the painting line)."""
-        i = self.stops.index(stop)
-        if i + 1 < len(self.stops):
-            with self.lock:
-                self.on_the_way[self.stops[i + 1]] += 1
-
-    def arrivals(self):
-        for s in self.stops:
-            m = self.state[s].msg
-            held = m.held_trolley if m is not None and m.holding else ""
-            if held and held != self.last_held.get(s):
-                with self.lock:
-                    self.on_the_way[s] = max(0, self.on_the_way[s] - 1)
-            self.last_held[s] = held
-
-    def announce(self):
-        """Tells each stop's unloading robot whether an empty carrier waits there for it."""
-        for s in self.stops:
-            m = self.state[s].msg
-            empty = m.held_trolley if m is not None and self.held(s) and m.held_trolley not in self.filled else ""
-            self.empty_pub[s].publish(String(data=empty))
-
-    def held(self, stop):
-        m = self.state[stop].msg
-        return m is not None and m.holding and not m.releasing
-
-    def try_release(self, stop, why):
+    def try_release(self, stop, trolley, why):
         try:
             with self.res.hold(stop, timeout=0.05):
-                if self.held(stop):
-                    r = self.release[stop]()
-                    if r.success:
-                        self.towards_next(stop)
-                    rospy.loginfo("pnf controller: %s lets %s go (%s): %s", stop, self.state[stop].msg.held_trolley, why, r.message)
+                # the stop may have changed while a robot held it
+                if held(self.state[stop].msg) == trolley:
+                    r = self.let_go(stop, trolley)
+                    rospy.loginfo("pnf controller: %s lets %s go (%s): %s", stop, trolley, why, r.message)
         except RuntimeError:
             pass  # a robot is working at it: next time
 
     def run(self):
         rate = rospy.Rate(5)
-        if self.filled or any(self.on_the_way.values()):
-            rospy.loginfo("pnf controller: carrying on with %d filled carriers, on the way: %s", len(self.filled), self.on_the_way)
+        filled, way = self.flow.snapshot()
+        if filled or any(way.values()):
+            rospy.loginfo("pnf controller: carrying on with %d filled carriers, on the way: %s", len(filled), way)
         while not rospy.is_shutdown():
-            self.arrivals()
-            self.announce()
-            for i, stop in enumerate(self.stops):
-                if not self.held(stop):
-                    continue
-                trolley = self.state[stop].msg.held_trolley
-                with self.lock:
-                    full = trolley in self.filled
-                if full:
-                    self.try_release(stop, "filled: on to the painting line")
-                elif i + 1 < len(self.stops):
-                    nxt = self.stops[i + 1]
-                    m = self.state[nxt].msg
-                    # only when the next stop has none, none is on its way there, and it is
-                    # not still letting one go: two in a row would reach its beam together
-                    if not self.held(nxt) and self.on_the_way[nxt] == 0 and m is not None and not m.releasing and not m.insert_pending:
-                        self.try_release(stop, "empty: on to %s, which has none" % nxt)
+            looks = {s: m.msg for s, m in self.state.items()}   # one look at every stop
+            for s, t in self.flow.empty_carriers(looks).items():
+                self.empty_pub[s].publish(String(data=t))
+            for stop, trolley, why in self.flow.decide(looks):
+                self.try_release(stop, trolley, why)
             self.save()
             rate.sleep()
 

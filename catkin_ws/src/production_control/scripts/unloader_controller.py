@@ -9,9 +9,8 @@ import rospy
 from emulator_msgs.msg import PnfStopState
 from geometry_msgs.msg import PoseStamped
 from production_control.msg import Load
-from production_control.srv import Fetch, JobDone
+from production_control.srv import Fetch, JobDone, SendOn
 from std_msgs.msg import Bool, String
-from std_srvs.srv import Trigger
 
 from production_control.plant import Arm, Peer, Latest, Reservations, find, pose_matrix, stations, yaw_matrix
 
@@ -29,7 +28,7 @@ class Unloader:
         self.stop = Latest("/%s/state" % self.cfg["stop"], PnfStopState)
         self.presence = Latest("/%s/presence" % self.cfg["sensor"], Bool)
         self.empty = Latest("/pnf_controller/%s/empty_carrier" % self.cfg["stop"], String)
-        self.send_on = Peer("/pnf_controller/%s/send_on" % self.cfg["stop"], Trigger)
+        self.send_on = Peer("/pnf_controller/%s/send_on" % self.cfg["stop"], SendOn)
         self.job_done = Peer("/order_manager/job_done", JobDone)
         self.dismiss = Peer("/dispatcher/dismiss", Fetch)
         self.res = Reservations(self.cfg["robot"])
@@ -54,7 +53,7 @@ class Unloader:
                     at = (self.base_inv @ agv_world @ pose_matrix(slot))[:3, 3]
                     hook = np.array(self.cfg["hook_base"]) + [0, 0, HANG_ABOVE]
                     got = self.arm.pick_place(at + [0, 0, GRASP_ABOVE], hook, approach=0.15)
-                    r = self.send_on()
+                    r = self.send_on(trolley=carrier)
                     if not r.success:
                         rospy.logwarn("%s: send on refused: %s", self.station, r.message)
                 finally:
