@@ -219,7 +219,7 @@ devices:
     carrier_offset: [0, 0, -0.5]
     hooks:
     - [-0.06, 0.025, -0.3]
-    hook_pin_length: 0.06
+    hook_pin_length: 0.12
 - type: pnf_presence_sensor
   name: pnf_sensor_2
   params: {chain: pnf, at: 17.392, length: 0.6}

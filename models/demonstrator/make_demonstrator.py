@@ -29,6 +29,9 @@ TURNTABLE_Z = 0.5         # top of the turntable; box floors 1 cm above
 TRACK_Z = 1.6             # the overhead PnF track: hooks at 0.8 m, in the unloaders' reach
 CARRIER_DROP = 0.5        # carrier below its trolley
 HOOK_DROP = 0.3           # hooks below the carrier's centre
+HOOK_PIN = 0.12           # the hook pin out of the carrier's face, towards the unloading robots
+HANG_OUT = 0.085          # where a workpiece is hung on it: the robot's wrist (3.2 cm radius) and
+                          # the workpiece (the bent tube reaches 7.4 cm from its origin) clear the face
 AGV_PLATE_Z = 0.31        # the AGVs' top plates (0.01 clearance + 0.3 body)
 
 CELLS = [  # the CNC cells, at the far left: cell name, y
@@ -154,7 +157,7 @@ def build():
         "track": {"corner_radius": radius, "segments": [{"name": "loop", "closed": True, "points": loop}]},
         "trolleys": trolleys,
         "carrier": [{"box": [0.4, 0.05, 0.6]}], "carrier_offset": [0, 0, -CARRIER_DROP],
-        "hooks": [[hook_along, 0.025, -HOOK_DROP]], "hook_pin_length": 0.06}})
+        "hooks": [[hook_along, 0.025, -HOOK_DROP]], "hook_pin_length": HOOK_PIN}})
     for n, y in sorted(UNLOADERS, key=lambda u: u[1]):  # in the direction of flow (+y)
         stop_s = round(first_leg_s(y), 3)
         stations["pnf"]["stops_in_flow_order"].append("pnf_stop_%s" % n)
@@ -174,7 +177,7 @@ def build():
         side = 1 if y > 0 else -1
         agv_y = ry + side * 0.6
         regions.append(region(task, rx, agv_y, 0.0, "task"))
-        hook = (TRACK_X - 0.025 - 0.03, hook_y, TRACK_Z - CARRIER_DROP - HOOK_DROP)  # the pin's middle
+        hook = (TRACK_X - 0.025 - HANG_OUT, hook_y, TRACK_Z - CARRIER_DROP - HOOK_DROP)  # on the pin, off the face
         slots = [to_base((rx, ry), PI, (rx + dx, agv_y, AGV_PLATE_Z)) for dx in (-0.12, 0.12)]
         stations["unloaders"].append({"name": "unload_%s" % n, "robot": robot_name, "robot_base": xyz(rx, ry, PEDESTAL, PI), "task_area": task,
                                       "stop": "pnf_stop_%s" % n, "sensor": "pnf_sensor_%s" % n,

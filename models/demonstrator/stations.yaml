@@ -30,7 +30,7 @@ unloaders:
   task_area: task_unload_2
   stop: pnf_stop_2
   sensor: pnf_sensor_2
-  hook_base: [-0.545, -0.0, 0.3]
+  hook_base: [-0.49, -0.0, 0.3]
   agv_slots_base:
   - [0.12, 0.6, -0.19]
   - [-0.12, 0.6, -0.19]
@@ -40,7 +40,7 @@ unloaders:
   task_area: task_unload_1
   stop: pnf_stop_1
   sensor: pnf_sensor_1
-  hook_base: [-0.545, -0.0, 0.3]
+  hook_base: [-0.49, -0.0, 0.3]
   agv_slots_base:
   - [0.12, -0.6, -0.19]
   - [-0.12, -0.6, -0.19]

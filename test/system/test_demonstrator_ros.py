@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The demonstrator through ROS: the short order list runs to completion; every workpiece
-machined ends frozen onto a carrier (its hook), none is lost or made twice; no AGV's bumper was
+machined ends frozen onto a carrier (its hook), one per carrier, none is lost or made twice; no AGV's bumper was
 ever pressed; every controller ran as a node of its own (a process of its own); and the PnF
 controller, killed mid-run (SIGKILL) and respawned by roslaunch, carries on: the run still
 completes."""
@@ -67,6 +67,9 @@ class Demonstrator(unittest.TestCase):
                 last_frozen.pop(f["workpiece"], None)
         for w in made:  # on a carrier: its hook's pin, or the carrier itself
             self.assertIn("/carrier", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
+        # one workpiece per carrier (each has one hook): pnf/<trolley>/carrier[/hook_N]
+        carriers = [last_frozen[w].split("/")[1] for w in made]
+        self.assertEqual(len(set(carriers)), len(made), "two workpieces on one carrier: %s" % sorted(last_frozen.items()))
         self.assertEqual([f for d, e, f in ev if e == "destroyed"], [], "a workpiece was lost")
         bumps = [(d, f) for d, e, f in ev if e == "bumper" and f.get("value")]
         self.assertEqual(bumps, [], "an AGV collided")

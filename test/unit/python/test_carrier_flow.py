@@ -90,9 +90,18 @@ def test_a_trolley_that_passed_its_stop_unheld_is_dropped_and_said():
 
 def test_a_refused_release_leaves_the_trolley_where_it_is():
     f = flow()
-    f.leaving(UP, "t4")
-    f.not_left(UP, "t4")
+    f.not_left(UP, "t4", f.leaving(UP, "t4"))
     assert f.others_on_the_way(DOWN) == []
+
+
+def test_a_release_refused_because_it_was_already_made_keeps_the_trolley_on_its_way():
+    # the robot's send_on let t2 go; the controller's own release of t2, decided from a look
+    # before that, is refused (beam out): t2 is on its way all the same
+    f = flow()
+    assert f.leaving(UP, "t2")
+    f.not_left(UP, "t2", f.leaving(UP, "t2"))
+    assert f.others_on_the_way(DOWN) == ["t2"]
+    assert f.decide({UP: holding("t3"), DOWN: FREE}) == []
 
 
 def test_a_restarted_controller_carries_on_from_its_snapshot():

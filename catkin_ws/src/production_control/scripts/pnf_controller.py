@@ -63,15 +63,20 @@ class PnfController:
         return SendOnResponse(r.success, r.message)
 
     def let_go(self, stop, trolley):
-        self.flow.leaving(stop, trolley)
+        """Called holding the stop (its reservation): the state the stop publishes shows the
+        release before this returns, so whoever reserves the stop next sees a fresh state
+        (an unloader that saw the old one hung a workpiece on the carrier behind)."""
+        added = self.flow.leaving(stop, trolley)
         self.save()
         try:
             r = self.release[stop]()
         except rospy.ServiceException as e:  # the emulator restarting: the next look tries again
             r = TriggerResponse(False, "%s/release_one: %s" % (stop, e))
         if not r.success:
-            self.flow.not_left(stop, trolley)
-        elif self.flow.downstream[stop]:
+            self.flow.not_left(stop, trolley, added)
+        elif self.state[stop].wait(lambda m: m.releasing or m.held_trolley != trolley, timeout=2.0) is None:
+            rospy.logwarn("pnf controller: %s let %s go but its state does not show it", stop, trolley)
+        if r.success and self.flow.downstream[stop]:
             nxt = self.flow.downstream[stop]
             rospy.loginfo("pnf controller: %s on its way from %s to %s (on the way there: %s)",
                           trolley, stop, nxt, self.flow.others_on_the_way(nxt))

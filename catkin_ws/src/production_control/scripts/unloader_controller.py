@@ -16,6 +16,7 @@ from production_control.plant import Arm, Peer, Latest, Reservations, find, pose
 
 GRASP_ABOVE = 0.025  # as the loading robot grasps: fingertips 1 cm above the AGV's plate
 HANG_ABOVE = 0.025   # the workpiece's origin on the hook pin's axis: let go, it touches it whatever its shape
+SETTLE = 0.2         # s after the stop is reserved before its state is trusted
 
 
 class Unloader:
@@ -44,7 +45,11 @@ class Unloader:
                     # then the stop reserved, and the carrier still the same one
                     carrier = self.empty.wait(lambda m: m.data != "").data
                     self.res.reserve(self.cfg["stop"])
-                    if self.empty.msg.data == carrier and self.stop.msg.holding and self.stop.msg.held_trolley == carrier \
+                    # the PnF controller gives the stop up once its state shows what it did with
+                    # it; that state reaches this node a moment later than the controller
+                    rospy.sleep(SETTLE)
+                    stop = self.stop.msg
+                    if self.empty.msg.data == carrier and stop.holding and not stop.releasing and stop.held_trolley == carrier \
                             and self.presence.wait(lambda p: p.data, timeout=2.0):
                         break
                     self.res.release(self.cfg["stop"])
@@ -54,8 +59,8 @@ class Unloader:
                     hook = np.array(self.cfg["hook_base"]) + [0, 0, HANG_ABOVE]
                     got = self.arm.pick_place(at + [0, 0, GRASP_ABOVE], hook, approach=0.15)
                     r = self.send_on(trolley=carrier)
-                    if not r.success:
-                        rospy.logwarn("%s: send on refused: %s", self.station, r.message)
+                    if not r.success:  # the PnF controller does not know this carrier is filled
+                        rospy.logerr("%s: send on refused: %s", self.station, r.message)
                 finally:
                     self.res.release(self.cfg["stop"])
                 self.job_done(order_id=oid, workpiece=got, carrier_stop="%s (%s)" % (self.cfg["stop"], carrier))

@@ -54,19 +54,22 @@ class CarrierFlow:
     def leaving(self, stop, trolley):
         """Before the release of `trolley` at `stop`: counted on its way to the next stop before
         the release, so a controller killed in between leaves it counted while still held
-        (which only holds other trolleys back a while) rather than on its way uncounted."""
+        (which only holds other trolleys back a while) rather than on its way uncounted.
+        Returns whether this added it (pass that to not_left)."""
         self.seen_at(stop, trolley)
         nxt = self.downstream[stop]
-        if nxt:
-            with self.lock:
-                if trolley not in self.on_the_way[nxt]:
-                    self.on_the_way[nxt].append(trolley)
+        with self.lock:
+            if not nxt or trolley in self.on_the_way[nxt]:
+                return False
+            self.on_the_way[nxt].append(trolley)
+            return True
 
-    def not_left(self, stop, trolley):
-        """The release was refused: the trolley is still at `stop`."""
+    def not_left(self, stop, trolley, added):
+        """The release was refused. Only what leaving() added is taken back: refused because
+        the trolley was already let go (by the other caller), it is on its way all the same."""
         nxt = self.downstream[stop]
         with self.lock:
-            if nxt and trolley in self.on_the_way[nxt]:
+            if added and trolley in self.on_the_way[nxt]:
                 self.on_the_way[nxt].remove(trolley)
 
     def empty_carriers(self, looks):

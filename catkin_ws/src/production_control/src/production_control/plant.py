@@ -139,29 +139,57 @@ class Reservations:
 
 
 # --- robots -------------------------------------------------------------------------------------
+class ActionCall:
+    """Sends an action goal and waits for its result. Not actionlib's SimpleActionClient: it
+    tracks one goal handle in a field assigned after send_goal returns, so a transition that
+    comes first (a goal refused at once) is dropped with "Got a transition callback on a goal
+    handle that we're not tracking", and a dropped DONE left wait_for_result waiting for good."""
+
+    def __init__(self, name, action_cls):
+        import actionlib
+        self.name = name
+        self.client = actionlib.ActionClient(name, action_cls)
+
+    def wait_for_server(self, timeout):
+        return self.client.wait_for_server(rospy.Duration(timeout))
+
+    def __call__(self, goal):
+        from actionlib import CommState
+        done = threading.Event()
+
+        def on_transition(gh):
+            if gh.get_comm_state() == CommState.DONE:
+                done.set()
+
+        gh = self.client.send_goal(goal, transition_cb=on_transition)
+        while not done.wait(0.5):
+            if rospy.is_shutdown():
+                return None
+            if gh.get_comm_state() == CommState.DONE:   # the handle itself, in case
+                break
+        return gh.get_result()
+
+
 class Arm:
     """A robot as a production controller uses it: pick-and-place and moves, through motion
     control's actions; the gripper's services belong to motion control's pick_place."""
 
     def __init__(self, name):
-        import actionlib
         from motion_control.msg import MoveAction, PickPlaceAction
         self.name = name
         self.base = name + "/base_link"
-        self.pick_place_client = actionlib.SimpleActionClient("/%s/pick_place" % name, PickPlaceAction)
-        self.move_client = actionlib.SimpleActionClient("/%s/move" % name, MoveAction)
-        if not self.pick_place_client.wait_for_server(rospy.Duration(120)):
+        self.pick_place_call = ActionCall("/%s/pick_place" % name, PickPlaceAction)
+        self.move_call = ActionCall("/%s/move" % name, MoveAction)
+        if not self.pick_place_call.wait_for_server(120):
             raise RuntimeError("no motion control for %s" % name)
-        self.move_client.wait_for_server(rospy.Duration(30))
+        self.move_call.wait_for_server(30)
 
     def pick_place(self, pick_xyz, place_xyz, approach=0.12, speed=0.3):
         from motion_control.msg import PickPlaceGoal
         goal = PickPlaceGoal(pick=tool_down(self.base, pick_xyz), place=tool_down(self.base, place_xyz),
                              approach_height=approach, speed=speed)
         for attempt in range(3):
-            self.pick_place_client.send_goal(goal)
-            self.pick_place_client.wait_for_result()
-            r = self.pick_place_client.get_result()
+            r = self.pick_place_call(goal)
             if r is not None and r.success:
                 return r.workpiece
             why = r.message if r else "no result"
@@ -177,8 +205,7 @@ class Arm:
 
     def home(self, speed=0.5):
         from motion_control.msg import MoveGoal
-        self.move_client.send_goal(MoveGoal(mode="joint", joints=[0, -1.5708, 1.5708, -1.5708, -1.5708, 0], speed=speed))
-        self.move_client.wait_for_result()
+        self.move_call(MoveGoal(mode="joint", joints=[0, -1.5708, 1.5708, -1.5708, -1.5708, 0], speed=speed))
 
 
 class Latest:
