@@ -11,6 +11,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 MOVABLE = ("revolute", "prismatic", "continuous")
+_EYE3 = np.eye(3)
 
 
 def rpy_matrix(roll, pitch, yaw):
@@ -91,6 +92,9 @@ class Chain:
         self.lower = np.array([j.lower for j in joints])
         self.upper = np.array([j.upper for j in joints])
         self.velocity = np.array([j.velocity for j in joints])
+        # Rodrigues' fixed parts per joint, a a^T and [a]x: built once, not every cycle
+        self._outer = np.array([np.outer(a, a) for a in self.axes])
+        self._cross = np.array([[[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]] for a in self.axes])
 
     @classmethod
     def from_urdf(cls, text, base_link="base_link", tool_link="tcp"):
@@ -120,16 +124,13 @@ class Chain:
         r = qi.shape[0]
         m = np.zeros((r, 4, 4))
         m[:, 3, 3] = 1.0
-        a = self.axes[i]
         if self.revolute[i]:
             # Rodrigues: R = I cos + (1 - cos) a a^T + sin [a]x
-            c, s = np.cos(qi), np.sin(qi)
-            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-            m[:, :3, :3] = (c[:, None, None] * np.eye(3) + (1 - c)[:, None, None] * np.outer(a, a)
-                            + s[:, None, None] * k)
+            c, s = np.cos(qi)[:, None, None], np.sin(qi)[:, None, None]
+            m[:, :3, :3] = c * _EYE3 + (1 - c) * self._outer[i] + s * self._cross[i]
         else:
-            m[:, :3, :3] = np.eye(3)
-            m[:, :3, 3] = qi[:, None] * a
+            m[:, :3, :3] = _EYE3
+            m[:, :3, 3] = qi[:, None] * self.axes[i]
         return m
 
     def frames(self, q):

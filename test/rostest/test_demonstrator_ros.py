@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The demonstrator through ROS: the short order list runs to completion; every workpiece
-machined ends frozen onto a carrier (its hook), one per carrier, none is lost or made twice; no AGV's bumper was
+machined ends frozen onto a carrier's hook, one per carrier, none is lost or made twice; no AGV's bumper was
 ever pressed; every controller ran as a node of its own (a process of its own); and the PnF
 controller, killed mid-run (SIGKILL) and respawned by roslaunch, carries on: the run still
 completes."""
@@ -65,8 +65,8 @@ class Demonstrator(unittest.TestCase):
                 last_frozen[f["workpiece"]] = f["onto"]
             if d == "workpieces" and e == "unfrozen":
                 last_frozen.pop(f["workpiece"], None)
-        for w in made:  # on a carrier: its hook's pin, or the carrier itself
-            self.assertIn("/carrier", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
+        for w in made:  # on a carrier's hook pin: pnf/<trolley>/carrier/hook_N
+            self.assertIn("/carrier/hook_", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
         # one workpiece per carrier (each has one hook): pnf/<trolley>/carrier[/hook_N]
         carriers = [last_frozen[w].split("/")[1] for w in made]
         self.assertEqual(len(set(carriers)), len(made), "two workpieces on one carrier: %s" % sorted(last_frozen.items()))

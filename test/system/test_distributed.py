@@ -1,5 +1,4 @@
-"""BY HAND, NOT IN CI (see test/README.md): about one run in six stalls at 4 of 6 workpieces.
-The demonstrator deployed on two hosts in the ROS sense: the emulator (and the master) in one
+"""The demonstrator deployed on two hosts in the ROS sense: the emulator (and the master) in one
 network namespace, every controller in another, joined by a veth pair on loopback addresses
 (127.77.0.1 and 127.77.0.2, nothing leaves the machine). The production control, the motion
 control's UDP to the robots and the AGV navigation all cross the link, and the short order list
