@@ -316,7 +316,13 @@ class MotionControllerNode:
         self.cycles = self.late = self.missed = 0
         self.cycle_time_max = self.cycle_time_sum = 0.0
         self.stats_pub = rospy.Publisher("~stats", String, queue_size=1)
+        # actionlib gives every action server a status timer of its own; on sim time each of
+        # them wakes at every /clock (eight of them took a sixth of this process's CPU in free
+        # mode). One thread on the wall clock publishes all the servers' status instead.
+        self.status_rate = float(rospy.get_param("~actionlib_status_frequency", 5.0))
+        rospy.set_param("~actionlib_status_frequency", 0.0)
         self.servers = [RobotServers(self, arm, bases[arm.name]) for arm in arms]
+        threading.Thread(target=self.publish_action_status, name="action_status", daemon=True).start()
         rospy.loginfo("motion controller: %d robots at %.0f Hz: %s", len(arms), self.rate,
                       ", ".join(a.name for a in arms))
 
@@ -342,6 +348,15 @@ class MotionControllerNode:
             raise RuntimeError("%s: 'udp_port' is required" % name)
         link = UdpRobot(spec.get("udp_host", "127.0.0.1"), spec["udp_port"], chain.n)
         return Arm(name, chain, link), base
+
+    def publish_action_status(self):
+        if self.status_rate <= 0:
+            return
+        servers = [srv.action_server for r in self.servers for srv in (r.move_server, r.pick_server)]
+        while not rospy.is_shutdown():
+            time.sleep(1.0 / self.status_rate)
+            for server in servers:
+                server.publish_status_async(None)
 
     def tf_buffer(self):
         """/tf is listened to from the first goal given in a frame other than the arm's base: the

@@ -13,6 +13,7 @@ in between moves the wake-up past t, possibly past the frame the emulator stoppe
 client: both would wait for each other (until the emulator drops the client).
 """
 import time
+import warnings
 
 import rospy
 
@@ -26,7 +27,11 @@ class LockstepClient:
         self.active = False
         self.pub = None
         if rospy.get_param("/use_sim_time", False):
-            self.pub = rospy.Publisher("/lockstep", LockstepAck, queue_size=20, tcp_nodelay=True)
+            # published synchronously (no queue_size): a queued ack waits for rospy's writer
+            # thread to get the interpreter, and the emulator waits for the ack
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # rospy's advice to give a queue_size
+                self.pub = rospy.Publisher("/lockstep", LockstepAck, tcp_nodelay=True)
 
     def cycle_done(self, next_cycle=None):
         if self.pub is None:
