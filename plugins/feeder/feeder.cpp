@@ -19,11 +19,10 @@ namespace {
 using namespace emu;
 using namespace emu::feeder;
 
-ConfigError bad(const Params& p, const std::string& key, const std::string& why) { return p.error(key, key + ": " + why); }
 
 double positive(const Params& p, const std::string& key) {
   const double v = p.get_double(key);
-  if (!(v > 0)) throw bad(p, key, "must be positive");
+  if (!(v > 0)) throw p.invalid(key, "must be positive");
   return v;
 }
 
@@ -34,13 +33,13 @@ class Feeder final : public Device {
     const Params& p = ctx.params();
     const double length = positive(p, "length"), width = positive(p, "width"), thick = positive(p, "thickness");
     Vec3 dir = p.get_vec3("direction");
-    if (!(dir.norm() > 1e-9)) throw bad(p, "direction", "must not be zero");
+    if (!(dir.norm() > 1e-9)) throw p.invalid("direction", "must not be zero");
     vib_.direction = dir.normalized();
     vib_.amplitude = p.get_double("amplitude");
-    if (!(vib_.amplitude >= 0)) throw bad(p, "amplitude", "must be 0 or more");
-    if (!parse_pattern(p.get_string("pattern"), vib_.pattern)) throw bad(p, "pattern", "'" + p.get_string("pattern") + "' is not triangle or sine");
+    if (!(vib_.amplitude >= 0)) throw p.invalid("amplitude", "must be 0 or more");
+    if (!parse_pattern(p.get_string("pattern"), vib_.pattern)) throw p.invalid("pattern", "'" + p.get_string("pattern") + "' is not triangle or sine");
     vib_.frequency = p.get_double("frequency");
-    if (!(vib_.frequency >= 0)) throw bad(p, "frequency", "must be 0 (half the frame rate) or positive");
+    if (!(vib_.frequency >= 0)) throw p.invalid("frequency", "must be 0 (half the frame rate) or positive");
     start_after_ = p.get_double("start_after");
     enabled_ = p.get_bool("enabled");
 
@@ -171,7 +170,7 @@ class Barrier final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     const Vec3 size = p.get_vec3("size");
-    if ((size.array() <= 0).any()) throw bad(p, "size", "every side must be positive");
+    if ((size.array() <= 0).any()) throw p.invalid("size", "every side must be positive");
     travel_ = positive(p, "travel");
     speed_ = positive(p, "speed");
     inserted_ = p.get_bool("inserted");

@@ -35,11 +35,11 @@ class PlantCamera final : public Device {
     spec.ortho_width = p.get_double("ortho_width");
     spec.width = int(std::min<long>(p.get_int("width"), 1 << 15));
     spec.height = int(std::min<long>(p.get_int("height"), 1 << 15));
-    if (p.get_int("width") < 1) throw p.error("width", "parameter 'width': must be at least 1, not " + std::to_string(p.get_int("width")));
-    if (p.get_int("height") < 1) throw p.error("height", "parameter 'height': must be at least 1, not " + std::to_string(p.get_int("height")));
+    if (p.get_int("width") < 1) throw p.invalid("width", "must be at least 1, not " + std::to_string(p.get_int("width")));
+    if (p.get_int("height") < 1) throw p.invalid("height", "must be at least 1, not " + std::to_string(p.get_int("height")));
     const std::string& projection = p.get_string("projection");
     if (projection != "perspective" && projection != "orthographic")
-      throw p.error("projection", "parameter 'projection': must be perspective or orthographic, not '" + projection + "'");
+      throw p.invalid("projection", "must be perspective or orthographic, not '" + projection + "'");
     spec.orthographic = projection == "orthographic";
     try {
       camera_.emplace(spec);
@@ -51,23 +51,23 @@ class PlantCamera final : public Device {
     }
     interval_ = p.get_double("interval");
     if (!(interval_ > 0) || !std::isfinite(interval_))
-      throw p.error("interval", "parameter 'interval': must be positive (s of sim time)");
+      throw p.invalid("interval", "must be positive (s of sim time)");
     light_.max_distance = p.get_double("max_distance");
-    if (!(light_.max_distance > 0)) throw p.error("max_distance", "parameter 'max_distance': must be positive");
+    if (!(light_.max_distance > 0)) throw p.invalid("max_distance", "must be positive");
     const Vec3 sun = p.get_vec3("sun");
-    if (!(sun.norm() > 0) || !sun.allFinite()) throw p.error("sun", "parameter 'sun': must be a non-zero direction");
+    if (!(sun.norm() > 0) || !sun.allFinite()) throw p.invalid("sun", "must be a non-zero direction");
     light_.sun = sun.normalized();
     light_.ambient = p.get_double("ambient");
-    if (!(light_.ambient >= 0 && light_.ambient <= 1)) throw p.error("ambient", "parameter 'ambient': must be 0 to 1");
+    if (!(light_.ambient >= 0 && light_.ambient <= 1)) throw p.invalid("ambient", "must be 0 to 1");
     light_.supersample = int(p.get_int("supersample"));
     if (light_.supersample < 1 || light_.supersample > 4)
-      throw p.error("supersample", "parameter 'supersample': must be 1 (off) to 4");
+      throw p.invalid("supersample", "must be 1 (off) to 4");
     out_dir_ = p.get_string("out_dir");
     if (out_dir_.empty() && !ctx.out_dir().empty()) out_dir_ = ctx.out_dir() + "/pictures";
-    if (out_dir_.empty()) throw p.error("out_dir", "parameter 'out_dir': no folder for the pictures (give out_dir, or run with --out)");
+    if (out_dir_.empty()) throw p.invalid("out_dir", "no folder for the pictures (give out_dir, or run with --out)");
     std::error_code ec;
     std::filesystem::create_directories(out_dir_, ec);
-    if (ec) throw p.error("out_dir", "parameter 'out_dir': cannot create '" + out_dir_ + "': " + ec.message());
+    if (ec) throw p.invalid("out_dir", "cannot create '" + out_dir_ + "': " + ec.message());
     // Device names may hold slashes; a file name may not.
     for (char c : ctx.name()) file_stem_ += (c == '/' ? '_' : c);
     if (ros::NodeHandle* nh = ctx.ros()) {

@@ -29,7 +29,7 @@ class PresenceSensor final : public Device {
     s.pose = parent ? w.world_pose(parent->id).inverse() * ctx.pose() : ctx.pose();
     s.sensor = true;
     const Vec3 size = p.get_vec3("size");
-    if ((size.array() <= 0).any()) throw p.error("size", "size must be positive");
+    if ((size.array() <= 0).any()) throw p.invalid("size", "every side must be positive");
     s.shapes.push_back(Shape::box(size));
     s.tags["device"] = ctx.name();
     volume_ = w.add(s);

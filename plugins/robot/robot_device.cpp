@@ -36,7 +36,6 @@ std::string read_file(const std::string& path) {
 }
 
 // A configuration error that names the parameter as well as the scene line and device.
-ConfigError bad(const Params& p, const std::string& key, const std::string& why) { return p.error(key, key + ": " + why); }
 
 class Robot final : public Device {
  public:
@@ -46,28 +45,28 @@ class Robot final : public Device {
     load_arm(p);
     const double accel = p.get_double("acceleration");
     const double watchdog = p.get_double("watchdog_timeout");
-    if (!(accel > 0)) throw bad(p, "acceleration", "must be positive");
-    if (!(watchdog > 0)) throw bad(p, "watchdog_timeout", "must be positive");
+    if (!(accel > 0)) throw p.invalid("acceleration", "must be positive");
+    if (!(watchdog > 0)) throw p.invalid("watchdog_timeout", "must be positive");
     try {
       controller_ = std::make_unique<LowLevelController>(arm_, accel, p.get_list("initial"), watchdog);
     } catch (const std::invalid_argument& e) {
-      throw bad(p, "initial", e.what());
+      throw p.invalid("initial", e.what());
     }
     tool_ = arm_.link_index(p.get_string("tool_link"));
-    if (tool_ < 0) throw bad(p, "tool_link", "no link '" + p.get_string("tool_link") + "' in " + urdf_path_);
+    if (tool_ < 0) throw p.invalid("tool_link", "no link '" + p.get_string("tool_link") + "' in " + urdf_path_);
     grasp_size_ = p.get_vec3("grasp_size");
     grasp_offset_ = p.get_vec3("grasp_offset");
-    if ((grasp_size_.array() <= 0).any()) throw bad(p, "grasp_size", "every side must be positive");
+    if ((grasp_size_.array() <= 0).any()) throw p.invalid("grasp_size", "every side must be positive");
     for (const auto& n : p.get_strings("ignore_collisions")) ignored_.insert(n);
     control_rate_ = p.get_double("control_rate");
-    if (!(control_rate_ > 0)) throw bad(p, "control_rate", "must be positive");
+    if (!(control_rate_ > 0)) throw p.invalid("control_rate", "must be positive");
     add_links(ctx);
     if (const long port = p.get_int("udp_port"); port > 0) {
-      if (port > 65535) throw bad(p, "udp_port", "must be 1..65535");
+      if (port > 65535) throw p.invalid("udp_port", "must be 1..65535");
       try {
         udp_.bind(p.get_string("udp_address"), int(port));
       } catch (const std::runtime_error& e) {
-        throw bad(p, "udp_port", e.what());
+        throw p.invalid("udp_port", e.what());
       }
     }
     if (ros::NodeHandle* nh = ctx.ros()) advertise(*nh);
@@ -144,15 +143,15 @@ class Robot final : public Device {
     fs::path path = p.get_string("urdf");
     if (path.is_relative()) path = fs::path(ctx_->where().file).parent_path() / path;
     urdf_path_ = path.string();
-    if (!fs::is_regular_file(path)) throw bad(p, "urdf", "no such file: " + urdf_path_);
+    if (!fs::is_regular_file(path)) throw p.invalid("urdf", "no such file: " + urdf_path_);
     urdf_text_ = read_file(urdf_path_);
     try {
       arm_ = ArmModel::from_urdf(urdf_text_, urdf_path_);
     } catch (const ConfigError& e) {
-      throw bad(p, "urdf", e.what());
+      throw p.invalid("urdf", e.what());
     }
     if (arm_.dof() == 0 || arm_.dof() > size_t(udp::kMaxJoints))
-      throw bad(p, "urdf", urdf_path_ + " has " + std::to_string(arm_.dof()) + " movable joints (1 to 8 supported)");
+      throw p.invalid("urdf", urdf_path_ + " has " + std::to_string(arm_.dof()) + " movable joints (1 to 8 supported)");
   }
 
   // The root link is a static entity at the device's pose; every other link a kinematic child

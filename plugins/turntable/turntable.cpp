@@ -20,7 +20,7 @@ class Turntable final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     speed_ = p.get_double("speed");
-    if (!(speed_ > 0)) throw p.error("speed", "speed must be positive");
+    if (!(speed_ > 0)) throw p.invalid("speed", "must be positive");
     const Vec3 inner = p.get_vec3("box_size");
     const double wall = p.get_double("wall");
     const double r = p.get_double("radius");

@@ -18,7 +18,7 @@ class Consumer final : public Device {
   void configure(DeviceContext& ctx) override {
     ctx_ = &ctx;
     const Vec3 size = ctx.params().get_vec3("size");
-    if ((size.array() <= 0).any()) throw ctx.params().error("size", "size must be positive");
+    if ((size.array() <= 0).any()) throw ctx.params().invalid("size", "every side must be positive");
     EntitySpec s;
     s.name = ctx.name();
     s.pose = ctx.pose();

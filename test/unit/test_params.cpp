@@ -56,3 +56,10 @@ TEST(Params, ErrorsNameTheKey) {
   EXPECT_EQ(error_of("{port: 1, enabled: maybe}"), "scene.yaml:1: device 'dev': parameter 'enabled': expected bool");
   EXPECT_EQ(error_of("[1, 2]"), "scene.yaml:7: device 'dev': params must be a map of key: value");
 }
+
+TEST(Params, ADeviceRefusingAValueReadsLikeTheValidation) {
+  Params p = Params::validate(kSpecs, YAML::Load("{port: 70000,\n speed: -1}"), kWhere, "dev");
+  EXPECT_STREQ(p.invalid("speed", "must be positive").what(), "scene.yaml:2: device 'dev': parameter 'speed': must be positive");
+  // a default points at the device's line
+  EXPECT_STREQ(p.invalid("count", "must be even").what(), "scene.yaml:7: device 'dev': parameter 'count': must be even");
+}

@@ -63,6 +63,11 @@ class Params {
   ConfigError error(const std::string& key, const std::string& why) const {
     return ConfigError(where(key).str() + ": device '" + device_ + "': " + why);
   }
+  // The same for a value of `key` that a device refuses: "... parameter 'key': why", as the
+  // validation's own errors read.
+  ConfigError invalid(const std::string& key, const std::string& why) const {
+    return error(key, "parameter '" + key + "': " + why);
+  }
 
  private:
   std::map<std::string, ParamValue> values_;
