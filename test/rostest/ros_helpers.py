@@ -46,12 +46,21 @@ def wait_events(collector, pred, timeout=30.0):
     return collector.wait_for(view, timeout)
 
 
-def world_pose(buffer, frame, timeout=10.0):
-    """(xyz, quat xyzw) of `frame` in world, from tf."""
+def world_pose(buffer, frame, timeout=10.0, until=None):
+    """(xyz, quat xyzw) of `frame` in world, from tf; with `until(xyz)`, the first that meets it
+    within the timeout (else the last). A workpiece frozen onto a box is re-parented on
+    /tf_static, which can arrive after the event that says so: until then tf still has it on its
+    pool body, which has gone back to the pool."""
+    import time
     import rospy
-    t = buffer.lookup_transform("world", frame, rospy.Time(0), rospy.Duration(timeout))
-    tr, q = t.transform.translation, t.transform.rotation
-    return (tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w)
+    end = time.time() + timeout
+    while True:
+        t = buffer.lookup_transform("world", frame, rospy.Time(0), rospy.Duration(max(0.1, end - time.time())))
+        tr, q = t.transform.translation, t.transform.rotation
+        xyz = (tr.x, tr.y, tr.z)
+        if until is None or until(xyz) or time.time() > end:
+            return xyz, (q.x, q.y, q.z, q.w)
+        time.sleep(0.05)
 
 
 def angle_between(q1, q2):

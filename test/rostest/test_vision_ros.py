@@ -34,15 +34,17 @@ class Vision(unittest.TestCase):
         self.assertTrue(res.success, res.message)
         self.assertEqual([w.id for w in res.workpieces], [self.ids["in_view"]])
         seen = res.workpieces[0]
-        xyz, _ = world_pose(self.tf, "workpiece_%d" % self.ids["in_view"])
         p = seen.pose.position
+        xyz, _ = world_pose(self.tf, "workpiece_%d" % self.ids["in_view"], timeout=5.0,
+                            until=lambda w: math.dist((p.x, p.y, p.z), w) < 0.001)
         self.assertLess(math.dist((p.x, p.y, p.z), xyz), 0.001)
         self.assertGreater(seen.visible_fraction, 0.5)
         # the hidden one is really under the cover, and the other really beside the box
-        hidden, _ = world_pose(self.tf, "workpiece_%d" % self.ids["under_cover"])
+        hidden, _ = world_pose(self.tf, "workpiece_%d" % self.ids["under_cover"], timeout=5.0,
+                               until=lambda w: math.dist(w[:2], (0.12, 0.0)) < 0.07 and w[2] < 0.05)
         self.assertLess(math.dist(hidden[:2], (0.12, 0.0)), 0.07)
         self.assertLess(hidden[2], 0.05)
-        beside, _ = world_pose(self.tf, "workpiece_%d" % self.ids["beside"])
+        beside, _ = world_pose(self.tf, "workpiece_%d" % self.ids["beside"], timeout=5.0, until=lambda w: w[0] > 0.8)
         self.assertGreater(beside[0], 0.8)
 
 

@@ -56,7 +56,7 @@ class WorkpiecesScenario(unittest.TestCase):
         self.assertEqual(frozen["onto"], "tt_1/box_a")
         self.assertEqual(frozen["why"], "settled")
         self.assertTrue(self.cnc.wait_for(lambda m: m[-1].state == "idle" and m[-1].produced == 1))
-        xyz, _ = world_pose(self.tf, "workpiece_1")
+        xyz, _ = world_pose(self.tf, "workpiece_1", timeout=5.0, until=lambda p: p[0] > 0.2)
         self.assertGreater(xyz[0], 0.2)  # in box_a, at the machine
         self.assertLess(xyz[2], 0.6)
 
