@@ -4,7 +4,6 @@ machined ends frozen onto a carrier's hook, one per carrier, none is lost or mad
 ever pressed; every controller ran as a node of its own (a process of its own); and the PnF
 controller, killed mid-run (SIGKILL) and respawned by roslaunch, carries on: the run still
 completes."""
-import json
 import os
 import signal
 import time
@@ -14,9 +13,9 @@ import xmlrpc.client
 import rosgraph
 import rospy
 import rostest
-from emulator_msgs.msg import Event
 from production_control.msg import OrderStatus
 
+from demonstrator_checks import problems, read_events
 from ros_helpers import Collector
 
 CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loader_1_controller", "loader_2_controller",
@@ -27,7 +26,6 @@ CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loade
 class Demonstrator(unittest.TestCase):
     def test_the_short_order_list_runs_to_completion(self):
         rospy.init_node("test_demonstrator")
-        events = Collector("/emulator/events", Event)
         status = Collector("/order_manager/status", OrderStatus)
         # every controller is a node of its own, in a process of its own
         time.sleep(5.0)
@@ -54,25 +52,10 @@ class Demonstrator(unittest.TestCase):
         st = status.msgs[-1]
         self.assertEqual((st.total, st.done), (6, 6))
         self.assertGreaterEqual(st.changeovers, 1)
+        # the core's event log, complete from the first frame (flushed every frame)
         time.sleep(1.0)
-        ev = [(m.device, m.event, json.loads(m.fields_json)) for m in events.msgs]
-        made = [f["workpiece"] for d, e, f in ev if e == "dropped"]
-        self.assertEqual(len(made), 6, "machined: %s" % made)
-        self.assertEqual(len(set(made)), 6, "a workpiece id twice: %s" % made)
-        last_frozen = {}
-        for d, e, f in ev:
-            if d == "workpieces" and e == "frozen":
-                last_frozen[f["workpiece"]] = f["onto"]
-            if d == "workpieces" and e == "unfrozen":
-                last_frozen.pop(f["workpiece"], None)
-        for w in made:  # on a carrier's hook pin: pnf/<trolley>/carrier/hook_N
-            self.assertIn("/carrier/hook_", last_frozen.get(w, ""), "workpiece %d ended on %s" % (w, last_frozen.get(w)))
-        # one workpiece per carrier (each has one hook): pnf/<trolley>/carrier[/hook_N]
-        carriers = [last_frozen[w].split("/")[1] for w in made]
-        self.assertEqual(len(set(carriers)), len(made), "two workpieces on one carrier: %s" % sorted(last_frozen.items()))
-        self.assertEqual([f for d, e, f in ev if e == "destroyed"], [], "a workpiece was lost")
-        bumps = [(d, f) for d, e, f in ev if e == "bumper" and f.get("value")]
-        self.assertEqual(bumps, [], "an AGV collided")
+        events = read_events(rospy.get_param("~events"))
+        self.assertEqual(problems(events, 6), [])
 
 
 if __name__ == "__main__":

@@ -17,6 +17,9 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from conftest import ROOT  # noqa: E402
 
+sys.path.insert(0, os.path.join(ROOT, "test", "rostest"))
+from demonstrator_checks import problems, read_events  # noqa: E402
+
 HOSTS = {"plant": "127.77.0.1", "control": "127.77.0.2"}
 MASTER_PORT = 11677
 
@@ -100,12 +103,12 @@ def test_the_demonstrator_runs_with_its_controllers_on_another_host(two_hosts, t
         result = json.load(open(end))
         assert result["why"] == "orders done", result
         assert result["status"]["done"] == result["status"]["total"] == 6
-        events = [json.loads(l) for l in open(os.path.join(out, "events.jsonl"))]
+        events = read_events(os.path.join(out, "events.jsonl"))
         # the robots' motion control reached them over the link, from the control host
         clients = {e["device"]: e["address"] for e in events if e["event"] == "udp_client"}
         assert set(clients) == {"loader_1", "loader_2", "unloader_1", "unloader_2"}, clients
         assert all(a.startswith(HOSTS["control"] + ":") for a in clients.values()), clients
-        assert not [e for e in events if e["event"] == "bumper" and e.get("value")]
+        assert problems(events, 6) == []
     finally:
         for p in reversed(procs):
             stop(p)
