@@ -10,9 +10,9 @@
 
 namespace plant_camera {
 
-namespace {
-
 const Rgb kLightGrey(0.72, 0.72, 0.72);
+
+namespace {
 
 // Hue (0..1) at fixed saturation and value: bright enough to read, never grey.
 Rgb from_hue(double h) {
@@ -82,6 +82,12 @@ Rgb entity_color(const emu::World& world, std::uint32_t entity) {
     if (color_from_tags(e->spec.tags, c)) return c;
   }
   return kLightGrey;
+}
+
+std::unordered_map<std::uint32_t, Rgb> entity_colors(const emu::World& world) {
+  std::unordered_map<std::uint32_t, Rgb> out;
+  world.for_each([&](const emu::Entity& e) { out[e.id] = entity_color(world, e.id); });
+  return out;
 }
 
 }  // namespace plant_camera

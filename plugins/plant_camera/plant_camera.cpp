@@ -1,6 +1,9 @@
 // plant_camera: a virtual photographer. At the first frame, every `interval` seconds of sim time
-// and on request it renders the plant through the world's ray mirror and writes a PPM picture.
-// On the frames in between it only compares two numbers.
+// and on request it takes the plant as it stands (a frozen copy of the world's ray geometry and
+// every entity's colour) and renders and writes the PPM picture on a thread of its own: a
+// picture costs the frame a few milliseconds, not the 0.1 to 0.4 s of rendering, which overran
+// realtime frames. One picture is in the making at a time. On the frames in between it only
+// compares two numbers.
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
@@ -8,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <limits>
 #include <optional>
 
@@ -81,7 +85,10 @@ class PlantCamera final : public Device {
     }
   }
 
+  ~PlantCamera() override { finish_picture(false); }  // the last picture is written before the emulator ends
+
   void post_step(const StepInfo& info) override {
+    if (in_making_.valid() && in_making_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) finish_picture(true);
     // Slack for sim times such as 0.1 * 3 that land a hair below the interval's multiple.
     const bool due = info.sim_time + 1e-9 >= next_due_;
     if (!due && !snapshot_) return;
@@ -102,22 +109,37 @@ class PlantCamera final : public Device {
   }
 
  private:
+  struct Made {
+    std::string file, error;
+    double ms = 0;
+  };
+
   void take_picture(std::uint64_t frame) {
-    // Wall time for diagnostics only: it never reaches the event log, so runs still repeat.
-    const auto t0 = std::chrono::steady_clock::now();
-    const Image img = render(ctx_->world(), *camera_, light_);
+    finish_picture(true);  // the one before is written first
     char number[32];
     std::snprintf(number, sizeof number, "%06llu", static_cast<unsigned long long>(frame));
     const std::string file = file_stem_ + "_" + number + ".ppm";
-    std::string why;
-    if (!write_ppm(img, out_dir_ + "/" + file, why)) {
-      ctx_->event("write_failed", JsonFields().add("file", file).add("error", why));
-      return;
-    }
-    last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    last_file_ = file;
-    ++pictures_;
+    // said at the frame it shows, so the event log repeats run after run
     ctx_->event("picture", JsonFields().add("file", file));
+    ++pictures_;
+    in_making_ = std::async(std::launch::async, [rays = ctx_->world().freeze_rays(), colors = entity_colors(ctx_->world()),
+                                                 camera = *camera_, light = light_, path = out_dir_ + "/" + file, file] {
+      // wall time for diagnostics only: it never reaches the event log
+      const auto t0 = std::chrono::steady_clock::now();
+      Made made{file, "", 0};
+      write_ppm(render(*rays, colors, camera, light), path, made.error);
+      made.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return made;
+    });
+  }
+
+  // Waits for the picture in the making, if any; `report`: a failed write becomes an event.
+  void finish_picture(bool report) {
+    if (!in_making_.valid()) return;
+    const Made made = in_making_.get();
+    last_ms_ = made.ms;
+    if (made.error.empty()) last_file_ = made.file;
+    else if (report) ctx_->event("write_failed", JsonFields().add("file", made.file).add("error", made.error));
   }
 
   DeviceContext* ctx_ = nullptr;
@@ -129,6 +151,7 @@ class PlantCamera final : public Device {
   std::string out_dir_, file_stem_, last_file_;
   unsigned long pictures_ = 0;
   double last_ms_ = 0;
+  std::future<Made> in_making_;
   ros::ServiceServer snapshot_srv_;
 };
 

@@ -5,8 +5,6 @@
 #include <optional>
 #include <unordered_map>
 
-#include "emulator/world.hpp"
-#include "palette.hpp"
 
 namespace plant_camera {
 
@@ -23,11 +21,11 @@ std::uint8_t to_byte(double v) { return std::uint8_t(std::lround(std::clamp(v, 0
 
 }  // namespace
 
-Image render(const emu::World& world, const Camera& camera, const Lighting& light) {
+Image render(const emu::RayView& rays, const std::unordered_map<emu::EntityId, Rgb>& colors, const Camera& camera,
+             const Lighting& light) {
   const CameraSpec& spec = camera.spec();
   const int ss = std::max(1, light.supersample);
   Image img(spec.width, spec.height);
-  std::unordered_map<emu::EntityId, Rgb> colors;  // tags are walked once per entity and picture
   // Bands of rows keep the ray buffers small whatever the picture size.
   const int rays_per_row = spec.width * ss * ss;
   const int band = std::max(1, 65536 / rays_per_row);
@@ -49,7 +47,7 @@ Image render(const emu::World& world, const Camera& camera, const Lighting& ligh
             origins.push_back(o);
             dirs.push_back(d);
           }
-    const auto hits = world.raycast_batch(origins, dirs, light.max_distance);
+    const auto hits = rays.raycast_batch(origins, dirs, light.max_distance);
     lit.assign(hits.size(), Rgb::Zero());
     sun_share.assign(hits.size(), 0.0);
     shadow_origins.clear();
@@ -62,7 +60,7 @@ Image render(const emu::World& world, const Camera& camera, const Lighting& ligh
       }
       const emu::RayHit& h = *hits[i];
       auto known = colors.find(h.entity);
-      const Rgb base = known != colors.end() ? known->second : (colors[h.entity] = entity_color(world, h.entity));
+      const Rgb base = known != colors.end() ? known->second : kLightGrey;
       // Sky light comes mostly from above: tops a little brighter than walls, walls than undersides.
       const double ambient = light.ambient * (0.8 + 0.2 * h.normal.z());
       const double direct = (1 - light.ambient) * std::max(0.0, h.normal.dot(to_sun));
@@ -77,7 +75,7 @@ Image render(const emu::World& world, const Camera& camera, const Lighting& ligh
         lit[i] = base;  // scaled below, once the shadow is known
       }
     }
-    const auto blocked = world.raycast_batch(shadow_origins, shadow_dirs, light.max_distance);
+    const auto blocked = rays.raycast_batch(shadow_origins, shadow_dirs, light.max_distance);
     for (size_t k = 0; k < blocked.size(); ++k) {
       const int i = shadow_of[k];
       const double ambient = light.ambient * (0.8 + 0.2 * hits[i]->normal.z());

@@ -1,12 +1,13 @@
-// A picture of the world through a camera, cast with the world's Embree mirror: flat colours
-// from the entities' tags, sunlight with hard shadows, sky where nothing is hit. Read only.
+// A picture through a camera, cast against the world's geometry (the world itself, or a frozen
+// copy of it on another thread): flat colours per entity, sunlight with hard shadows, sky where
+// nothing is hit. Read only.
 #pragma once
-#include "camera.hpp"
-#include "image.hpp"
+#include <unordered_map>
 
-namespace emu {
-class World;
-}
+#include "camera.hpp"
+#include "emulator/ray_view.hpp"
+#include "image.hpp"
+#include "palette.hpp"
 
 namespace plant_camera {
 
@@ -17,6 +18,8 @@ struct Lighting {
   int supersample = 1;        // rays per pixel along each axis (1: no anti-aliasing)
 };
 
-Image render(const emu::World& world, const Camera& camera, const Lighting& light);
+// Entities missing from `colors` are light grey.
+Image render(const emu::RayView& rays, const std::unordered_map<emu::EntityId, Rgb>& colors, const Camera& camera,
+             const Lighting& light);
 
 }  // namespace plant_camera

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 
 #include "plant.hpp"
@@ -36,8 +38,16 @@ struct Picture {
   }
 };
 
+// Pictures are rendered and written off the sim thread: a file appears (whole: written through
+// a rename) a little after the frame it shows.
+bool wait_for_file(const fs::path& file) {
+  for (int i = 0; i < 1000 && !fs::exists(file); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return fs::exists(file);
+}
+
 Picture read_ppm(const fs::path& file) {
   Picture p;
+  EXPECT_TRUE(wait_for_file(file)) << file << " never came";
   std::ifstream f(file, std::ios::binary);
   std::string magic;
   int maxval = 0;
@@ -77,9 +87,15 @@ struct PictureDir {
   std::vector<std::string> files() const {
     std::vector<std::string> v;
     if (fs::exists(path))
-      for (const auto& e : fs::directory_iterator(path)) v.push_back(e.path().filename().string());
+      for (const auto& e : fs::directory_iterator(path))
+        if (e.path().extension() == ".ppm") v.push_back(e.path().filename().string());
     std::sort(v.begin(), v.end());
     return v;
+  }
+  // The pictures once `n` are written (or what there is after 10 s).
+  std::vector<std::string> files(size_t n) const {
+    for (int i = 0; i < 1000 && files().size() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return files();
   }
 };
 
@@ -98,9 +114,9 @@ TEST(PlantCamera, WritesPicturesAtTheFirstFrameAndEveryInterval) {
   emu::testing::Plant plant(kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 64, height: 40, interval: 0.5, out_dir: '" +
                                                        out.path.string() + "'"));
   plant.run(0.01);
-  EXPECT_EQ(out.files(), std::vector<std::string>({"cam_000001.ppm"}));
+  EXPECT_EQ(out.files(1), std::vector<std::string>({"cam_000001.ppm"}));
   plant.run(1.0);  // to frame 101
-  EXPECT_EQ(out.files(), std::vector<std::string>({"cam_000001.ppm", "cam_000050.ppm", "cam_000100.ppm"}));
+  EXPECT_EQ(out.files(3), std::vector<std::string>({"cam_000001.ppm", "cam_000050.ppm", "cam_000100.ppm"}));
   const Picture p = read_ppm(out.path / "cam_000050.ppm");
   EXPECT_EQ(p.width, 64);
   EXPECT_EQ(p.height, 40);
@@ -163,6 +179,28 @@ TEST(PlantCamera, WorkpiecesComeOutInTheirTypesColour) {
   EXPECT_TRUE(bluish(p.at(50, 50))) << p.at(50, 50).transpose();
 }
 
+TEST(PlantCamera, APictureShowsTheFrameItWasTakenAtWhileTheWorldMovesOn) {
+  PictureDir out;
+  // a kinematic red box under a top view, moved away in the frames right after the first
+  // picture was taken, while that picture is still being rendered on its own thread
+  emu::testing::Plant plant("scene: {frame_rate: 100}\nentities:\n"
+                            "  - {name: floor, shapes: [{box: [10, 10, 0.1], pose: {xyz: [0, 0, -0.05]}}], tags: {color: grey}}\n"
+                            "  - {name: mover, body: kinematic, pose: {xyz: [1, 0, 0.25]}, shapes: [{box: [0.5, 0.5, 0.5]}], tags: {color: red}}\n" +
+                            camera("top", "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, ortho_width: 6, width: 600, height: 400, "
+                                          "interval: 100, out_dir: '" + out.path.string() + "'"));
+  plant.run(0.01);
+  const EntityId mover = plant.world().id_of("mover");
+  for (int i = 0; i < 20; ++i) {
+    plant.world().set_world_pose(mover, Pose(Vec3(-1 - 0.05 * i, 1, 0.25), Quat::Identity()));
+    plant.run(0.01);
+  }
+  const Picture p = read_ppm(out.path / "top_000001.ppm");
+  auto pixel = [&](double x, double y) { return p.at(300 + 100 * x, 200 - 100 * y); };
+  EXPECT_TRUE(reddish(pixel(1, 0))) << pixel(1, 0).transpose();
+  EXPECT_FALSE(reddish(pixel(-1.5, 1))) << pixel(-1.5, 1).transpose();
+  EXPECT_FALSE(reddish(pixel(-1, 1))) << pixel(-1, 1).transpose();
+}
+
 TEST(PlantCamera, RenderingLeavesTheWorldAsItWas) {
   PictureDir out;
   emu::testing::Plant plant(kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 32, height: 20, interval: 0.01, out_dir: '" +
@@ -170,7 +208,7 @@ TEST(PlantCamera, RenderingLeavesTheWorldAsItWas) {
   const size_t entities = plant.world().entity_count();
   const std::uint64_t version = plant.world().structure_version();
   plant.run(0.05);
-  EXPECT_EQ(out.files().size(), 5u);
+  EXPECT_EQ(out.files(5).size(), 5u);
   EXPECT_EQ(plant.world().entity_count(), entities);
   EXPECT_EQ(plant.world().structure_version(), version);
   EXPECT_EQ(plant.at("red_box"), Vec3(1, 0, 0.25));
@@ -205,5 +243,5 @@ TEST(PlantCamera, WithoutOutDirThePicturesGoIntoTheRunsOutputFolder) {
   plant.emu->step();
   const auto dir = std::filesystem::path(plant.emu->options().out_dir) / "pictures";
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
-  EXPECT_TRUE(std::filesystem::exists(dir / "cam_000001.ppm"));
+  EXPECT_TRUE(wait_for_file(dir / "cam_000001.ppm"));
 }

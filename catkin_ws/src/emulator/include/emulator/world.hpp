@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "emulator/entity.hpp"
+#include "emulator/ray_view.hpp"
 
 namespace emu {
 
@@ -35,7 +36,7 @@ struct Region {
 
 class RayMirror;
 
-class World {
+class World : public RayView {
  public:
   explicit World(const PhysicsSettings& settings = PhysicsSettings());
   ~World();
@@ -89,7 +90,10 @@ class World {
                                 EntityId ignore = kNoEntity) const;
   std::vector<std::optional<RayHit>> raycast_batch(const std::vector<Vec3>& origins,
                                                    const std::vector<Vec3>& directions,
-                                                   double max_distance) const;
+                                                   double max_distance) const override;
+  // The geometry as it stands now, for casting from any thread while the world moves on (it
+  // shares the shapes' BVHs with the world: building it costs one instance per entity).
+  std::shared_ptr<const RayView> freeze_rays() const;
 
   // Regions (no physics).
   void add_region(const Region& r);

@@ -44,6 +44,98 @@ void add_sphere(RTCDevice dev, RTCScene scene, const Shape& s) {
   rtcReleaseGeometry(g);
 }
 
+// The first hit along a ray in `top`, stepping past the entity `ignore`. `entity_of(instance)`
+// gives the entity and its world pose (for the normal) of a hit instance, or null.
+template <class EntityOf>
+std::optional<RayHit> intersect(RTCScene top, const Vec3& origin, const Vec3& dir_in, double max_distance,
+                                EntityId ignore, EntityOf&& entity_of) {
+  const double n = dir_in.norm();
+  if (!(n > 0) || !origin.allFinite() || !dir_in.allFinite()) return std::nullopt;
+  const Vec3 dir = dir_in / n;
+  double start = 0;
+  for (int attempt = 0; attempt < 16; ++attempt) {  // step past ignored hits
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = float(origin.x()); rh.ray.org_y = float(origin.y()); rh.ray.org_z = float(origin.z());
+    rh.ray.dir_x = float(dir.x()); rh.ray.dir_y = float(dir.y()); rh.ray.dir_z = float(dir.z());
+    rh.ray.tnear = float(start);
+    rh.ray.tfar = float(max_distance);
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.flags = 0;
+    rh.ray.time = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(top, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    const std::pair<EntityId, const Pose*> hit = entity_of(rh.hit.instID[0]);
+    if (!hit.second) return std::nullopt;
+    if (hit.first == ignore) {
+      start = rh.ray.tfar + 1e-5;
+      continue;
+    }
+    RayHit h;
+    h.entity = hit.first;
+    h.distance = rh.ray.tfar;
+    h.point = origin + dir * h.distance;
+    Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);  // in the instance's frame
+    ng = hit.second->q * ng;
+    if (ng.norm() > 0) ng.normalize();
+    if (ng.dot(dir) > 0) ng = -ng;  // facing the ray
+    h.normal = ng;
+    return h;
+  }
+  return std::nullopt;
+}
+
+// The frozen copy: instances of the mirror's prototypes at the poses of one moment.
+class FrozenRays final : public RayView {
+ public:
+  explicit FrozenRays(RTCDevice device) : device_(device) {
+    rtcRetainDevice(device_);
+    top_ = rtcNewScene(device_);
+    rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
+  }
+  ~FrozenRays() override {
+    rtcReleaseScene(top_);
+    for (RTCScene p : protos_) rtcReleaseScene(p);
+    rtcReleaseDevice(device_);
+  }
+  FrozenRays(const FrozenRays&) = delete;
+  FrozenRays& operator=(const FrozenRays&) = delete;
+
+  void add(EntityId id, RTCScene proto, const Pose& world) {
+    rtcRetainScene(proto);
+    protos_.push_back(proto);
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, proto);
+    set_transform(g, world);
+    const unsigned gid = rtcAttachGeometry(top_, g);
+    rtcReleaseGeometry(g);
+    by_geom_[gid] = {id, world};
+  }
+  void commit() { rtcCommitScene(top_); }
+
+  std::vector<std::optional<RayHit>> raycast_batch(const std::vector<Vec3>& origins, const std::vector<Vec3>& dirs,
+                                                   double max_distance) const override {
+    if (origins.size() != dirs.size()) throw std::invalid_argument("raycast_batch: origins and directions differ in count");
+    std::vector<std::optional<RayHit>> out(origins.size());
+    auto entity_of = [this](unsigned inst) -> std::pair<EntityId, const Pose*> {
+      auto f = by_geom_.find(inst);
+      return f == by_geom_.end() ? std::pair<EntityId, const Pose*>{kNoEntity, nullptr}
+                                 : std::pair<EntityId, const Pose*>{f->second.first, &f->second.second};
+    };
+    for (size_t i = 0; i < origins.size(); ++i) out[i] = intersect(top_, origins[i], dirs[i], max_distance, kNoEntity, entity_of);
+    return out;
+  }
+
+ private:
+  RTCDevice device_;
+  RTCScene top_;
+  std::vector<RTCScene> protos_;
+  std::unordered_map<unsigned, std::pair<EntityId, Pose>> by_geom_;
+};
+
 }  // namespace
 
 RayMirror::RayMirror() {
@@ -112,45 +204,20 @@ void RayMirror::commit() {
   top_dirty_ = false;
 }
 
-std::optional<RayHit> RayMirror::cast(const Vec3& origin, const Vec3& dir_in, double max_distance, EntityId ignore) {
+std::optional<RayHit> RayMirror::cast(const Vec3& origin, const Vec3& dir, double max_distance, EntityId ignore) {
   commit();
-  const double n = dir_in.norm();
-  if (!(n > 0) || !origin.allFinite() || !dir_in.allFinite()) return std::nullopt;
-  const Vec3 dir = dir_in / n;
-  double start = 0;
-  for (int attempt = 0; attempt < 16; ++attempt) {  // step past ignored hits
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    rh.ray.org_x = float(origin.x()); rh.ray.org_y = float(origin.y()); rh.ray.org_z = float(origin.z());
-    rh.ray.dir_x = float(dir.x()); rh.ray.dir_y = float(dir.y()); rh.ray.dir_z = float(dir.z());
-    rh.ray.tnear = float(start);
-    rh.ray.tfar = float(max_distance);
-    rh.ray.mask = 0xffffffffu;
-    rh.ray.flags = 0;
-    rh.ray.time = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(top_, &ctx, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-    auto f = by_geom_.find(rh.hit.instID[0]);
-    if (f == by_geom_.end()) return std::nullopt;
-    if (f->second == ignore) {
-      start = rh.ray.tfar + 1e-5;
-      continue;
-    }
-    RayHit h;
-    h.entity = f->second;
-    h.distance = rh.ray.tfar;
-    h.point = origin + dir * h.distance;
-    Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);  // in the instance's frame
-    ng = items_[f->second].world.q * ng;
-    if (ng.norm() > 0) ng.normalize();
-    if (ng.dot(dir) > 0) ng = -ng;  // facing the ray
-    h.normal = ng;
-    return h;
-  }
-  return std::nullopt;
+  return intersect(top_, origin, dir, max_distance, ignore, [this](unsigned inst) -> std::pair<EntityId, const Pose*> {
+    auto f = by_geom_.find(inst);
+    if (f == by_geom_.end()) return {kNoEntity, nullptr};
+    return {f->second, &items_.at(f->second).world};
+  });
+}
+
+std::shared_ptr<const RayView> RayMirror::freeze() const {
+  auto frozen = std::make_shared<FrozenRays>(device_);
+  for (const auto& [id, it] : items_) frozen->add(id, it.proto, it.world);
+  frozen->commit();
+  return frozen;
 }
 
 }  // namespace emu

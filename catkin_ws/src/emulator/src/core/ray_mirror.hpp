@@ -2,6 +2,7 @@
 // entity only changes a transform. The top-level BVH is rebuilt lazily, on the first ray cast
 // after something moved: a world nobody looks at pays nothing.
 #pragma once
+#include <memory>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <embree3/rtcore.h>
 
 #include "emulator/entity.hpp"
+#include "emulator/ray_view.hpp"
 
 namespace emu {
 
@@ -20,6 +22,10 @@ class RayMirror {
   void remove(EntityId id);
   void move(EntityId id, const Pose& world);
   std::optional<RayHit> cast(const Vec3& origin, const Vec3& dir, double max_distance, EntityId ignore);
+  // A top-level scene of its own over the same prototypes, at the poses of now: safe to cast
+  // against from another thread while this mirror moves on (the prototypes are never changed
+  // after they are built, and the copy keeps those of removed entities alive).
+  std::shared_ptr<const RayView> freeze() const;
 
  private:
   struct Item {

@@ -724,6 +724,11 @@ std::vector<std::optional<RayHit>> World::raycast_batch(const std::vector<Vec3>&
   return out;
 }
 
+std::shared_ptr<const RayView> World::freeze_rays() const {
+  sync_rays();
+  return rays_->freeze();
+}
+
 void World::add_region(const Region& r) {
   if (region(r.name)) throw std::invalid_argument("region '" + r.name + "': the name is taken");
   regions_.push_back(r);
