@@ -18,6 +18,21 @@ def percentile(v, q):
     return v[min(len(v) - 1, int(q * (len(v) - 1)))] if v else 0.0
 
 
+def share_on(changes, t_end):
+    """The share of [0, t_end] a state was on, from its changes [(t, on), ...] in time order
+    (off at the start)."""
+    on, since, total = False, 0.0, 0.0
+    for t, now in changes:
+        if on and not now:
+            total += t - since
+        if now and not on:
+            since = t
+        on = now
+    if on:
+        total += t_end - since
+    return round(total / t_end, 3) if t_end else 0.0
+
+
 def main(out):
     events = [json.loads(l) for l in open(os.path.join(out, "events.jsonl"))]
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
@@ -26,22 +41,8 @@ def main(out):
     by = lambda dev_prefix, name: [e for e in events if e["device"].startswith(dev_prefix) and e["event"] == name]
     # AGVs: busy whenever not docked in a buffer area
     agvs = sorted({e["device"] for e in events if e["device"].startswith("agv_")})
-    util = {}
-    for a in agvs:
-        idle_since, idle = 0.0, 0.0
-        in_buffer = True
-        for e in events:
-            if e["device"] != a or e["event"] != "docked":
-                continue
-            here = e.get("region", "").startswith("buffer")
-            if in_buffer and not here:
-                idle += e["t"] - idle_since
-            if here and not in_buffer:
-                idle_since = e["t"]
-            in_buffer = here
-        if in_buffer:
-            idle += t_end - idle_since
-        util[a] = round(1 - idle / t_end, 3) if t_end else 0.0
+    util = {a: share_on([(e["t"], not e.get("region", "").startswith("buffer")) for e in events
+                         if e["device"] == a and e["event"] == "docked"], t_end) for a in agvs}
     # robots: grasp to release, and release to the next grasp
     robots = sorted({e["device"] for e in events if e["event"] == "grasp"})
     cycles = {}
@@ -52,16 +53,28 @@ def main(out):
         cycle = [b - a for a, b in zip(g, g[1:])]
         cycles[r] = {"picks": len(g), "hold_s_mean": round(statistics.mean(holds), 2) if holds else None,
                      "cycle_s_mean": round(statistics.mean(cycle), 2) if cycle else None}
-    # PnF: carriers let go per stop
+    # PnF: carriers let go per stop; how much of the time a carrier stood at each loading place
+    # (its presence sensor); carriers that ended with a workpiece on them
     stops = sorted({e["device"] for e in events if e["event"] == "release_one"})
     pnf = {s: len([e for e in events if e["device"] == s and e["event"] == "release_one"]) for s in stops}
+    sensors = sorted({e["device"] for e in events if e["event"] == "presence" and e["device"].startswith("pnf")})
+    occupancy = {s: share_on([(e["t"], bool(e["value"])) for e in events if e["device"] == s and e["event"] == "presence"], t_end)
+                 for s in sensors}
+    on = {}
+    for e in events:
+        if e["device"] == "workpieces" and e["event"] == "frozen":
+            on[e["workpiece"]] = e["onto"]
+        elif e["device"] == "workpieces" and e["event"] == "unfrozen":
+            on.pop(e["workpiece"], None)
+    filled = len({o.split("/")[1] for o in on.values() if o.startswith("pnf/") and "/carrier" in o})
     done = end.get("status", {}).get("done", None)
     frames = [float(r["frame_wall_ms"]) for r in perf]
     summary = {
         "end": end.get("why", "unknown"), "sim_time_s": round(t_end, 2),
         "orders": end.get("status", {}),
         "throughput_per_hour": round(3600.0 * done / t_end, 1) if done and t_end else 0.0,
-        "agv_utilization": util, "robots": cycles, "pnf_releases": pnf,
+        "agv_utilization": util, "robots": cycles, "pnf_releases": pnf, "pnf_occupancy": occupancy,
+        "carriers_filled": filled,
         "collisions": {"agv_bumper": len([e for e in events if e["event"] == "bumper" and e.get("value")]),
                        "robot_links": len([e for e in events if e["event"] == "collision"])},
         "protective_stops": len([e for e in events if e["event"] == "protective_stop"]),
@@ -76,7 +89,8 @@ def main(out):
              "throughput: %.1f workpieces per hour of sim time" % summary["throughput_per_hour"],
              "AGV utilization: " + ", ".join("%s %.0f%%" % (a, 100 * u) for a, u in util.items()),
              "robots: " + "; ".join("%s %d picks, held %ss, cycle %ss" % (r, c["picks"], c["hold_s_mean"], c["cycle_s_mean"]) for r, c in cycles.items()),
-             "PnF carriers let go: " + ", ".join("%s %d" % kv for kv in pnf.items()),
+             "PnF carriers let go: " + ", ".join("%s %d" % kv for kv in pnf.items()) + "; carriers filled: %d" % filled,
+             "PnF occupancy (a carrier at the loading place): " + ", ".join("%s %.0f%%" % (k, 100 * v) for k, v in occupancy.items()),
              "collisions: AGV bumpers %d, robot links %d; protective stops %d" % (
                  summary["collisions"]["agv_bumper"], summary["collisions"]["robot_links"], summary["protective_stops"]),
              "frame time: p50 %.3f ms, p99 %.3f ms, max %.1f ms; %d overruns in %d frames" % (
