@@ -12,6 +12,8 @@ import os
 import statistics
 import sys
 
+from emulator.event_log import read_events, where_workpieces_ended
+
 
 def percentile(v, q):
     v = sorted(v)
@@ -34,7 +36,7 @@ def share_on(changes, t_end):
 
 
 def main(out):
-    events = [json.loads(l) for l in open(os.path.join(out, "events.jsonl"))]
+    events = read_events(os.path.join(out, "events.jsonl"))
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
     end = json.load(open(os.path.join(out, "run_end.json"))) if os.path.exists(os.path.join(out, "run_end.json")) else {}
     t_end = float(perf[-1]["sim_time"]) if perf else 0.0
@@ -60,13 +62,7 @@ def main(out):
     sensors = sorted({e["device"] for e in events if e["event"] == "presence" and e["device"].startswith("pnf")})
     occupancy = {s: share_on([(e["t"], bool(e["value"])) for e in events if e["device"] == s and e["event"] == "presence"], t_end)
                  for s in sensors}
-    on = {}
-    for e in events:
-        if e["device"] == "workpieces" and e["event"] == "frozen":
-            on[e["workpiece"]] = e["onto"]
-        elif e["device"] == "workpieces" and e["event"] == "unfrozen":
-            on.pop(e["workpiece"], None)
-    filled = len({o.split("/")[1] for o in on.values() if o.startswith("pnf/") and "/carrier" in o})
+    filled = len({o.split("/")[1] for o in where_workpieces_ended(events).values() if o.startswith("pnf/") and "/carrier" in o})
     done = end.get("status", {}).get("done", None)
     frames = [float(r["frame_wall_ms"]) for r in perf]
     summary = {

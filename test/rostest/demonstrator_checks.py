@@ -1,12 +1,9 @@
 """What a demonstrator run must have done, read from the core's event log (events.jsonl in the
 run's output folder: complete from the first frame, which a topic subscriber that joins after
 the first workpieces were machined is not). Shared by the rostest and the two-host test."""
-import json
+from emulator.event_log import read_events, where_workpieces_ended
 
-
-def read_events(path):
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+__all__ = ["problems", "read_events"]
 
 
 def problems(events, workpieces):
@@ -19,12 +16,7 @@ def problems(events, workpieces):
         out.append("%d workpieces machined, not %d: %s" % (len(made), workpieces, made))
     if len(set(made)) != len(made):
         out.append("a workpiece id twice: %s" % made)
-    last_frozen = {}
-    for e in events:
-        if e["device"] == "workpieces" and e["event"] == "frozen":
-            last_frozen[e["workpiece"]] = e["onto"]
-        elif e["device"] == "workpieces" and e["event"] == "unfrozen":
-            last_frozen.pop(e["workpiece"], None)
+    last_frozen = where_workpieces_ended(events)
     for w in made:
         if "/carrier/hook_" not in last_frozen.get(w, ""):
             out.append("workpiece %d ended on %s, not a carrier's hook" % (w, last_frozen.get(w)))
