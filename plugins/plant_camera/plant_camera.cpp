@@ -1,7 +1,7 @@
 // plant_camera: a virtual photographer. At the first frame, every `interval` seconds of sim time
 // and on request it takes the plant as it stands (a frozen copy of the world's ray geometry and
 // every entity's colour) and renders and writes the PPM picture on a thread of its own: a
-// picture costs the frame a few milliseconds, not the 0.1 to 0.4 s of rendering, which overran
+// picture costs the frame about a millisecond, not the 0.1 to 0.4 s of rendering, which overran
 // realtime frames. One picture is in the making at a time. On the frames in between it only
 // compares two numbers.
 #include <ros/ros.h>

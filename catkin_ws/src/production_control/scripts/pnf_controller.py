@@ -45,9 +45,8 @@ class PnfController:
             rospy.set_param("~filled", now[0])
             rospy.set_param("~on_the_way", now[1])
             self.saved = now
-        for w in self.flow.warnings:
+        for w in self.flow.take_warnings():
             rospy.logwarn("pnf controller: %s", w)
-        del self.flow.warnings[:]
 
     def send_on(self, stop, trolley):
         # called by the stop's unloading robot, which holds the stop: its carrier is filled

@@ -31,6 +31,12 @@ class CarrierFlow:
         with self.lock:
             return sorted(self.filled), {s: list(t) for s, t in self.on_the_way.items()}
 
+    def take_warnings(self):
+        """The warnings since the last call (and forgets them)."""
+        with self.lock:
+            out, self.warnings = self.warnings, []
+            return out
+
     def fill(self, trolley):
         with self.lock:
             self.filled.add(trolley)
