@@ -105,17 +105,18 @@ TEST(SceneErrors, NameFileAndLine) {
   EXPECT_EQ(error_of("entities:\n  - name: a\n    colour: red\n"),
             "scene.yaml:3: entity: unknown key 'colour' (allowed: body, contact_events, friction, mass, name, parent, "
             "pose, restitution, rolling_friction, sensor, shapes, tags)");
-  EXPECT_EQ(error_of("scene:\n  frame_rate: -5\n"), "scene.yaml:2: scene.frame_rate: must be positive");
+  EXPECT_EQ(error_of("scene:\n  frame_rate: -5\n"), "scene.yaml:2: scene.frame_rate: must be positive, not -5");
   EXPECT_EQ(error_of("entities:\n  - name: a\n  - name: a\n"), "scene.yaml:3: duplicate entity name 'a'");
   EXPECT_EQ(error_of("entities:\n  - name: a\n    body: floating\n"),
             "scene.yaml:3: entity 'a': body must be static, kinematic or dynamic, not 'floating'");
   EXPECT_EQ(error_of("entities:\n  - name: a\n    parent: b\n"),
             "scene.yaml:3: entity 'a': parent 'b' is not an entity declared before it");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    shapes:\n      - box: [1, 0, 1]\n"), "scene.yaml:4: box: sizes must be positive");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    pose: {xyz: [1, .nan, 0]}\n"), "scene.yaml:3: pose.xyz: must be finite");
+  EXPECT_EQ(error_of("entities:\n  - name: a\n    shapes:\n      - box: [1, 0, 1]\n"), "scene.yaml:4: box sides (m): must be in [1e-05, 10000], not 0");
+  EXPECT_EQ(error_of("entities:\n  - name: a\n    pose: {xyz: [1, .nan, 0]}\n"), "scene.yaml:3: pose.xyz (m): must be finite");
   EXPECT_EQ(error_of("devices:\n  - type: presence_sensor\n"), "scene.yaml:2: device without a name");
   EXPECT_EQ(error_of("devices:\n  - {type: x, name: 'bad name'}\n"),
-            "scene.yaml:2: device name 'bad name' is not a valid ROS name (letters, digits, _ and /, starting with a letter)");
+            "scene.yaml:2: device name 'bad name' is not a valid ROS name (letters, digits and _, each level starting with a "
+            "letter, levels separated by /)");
   EXPECT_EQ(error_of("entities:\n  - name: a\n    body: dynamic\n"), "scene.yaml:2: entity 'a': a dynamic body needs at least one shape");
 }
 
@@ -138,4 +139,55 @@ TEST(SceneErrors, MissingFile) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/scene.yaml: scene file not found");
   }
+}
+
+// Issue 14, item 5: nonsense that used to load without a word.
+TEST(SceneErrors, DuplicateKeysNameBothLines) {
+  EXPECT_EQ(error_of("scene:\n  frame_rate: 100\n  frame_rate: 7\n"),
+            "scene.yaml:3: duplicate key 'frame_rate' (first at line 2): YAML would keep only one of them");
+  EXPECT_EQ(error_of("include: []\nentities: []\ninclude: [x.yaml]\n"),
+            "scene.yaml:3: duplicate key 'include' (first at line 1): YAML would keep only one of them");
+  // at any depth, device parameters included
+  EXPECT_EQ(error_of("devices:\n  - type: t\n    name: d\n    params:\n      a: 1\n      b: {c: 1, c: 2}\n"),
+            "scene.yaml:6: duplicate key 'c' (first at line 6): YAML would keep only one of them");
+}
+
+TEST(SceneErrors, HugeAndDegenerateNumbersAreRefused) {
+  struct Case {
+    const char* text;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"entities:\n  - {name: a, shapes: [{box: [1e308, 0.1, 0.1]}]}\n", "box sides (m): must be in [1e-05, 10000], not 1e+308"},
+      {"entities:\n  - {name: a, shapes: [{sphere: -1e308}]}\n", "sphere radius (m): must be in"},
+      {"entities:\n  - {name: a, shapes: [{cylinder: {radius: 0.1, length: 1e308}}]}\n", "cylinder.length (m): must be in"},
+      {"entities:\n  - {name: a, pose: {xyz: [1e308, 0, 0]}}\n", "pose.xyz (m): must be in [-10000, 10000]"},
+      {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], quat: [1e308, 0, 0, 1]}}\n", "quat: must be in"},
+      {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], rpy: [0, 0, 90]}}\n", "pose.rpy (rad): must be in"},
+      {"entities:\n  - {name: a, body: dynamic, mass: 1e308, shapes: [{sphere: 0.1}]}\n", "mass (kg): must be in [1e-06, 1e+06]"},
+      {"entities:\n  - {name: a, body: dynamic, mass: 1e-300, shapes: [{sphere: 0.1}]}\n", "mass (kg): must be in"},
+      {"regions:\n  - {name: r, size: [-1, 1, 1]}\n", "size: must be in [0, 20000], not -1"},
+      {"regions:\n  - {name: r, size: [0, 1, 1]}\n", "size: each side must be positive"},
+      {"regions:\n  - {name: r, size: [1e308, 1, 1]}\n", "size: must be in [0, 20000]"},
+      {"scene: {seed: 1e308}\n", "scene.seed: must be in"},
+      {"scene: {max_bodies: 1e308}\n", "scene.max_bodies: must be in"},
+      {"scene: {frame_rate: 1e308}\n", "scene.frame_rate: must be in"},
+      {"entities:\n  - {name: a//b}\n", "entity name 'a//b' is not a valid ROS name"},
+      {"scene: {frame_rate: 20000}\n", "scene.frame_rate: must be at most 10000"},
+      {"scene: {max_bodies: 2.5}\n", "scene.max_bodies: expected a whole number 1..1000000"},
+  };
+  for (const auto& c : cases) {
+    const std::string m = error_of(c.text);
+    EXPECT_NE(m.find(c.says), std::string::npos) << c.text << " -> " << m;
+    EXPECT_EQ(m.rfind("scene.yaml:", 0), 0u) << m;  // names the file and line
+  }
+  EXPECT_NE(error_of("entities:\n  - {name: " + std::string(10000, 'a') + "}\n").find("10000 characters: at most 128"),
+            std::string::npos);
+}
+
+TEST(SceneErrors, AnEmptySceneIsAWarning) {
+  TempDir t;
+  Scene s = load_scene(t.write("scene.yaml", "scene: {name: nothing}\n"));
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("no entities and no devices"), std::string::npos);
 }

@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 
 # The repository around the catkin workspace: plugins/, python_devices/, models/, test/.
 get_filename_component(EMULATOR_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
@@ -51,7 +51,7 @@ target_compile_definitions(emulator_python PRIVATE
 
 # --- the ROS node -------------------------------------------------------------------------------
 include_directories(include ${catkin_INCLUDE_DIRS})
-add_library(emulator_ros SHARED src/ros/ros_bridge.cpp src/ros/master.cpp)
+add_library(emulator_ros SHARED src/ros/ros_bridge.cpp src/ros/master.cpp src/ros/master_watch.cpp src/ros/device_callbacks.cpp)
 target_include_directories(emulator_ros PUBLIC src/ros)
 target_link_libraries(emulator_ros PUBLIC emulator_core ${catkin_LIBRARIES})
 add_dependencies(emulator_ros ${catkin_EXPORTED_TARGETS})

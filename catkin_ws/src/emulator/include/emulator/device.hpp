@@ -50,6 +50,7 @@ class DeviceContext {
   // Marks the device faulted (it is called no more) and logs why. For hosts of devices, such as
   // the Python host, whose faults arise outside the hooks.
   virtual void fault(const std::string& hook, const std::string& why) = 0;
+  virtual bool faulted() const = 0;
 };
 
 // One key/value of diagnostics, published on /diagnostics for the device.

@@ -25,7 +25,9 @@ class FrameHooks {
   virtual ~FrameHooks() = default;
   virtual void deliver() {}                       // phase 1: queued messages and calls
   virtual void publish(const StepInfo&) {}        // phase 6
-  virtual ros::NodeHandle* device_node(const std::string& /*device*/) { return nullptr; }
+  // The device's ROS node handle; its callbacks must run as the device's hooks do: a callback
+  // that throws faults the device (through `device.fault`), and a faulted device gets none.
+  virtual ros::NodeHandle* device_node(DeviceContext& /*device*/) { return nullptr; }
 };
 
 struct DeviceState;  // one configured device, with its bookkeeping
@@ -35,6 +37,14 @@ struct EmulatorOptions {
   bool seed_given = false;
   bool keep_going = false;   // devices that fail to configure are faulted instead of fatal
   std::string out_dir;       // "" : no output files
+  // Asked between entities and devices while configuring: true stops the start (Interrupted).
+  std::function<bool()> interrupted;
+};
+
+// configure() was asked to stop (a signal): not an error of the scene.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct FrameStats {

@@ -27,6 +27,17 @@ struct Material {
   double rolling_friction = 0.0;  // (m) resists rolling, so balls and cylinders come to rest
 };
 
+// The plausible ranges of an entity's numbers, checked by the scene loader (with the file and
+// line) and again by World::add: a runtime spawn is refused the same way as a scene line.
+struct SceneLimits {
+  static constexpr double coordinate = 1e4;                 // m: |x|, |y|, |z| of any position
+  static constexpr double angle = 12.566370614359172;       // rad (4 pi): |roll|, |pitch|, |yaw|
+  static constexpr double min_size = 1e-5, max_size = 1e4;  // m: box sides, radii, lengths
+  static constexpr double min_mass = 1e-6, max_mass = 1e6;  // kg
+  static constexpr double max_friction = 100, max_rolling_friction = 1;  // -, m
+  static constexpr double max_speed = 1e4, max_spin = 1e4;               // m/s, rad/s
+};
+
 struct EntitySpec {
   std::string name;
   std::string parent;                  // empty: the world

@@ -40,8 +40,14 @@ class Pacer {
   void stop_from_signal() { stop_ = true; }  // async-signal-safe: the loop sees it within a frame
 
   // Thread-safe control.
-  // Runs n frames (also while paused or in step mode) and returns when they are done; false if
-  // the loop stopped first or `timeout_s` passed.
+  // A step request asks for at most this much sim time: more is surely a mistake (a frame count
+  // of 2^32 - 1 ran unpaced for minutes and filled the disk with perf lines).
+  static constexpr double kMaxStepSeconds = 3600;
+  // Why a request for n frames is refused now ("" if it is not): step runs frames only in step
+  // mode or while paused (elsewhere the loop already runs them, paced), 1 .. one hour of them.
+  std::string refuse_step(std::uint64_t n) const;
+  // Runs n frames (in step mode or while paused) and returns when they are done; false if the
+  // request is refused (see refuse_step), the loop stopped first or `timeout_s` passed.
   bool step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double& sim_time);
   void pause();
   void resume();
@@ -63,9 +69,13 @@ class Pacer {
   std::atomic<bool> stop_{false};
   std::atomic<bool> paused_{false};
   std::atomic<bool> reanchor_{true};
-  std::mutex m_;
+  // Guards the request count and what the loop has run, which step() waits on from other
+  // threads: they never read the emulator itself, which the sim thread changes meanwhile.
+  mutable std::mutex m_;
   std::condition_variable cv_;
   std::uint64_t steps_wanted_ = 0;  // frames requested by step() and not yet run
+  std::uint64_t frames_run_ = 0;    // the emulator's frame after the last one the loop ran
+  double sim_time_run_ = 0;
   std::vector<float> start_errors_;
 };
 

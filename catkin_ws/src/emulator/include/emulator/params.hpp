@@ -16,12 +16,33 @@ namespace emu {
 enum class ParamType { Bool, Int, Double, String, Vec3, DoubleList, StringList, Yaml };
 const char* param_type_name(ParamType t);
 
+// Every number a scene or a request gives must lie in a declared range: a device that declares
+// none gets this one (+-1e9), so that a 1e308 never reaches ODE or a device's arithmetic.
+constexpr double kDefaultParamBound = 1e9;
+
 struct ParamSpec {
   std::string name;
   ParamType type;
   std::string default_yaml;  // YAML text of the default; empty means the parameter is required
   std::string doc;           // one line
+  // What a value may be: every number of an Int, Double, Vec3 or DoubleList lies in [min, max]
+  // (and is > 0 when `positive`); a String or each of a StringList is one of `choices` (if any).
+  double min = -kDefaultParamBound;
+  double max = kDefaultParamBound;
+  bool positive = false;
+  std::vector<std::string> choices;
   bool required() const { return default_yaml.empty(); }
+
+  // Declared at registration, e.g. {"speed", ParamType::Double, "0.2", "m/s"}.in(0, 5).
+  ParamSpec& in(double lo, double hi) { min = lo; max = hi; return *this; }
+  ParamSpec& at_least(double lo) { min = lo; return *this; }
+  ParamSpec& above_zero(double hi = kDefaultParamBound) { positive = true; min = 0; max = hi; return *this; }
+  ParamSpec& one_of(std::vector<std::string> allowed) { choices = std::move(allowed); return *this; }
+  // "in [0, 5]", "> 0", "one of a, b": what --list-devices shows and errors quote. "" for none.
+  std::string range_text() const;
+  // Why `v` is out of the declared range, or "" when it is in.
+  std::string check_number(double v) const;
+  std::string check_choice(const std::string& s) const;
 };
 
 using ParamValue = std::variant<bool, long, double, std::string, Vec3, std::vector<double>,

@@ -45,6 +45,7 @@ struct Scene {
   std::vector<SourceLoc> workpiece_where;
   std::vector<std::string> files;       // the scene file and every include, absolute
   std::vector<std::string> python_paths;  // extra directories for Python devices (scene key)
+  std::vector<std::string> warnings;      // legal but probably not meant ("file: why")
 };
 
 // Throws ConfigError("file:line: what is wrong") on any error.
@@ -54,6 +55,11 @@ Scene load_scene(const std::string& path);
 //   {xyz: [x, y, z], rpy: [r, p, y]}  or  {xyz: [...], quat: [x, y, z, w]}  or  [x, y, z].
 Pose parse_pose(const YAML::Node& n, const SourceLoc& where);
 Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what);
+// The same with every coordinate in [lo, hi].
+Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi);
+// Throws ConfigError naming both lines when any map in `n` (at any depth) repeats a key: YAML
+// parsers keep the first silently, so a second `frame_rate:` would be ignored without a word.
+void reject_duplicate_keys(const YAML::Node& n, const std::string& file);
 // A shape entry, e.g. {box: [x, y, z], pose: ...}; mesh paths are relative to `base_dir`.
 Shape parse_shape(const YAML::Node& n, const SourceLoc& where, const std::string& base_dir);
 SourceLoc loc_of(const YAML::Node& n, const std::string& file);

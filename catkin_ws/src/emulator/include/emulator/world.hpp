@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -35,6 +36,17 @@ struct Region {
 };
 
 class RayMirror;
+
+// ODE reported an error (its own checks failed): thrown from ODE's error and debug handlers,
+// which would otherwise abort the process. A device whose call caused it is faulted; one in the
+// physics step means the world can no longer be trusted.
+class PhysicsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Why `spec` cannot be added (a number out of SceneLimits, no shapes for a dynamic body...), or "".
+std::string check_entity_spec(const EntitySpec& spec);
 
 class World : public RayView {
  public:
@@ -105,6 +117,7 @@ class World : public RayView {
  private:
   struct Impl;
   void update_subtree(Entity& e, bool self_moved);
+  void create_physics(Entity& e);
   void place_in_physics(Entity& e);
   Entity& mut(EntityId id);
   std::string name_of(EntityId id) const;

@@ -44,7 +44,7 @@ struct DeviceState final : DeviceContext {
   Pose world_pose;
   std::mt19937_64 rng_;
   ros::NodeHandle* node = nullptr;
-  bool faulted = false;
+  bool is_faulted = false;
   std::string fault_reason;
   std::uint64_t calls = 0;
   double busy_ms = 0;
@@ -72,11 +72,12 @@ struct DeviceState final : DeviceContext {
   }
   ros::NodeHandle* ros() override { return node; }
   void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
+  bool faulted() const override { return is_faulted; }
 };
 
 template <typename F>
 void Emulator::run_hook(DeviceState& d, const char* hook, F&& f) {
-  if (d.faulted || !d.device) return;
+  if (d.is_faulted || !d.device) return;
   // Devices are timed on one frame in 16 (their busy time is that, scaled): two clock reads
   // per hook per frame are a measurable share of a frame with 10,000 devices.
   const bool timed = (frame_ & 15) == 0;
@@ -106,7 +107,11 @@ void Emulator::configure() {
   }
   const unsigned long seed = options_.seed_given ? options_.seed : scene_.settings.seed;
   world_ = std::make_unique<World>(scene_.settings.physics);
+  auto check_interrupted = [this] {
+    if (options_.interrupted && options_.interrupted()) throw Interrupted("stopped while configuring");
+  };
   for (size_t i = 0; i < scene_.entities.size(); ++i) {
+    if ((i & 255) == 0) check_interrupted();
     try {
       world_->add(scene_.entities[i]);
     } catch (const std::exception& e) {
@@ -162,8 +167,9 @@ void Emulator::configure() {
   std::stable_sort(devices_.begin(), devices_.end(),
                    [](const auto& a, const auto& b) { return a->type->priority < b->type->priority; });
   for (auto& d : devices_) {
+    check_interrupted();
     for (auto* h : hooks_)
-      if (!d->node) d->node = h->device_node(d->spec.name);
+      if (!d->node) d->node = h->device_node(*d);
     try {
       d->device = d->type->create();
       d->device->configure(*d);
@@ -171,13 +177,13 @@ void Emulator::configure() {
     } catch (const ConfigError& e) {
       // a device's own configuration error names its file and line already
       errors.push_back(e.what());
-      d->faulted = true;
+      d->is_faulted = true;
       d->fault_reason = e.what();
       events_.write(d->spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", std::string(e.what())));
     } catch (const std::exception& e) {
       std::string msg = d->spec.where.str() + ": device '" + d->spec.name + "' (" + d->spec.type + "): configure failed: " + e.what();
       errors.push_back(msg);
-      d->faulted = true;
+      d->is_faulted = true;
       d->fault_reason = e.what();
       events_.write(d->spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", std::string(e.what())));
     }
@@ -193,8 +199,8 @@ void Emulator::configure() {
 
 
 void Emulator::mark_faulted(DeviceState& d, const std::string& hook, const std::string& why) {
-  if (d.faulted) return;
-  d.faulted = true;
+  if (d.is_faulted) return;
+  d.is_faulted = true;
   d.fault_reason = hook + ": " + why;
   events_.write(d.spec.name, "device_fault", JsonFields().add("hook", hook).add("error", why));
   std::fprintf(stderr, "[emulator] device '%s' faulted in %s: %s\n", d.spec.name.c_str(), hook.c_str(), why.c_str());
@@ -229,7 +235,7 @@ StepInfo Emulator::step() {
   auto& due = due_;  // kept between frames: no allocation per frame
   due.clear();
   for (auto& d : devices_) {
-    if (d->faulted) continue;
+    if (d->is_faulted) continue;
     if (d->period > 0) {
       if (t + 1e-9 < d->next_due) continue;
       d->next_due += d->period;
@@ -285,8 +291,8 @@ void Emulator::shutdown() {
 std::vector<Emulator::DeviceInfo> Emulator::device_infos() const {
   std::vector<DeviceInfo> v;
   for (const auto& d : devices_) {
-    DeviceInfo i{d->spec.name, d->spec.type, d->faulted, d->fault_reason, d->calls, d->busy_ms, {}};
-    if (d->device && !d->faulted) {
+    DeviceInfo i{d->spec.name, d->spec.type, d->is_faulted, d->fault_reason, d->calls, d->busy_ms, {}};
+    if (d->device && !d->is_faulted) {
       try {
         d->device->diagnostics(i.values);
       } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <string>
 #include <thread>
 
 namespace emu {
@@ -40,11 +41,28 @@ void sleep_until_ns(std::int64_t t) {
 Pacer::Pacer(Emulator& emu, PaceMode mode, double rate_factor) : emu_(emu), mode_(mode), factor_(rate_factor) {
   if (!(factor_ > 0)) factor_ = 1.0;
   if (mode_ == PaceMode::Step) paused_ = true;
+  frames_run_ = emu_.frame();
+  sim_time_run_ = emu_.sim_time();
 }
 
 void Pacer::stop() {
-  stop_ = true;
+  {
+    std::lock_guard<std::mutex> lk(m_);  // a waiter between its check and its sleep must not miss it
+    stop_ = true;
+  }
   cv_.notify_all();
+}
+
+std::string Pacer::refuse_step(std::uint64_t n) const {
+  if (n == 0) return "frames must be at least 1";
+  if (mode_ != PaceMode::Step && !paused_)
+    return std::string("the emulator runs in ") + pace_mode_name(mode_) +
+           " mode: step runs frames only in step mode or while paused (call pause first)";
+  const double max_frames = kMaxStepSeconds / emu_.frame_period();
+  if (double(n) > max_frames)
+    return "frames " + std::to_string(n) + " is more than one hour of sim time (" + std::to_string(std::uint64_t(max_frames)) +
+           " frames at this scene's frame rate): ask for fewer";
+  return "";
 }
 
 void Pacer::pause() { paused_ = true; }
@@ -58,14 +76,18 @@ void Pacer::resume() {
 
 bool Pacer::step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double& sim_time) {
   std::unique_lock<std::mutex> lk(m_);
-  const std::uint64_t target = emu_.frame() + steps_wanted_ + n;
+  if (!refuse_step(n).empty()) {
+    frame = frames_run_;
+    sim_time = sim_time_run_;
+    return false;
+  }
+  const std::uint64_t target = frames_run_ + steps_wanted_ + n;
   steps_wanted_ += n;
   cv_.notify_all();
-  bool ok = cv_.wait_for(lk, std::chrono::duration<double>(timeout_s),
-                         [&] { return stop_ || emu_.frame() >= target; });
-  frame = emu_.frame();
-  sim_time = emu_.sim_time();
-  return ok && emu_.frame() >= target;
+  bool ok = cv_.wait_for(lk, std::chrono::duration<double>(timeout_s), [&] { return stop_ || frames_run_ >= target; });
+  frame = frames_run_;
+  sim_time = sim_time_run_;
+  return ok && frames_run_ >= target;
 }
 
 bool Pacer::wait_for_lockstep() {
@@ -128,10 +150,16 @@ void Pacer::run(double duration) {
     const std::int64_t t0 = now_ns();
     emu_.step();
     if (mode_ == PaceMode::Realtime && !requested && now_ns() - t0 > period_ns) emu_.count_overrun();
+    {
+      // under the lock: a step() that has just found the frame not yet run must be asleep before
+      // it is told, or the wakeup is lost (and in step mode no later frame would tell it again)
+      std::lock_guard<std::mutex> lk(m_);
+      frames_run_ = emu_.frame();
+      sim_time_run_ = emu_.sim_time();
+    }
     cv_.notify_all();
   }
-  stop_ = true;
-  cv_.notify_all();
+  stop();
 }
 
 }  // namespace emu

@@ -1,6 +1,8 @@
 #include "emulator/params.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "emulator/scene.hpp"
@@ -23,6 +25,50 @@ const char* param_type_name(ParamType t) {
 
 namespace {
 
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+bool is_numeric(ParamType t) {
+  return t == ParamType::Int || t == ParamType::Double || t == ParamType::Vec3 || t == ParamType::DoubleList;
+}
+
+}  // namespace
+
+std::string ParamSpec::range_text() const {
+  if (!choices.empty()) {
+    std::string s = "one of ";
+    for (size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + (choices[i].empty() ? "''" : choices[i]);
+    return s;
+  }
+  if (!is_numeric(type)) return "";
+  const bool lo = min > -kDefaultParamBound, hi = max < kDefaultParamBound;
+  if (positive) return hi ? "in (0, " + num(max) + "]" : "> 0";
+  if (lo && hi) return "in [" + num(min) + ", " + num(max) + "]";
+  if (lo) return ">= " + num(min);
+  if (hi) return "<= " + num(max);
+  return "";
+}
+
+std::string ParamSpec::check_number(double v) const {
+  if (!std::isfinite(v)) return "must be finite, not " + num(v);
+  if (positive && !(v > 0)) return "must be positive" + std::string(max < kDefaultParamBound ? " and at most " + num(max) : "") + ", not " + num(v);
+  if (v < min || v > max) {
+    const std::string r = range_text();
+    return (r.empty() ? "must be in [" + num(min) + ", " + num(max) + "]" : "must be " + r) + ", not " + num(v);
+  }
+  return "";
+}
+
+std::string ParamSpec::check_choice(const std::string& s) const {
+  if (choices.empty() || std::find(choices.begin(), choices.end(), s) != choices.end()) return "";
+  return "must be " + range_text() + ", not '" + s + "'";
+}
+
+namespace {
+
 double to_double(const YAML::Node& n, bool& ok) {
   ok = false;
   if (!n.IsScalar()) return 0;
@@ -32,7 +78,7 @@ double to_double(const YAML::Node& n, bool& ok) {
   return v;
 }
 
-ParamValue convert(const ParamSpec& s, const YAML::Node& n, std::string& why) {
+ParamValue convert_type(const ParamSpec& s, const YAML::Node& n, std::string& why) {
   bool ok = false;
   switch (s.type) {
     case ParamType::Bool: {
@@ -93,6 +139,27 @@ ParamValue convert(const ParamSpec& s, const YAML::Node& n, std::string& why) {
   throw ConfigError(why);
 }
 
+// The declared range, checked on every number (and choice) of the converted value.
+ParamValue convert(const ParamSpec& s, const YAML::Node& n) {
+  std::string why;
+  ParamValue v = convert_type(s, n, why);
+  auto number = [&](double x, const char* what) {
+    const std::string bad = s.check_number(x);
+    if (!bad.empty()) throw ConfigError(std::string(what) + bad);
+  };
+  auto choice = [&](const std::string& x) {
+    const std::string bad = s.check_choice(x);
+    if (!bad.empty()) throw ConfigError(bad);
+  };
+  if (auto* i = std::get_if<long>(&v)) number(double(*i), "");
+  else if (auto* d = std::get_if<double>(&v)) number(*d, "");
+  else if (auto* x = std::get_if<Vec3>(&v)) for (int k = 0; k < 3; ++k) number((*x)[k], "each value ");
+  else if (auto* l = std::get_if<std::vector<double>>(&v)) for (double e : *l) number(e, "each value ");
+  else if (auto* str = std::get_if<std::string>(&v)) choice(*str);
+  else if (auto* sl = std::get_if<std::vector<std::string>>(&v)) for (const auto& e : *sl) choice(e);
+  return v;
+}
+
 }  // namespace
 
 Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& given,
@@ -133,8 +200,7 @@ Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& g
       v = YAML::Load(s.default_yaml);
     }
     try {
-      std::string why;
-      p.values_[s.name] = convert(s, v, why);
+      p.values_[s.name] = convert(s, v);
     } catch (const ConfigError& e) {
       fail(at, s.name, e.what());
     }

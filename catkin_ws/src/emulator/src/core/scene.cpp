@@ -1,7 +1,9 @@
 #include "emulator/scene.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <regex>
 #include <set>
 
@@ -36,17 +38,40 @@ void check_keys(const YAML::Node& map, const SourceLoc& at, const std::string& w
   }
 }
 
-double get_double(const YAML::Node& n, const SourceLoc& at, const std::string& what) {
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// Every number of a scene is finite and within the plausible range of what it is.
+double get_double(const YAML::Node& n, const SourceLoc& at, const std::string& what,
+                  double lo = -kDefaultParamBound, double hi = kDefaultParamBound) {
   double v;
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(loc_of(n, at.file), what + ": expected a number");
   if (!std::isfinite(v)) fail(loc_of(n, at.file), what + ": must be finite");
+  if (v < lo || v > hi) fail(loc_of(n, at.file), what + ": must be in [" + num(lo) + ", " + num(hi) + "], not " + num(v));
   return v;
 }
 
-double get_positive(const YAML::Node& n, const SourceLoc& at, const std::string& what) {
+double get_positive(const YAML::Node& n, const SourceLoc& at, const std::string& what, double hi = kDefaultParamBound) {
   double v = get_double(n, at, what);
-  if (v <= 0) fail(loc_of(n, at.file), what + ": must be positive");
+  if (v <= 0) fail(loc_of(n, at.file), what + ": must be positive, not " + num(v));
+  if (v > hi) fail(loc_of(n, at.file), what + ": must be at most " + num(hi) + ", not " + num(v));
   return v;
+}
+
+// A size: a box side, a radius, a length.
+double get_size(const YAML::Node& n, const SourceLoc& at, const std::string& what) {
+  return get_double(n, at, what, SceneLimits::min_size, SceneLimits::max_size);
+}
+
+// A whole number in [lo, hi] (written as an integer or a float with no fraction).
+long get_whole(const YAML::Node& n, const SourceLoc& at, const std::string& what, long lo, long hi) {
+  const double v = get_double(n, at, what);
+  if (v != std::floor(v) || v < double(lo) || v > double(hi))
+    fail(loc_of(n, at.file), what + ": expected a whole number " + std::to_string(lo) + ".." + std::to_string(hi) + ", not " + num(v));
+  return long(v);
 }
 
 bool get_bool(const YAML::Node& n, const SourceLoc& at, const std::string& what) {
@@ -60,12 +85,16 @@ std::string get_string(const YAML::Node& n, const SourceLoc& at, const std::stri
   return n.Scalar();
 }
 
-// Entity and device names become ROS names and tf frames.
+// Entity and device names become ROS names and tf frames: '/' separates levels, as in the names
+// devices give what they make (robot_a/base_link, trolley_3/carrier/hook_1).
+constexpr size_t kMaxNameLength = 128;
 std::string get_name(const YAML::Node& n, const SourceLoc& at, const std::string& what) {
-  static const std::regex ok("[A-Za-z][A-Za-z0-9_]*(/[A-Za-z0-9_]+)*");
+  static const std::regex ok("[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*");
   std::string s = get_string(n, at, what);
+  if (s.size() > kMaxNameLength)
+    fail(loc_of(n, at.file), what + " of " + std::to_string(s.size()) + " characters: at most " + std::to_string(kMaxNameLength));
   if (!std::regex_match(s, ok))
-    fail(loc_of(n, at.file), what + " '" + s + "' is not a valid ROS name (letters, digits, _ and /, starting with a letter)");
+    fail(loc_of(n, at.file), what + " '" + s + "' is not a valid ROS name (letters, digits and _, each level starting with a letter, levels separated by /)");
   return s;
 }
 
@@ -74,6 +103,14 @@ std::map<std::string, std::string> get_tags(const YAML::Node& n, const SourceLoc
   if (!n.IsMap()) fail(loc_of(n, at.file), "tags must be a map of key: value");
   for (const auto& kv : n) tags[kv.first.Scalar()] = kv.second.IsScalar() ? kv.second.Scalar() : "";
   return tags;
+}
+
+// friction, restitution and rolling_friction of an entity or a workpiece type.
+void get_material(const YAML::Node& n, const SourceLoc& at, const std::string& what, Material& m) {
+  if (n["friction"]) m.friction = get_double(n["friction"], at, what + ": friction", 0, SceneLimits::max_friction);
+  if (n["restitution"]) m.restitution = get_double(n["restitution"], at, what + ": restitution", 0, 1);
+  if (n["rolling_friction"])
+    m.rolling_friction = get_double(n["rolling_friction"], at, what + ": rolling_friction (m)", 0, SceneLimits::max_rolling_friction);
 }
 
 struct Loader {
@@ -98,7 +135,12 @@ struct Loader {
       throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
     }
     SourceLoc at{file, 1};
-    if (root.IsNull()) { open_files.erase(file); return; }
+    reject_duplicate_keys(root, file);
+    if (root.IsNull()) {
+      scene.warnings.push_back(file + ": the file is empty");
+      open_files.erase(file);
+      return;
+    }
     check_keys(root, at, "scene file", {"scene", "include", "python_paths", "entities", "regions", "devices", "workpiece_types"});
     const std::string dir = abs.parent_path().string();
     if (root["scene"]) {
@@ -142,28 +184,23 @@ struct Loader {
                                 "settle_speed", "settle_spin", "settle_time", "freeze_workpieces", "max_bodies"});
     auto& s = scene.settings;
     if (n["name"]) s.name = get_string(n["name"], at, "scene.name");
-    if (n["frame_rate"]) s.frame_rate = get_positive(n["frame_rate"], at, "scene.frame_rate");
-    if (n["substeps"]) {
-      double v = get_positive(n["substeps"], at, "scene.substeps");
-      if (v != std::floor(v) || v > 1000) fail(loc_of(n["substeps"], file), "scene.substeps: expected a whole number 1..1000");
-      s.substeps = int(v);
-    }
-    if (n["gravity"]) s.physics.gravity = parse_vec3(n["gravity"], at, "scene.gravity");
-    if (n["tf_rate"]) s.tf_rate = get_double(n["tf_rate"], at, "scene.tf_rate");
-    if (n["diagnostics_rate"]) s.diagnostics_rate = get_positive(n["diagnostics_rate"], at, "scene.diagnostics_rate");
-    if (n["seed"]) s.seed = static_cast<unsigned long>(get_double(n["seed"], at, "scene.seed"));
-    if (n["erp"]) s.physics.erp = get_positive(n["erp"], at, "scene.erp");
-    if (n["cfm"]) s.physics.cfm = get_positive(n["cfm"], at, "scene.cfm");
-    if (n["max_contacts"]) s.physics.max_contacts = int(get_positive(n["max_contacts"], at, "scene.max_contacts"));
-    if (n["solver_iterations"]) s.physics.solver_iterations = int(get_positive(n["solver_iterations"], at, "scene.solver_iterations"));
+    if (n["frame_rate"]) s.frame_rate = get_positive(n["frame_rate"], at, "scene.frame_rate", 10000);
+    if (n["substeps"]) s.substeps = int(get_whole(n["substeps"], at, "scene.substeps", 1, 1000));
+    if (n["gravity"]) s.physics.gravity = parse_vec3(n["gravity"], at, "scene.gravity", -1000, 1000);
+    if (n["tf_rate"]) s.tf_rate = get_double(n["tf_rate"], at, "scene.tf_rate (0: every frame)", 0, 10000);
+    if (n["diagnostics_rate"]) s.diagnostics_rate = get_positive(n["diagnostics_rate"], at, "scene.diagnostics_rate", 1000);
+    if (n["seed"]) s.seed = static_cast<unsigned long>(get_whole(n["seed"], at, "scene.seed", 0, (1L << 53)));
+    if (n["erp"]) s.physics.erp = get_positive(n["erp"], at, "scene.erp", 1);
+    if (n["cfm"]) s.physics.cfm = get_positive(n["cfm"], at, "scene.cfm", 1);
+    if (n["max_contacts"]) s.physics.max_contacts = int(get_whole(n["max_contacts"], at, "scene.max_contacts", 1, 64));
+    if (n["solver_iterations"]) s.physics.solver_iterations = int(get_whole(n["solver_iterations"], at, "scene.solver_iterations", 1, 1000));
     if (n["auto_disable"]) s.physics.auto_disable = get_bool(n["auto_disable"], at, "scene.auto_disable");
-    if (n["static_extent"]) s.physics.static_extent = get_positive(n["static_extent"], at, "scene.static_extent");
-    if (n["settle_speed"]) s.workpieces.settle_speed = get_positive(n["settle_speed"], at, "scene.settle_speed");
-    if (n["settle_spin"]) s.workpieces.settle_spin = get_positive(n["settle_spin"], at, "scene.settle_spin");
-    if (n["settle_time"]) s.workpieces.settle_time = get_positive(n["settle_time"], at, "scene.settle_time");
+    if (n["static_extent"]) s.physics.static_extent = get_positive(n["static_extent"], at, "scene.static_extent", SceneLimits::coordinate);
+    if (n["settle_speed"]) s.workpieces.settle_speed = get_positive(n["settle_speed"], at, "scene.settle_speed", 100);
+    if (n["settle_spin"]) s.workpieces.settle_spin = get_positive(n["settle_spin"], at, "scene.settle_spin", 1000);
+    if (n["settle_time"]) s.workpieces.settle_time = get_positive(n["settle_time"], at, "scene.settle_time", 3600);
     if (n["freeze_workpieces"]) s.workpieces.freeze = get_bool(n["freeze_workpieces"], at, "scene.freeze_workpieces");
-    if (n["max_bodies"]) s.workpieces.max_bodies = int(get_positive(n["max_bodies"], at, "scene.max_bodies"));
-    if (s.tf_rate < 0) fail(loc_of(n["tf_rate"], file), "scene.tf_rate: must be 0 (every frame) or positive");
+    if (n["max_bodies"]) s.workpieces.max_bodies = int(get_whole(n["max_bodies"], at, "scene.max_bodies", 1, 1000000));
     s.physics.physics_dt = 1.0 / (s.frame_rate * s.substeps);
   }
 
@@ -186,12 +223,10 @@ struct Loader {
     for (const auto& o : scene.workpiece_types)
       if (o.name == t.name) fail(loc_of(n["name"], file), "duplicate workpiece type '" + t.name + "'");
     const std::string what = "workpiece type '" + t.name + "'";
-    if (n["mass"]) t.mass = get_positive(n["mass"], at, what + ": mass");
-    if (n["friction"]) t.material.friction = get_double(n["friction"], at, what + ": friction");
-    if (n["restitution"]) t.material.restitution = get_double(n["restitution"], at, what + ": restitution");
-    if (n["rolling_friction"]) t.material.rolling_friction = get_double(n["rolling_friction"], at, what + ": rolling_friction");
+    if (n["mass"]) t.mass = get_double(n["mass"], at, what + ": mass (kg)", SceneLimits::min_mass, SceneLimits::max_mass);
+    get_material(n, at, what, t.material);
     if (n["color"]) t.color = get_string(n["color"], at, what + ": color");
-    if (n["pool"]) t.pool = int(get_double(n["pool"], at, what + ": pool"));
+    if (n["pool"]) t.pool = int(get_whole(n["pool"], at, what + ": pool", 0, 1000000));
     if (n["settle"]) t.settle = get_bool(n["settle"], at, what + ": settle");
     auto shapes = [&](const char* key, std::vector<Shape>& out) {
       const YAML::Node sh = n[key];
@@ -204,7 +239,6 @@ struct Loader {
     if (t.body.empty()) fail(at, what + ": needs body: a list of convex shapes (box, sphere, cylinder, capsule)");
     for (const auto& s : t.body)
       if (s.kind == Shape::Kind::Mesh) fail(at, what + ": body shapes must be convex primitives; give the mesh as skin");
-    if (t.pool < 0) fail(at, what + ": pool must be >= 0");
     scene.workpiece_types.push_back(t);
     scene.workpiece_where.push_back(at);
   }
@@ -217,7 +251,10 @@ struct Loader {
     r.name = get_name(n["name"], at, "region name");
     if (!region_names.insert(r.name).second) fail(loc_of(n["name"], file), "duplicate region name '" + r.name + "'");
     if (n["pose"]) r.pose = parse_pose(n["pose"], loc_of(n["pose"], file));
-    if (n["size"]) r.size = parse_vec3(n["size"], at, "region '" + r.name + "': size");
+    if (n["size"]) {
+      r.size = parse_vec3(n["size"], at, "region '" + r.name + "': size", 0, 2 * SceneLimits::coordinate);
+      if ((r.size.array() <= 0).any()) fail(loc_of(n["size"], file), "region '" + r.name + "': size: each side must be positive");
+    }
     if (n["tags"]) r.tags = get_tags(n["tags"], at);
     scene.regions.push_back(r);
   }
@@ -239,7 +276,7 @@ struct Loader {
         fail(loc_of(n["parent"], file), what + ": parent '" + d.parent + "' is not an entity declared before it");
     }
     if (n["pose"]) d.pose = parse_pose(n["pose"], loc_of(n["pose"], file));
-    if (n["rate"]) d.rate = get_positive(n["rate"], at, what + ": rate");
+    if (n["rate"]) d.rate = get_positive(n["rate"], at, what + ": rate (Hz)", 10000);
     if (n["params"]) d.params = n["params"];
     scene.devices.push_back(d);
   }
@@ -247,25 +284,54 @@ struct Loader {
 
 }  // namespace
 
-Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what) {
+Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi) {
   if (!n.IsSequence() || n.size() != 3) fail(loc_of(n, where.file), what + ": expected [x, y, z]");
-  return Vec3(get_double(n[0], where, what), get_double(n[1], where, what), get_double(n[2], where, what));
+  return Vec3(get_double(n[0], where, what, lo, hi), get_double(n[1], where, what, lo, hi), get_double(n[2], where, what, lo, hi));
+}
+
+Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what) {
+  return parse_vec3(n, where, what, -kDefaultParamBound, kDefaultParamBound);
+}
+
+void reject_duplicate_keys(const YAML::Node& n, const std::string& file) {
+  if (n.IsSequence()) {
+    for (const auto& e : n) reject_duplicate_keys(e, file);
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, YAML::Node> seen;
+  for (const auto& kv : n) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    if (kv.first.IsScalar()) {
+      auto [it, fresh] = seen.emplace(k, kv.first);
+      if (!fresh)
+        fail(loc_of(kv.first, file), "duplicate key '" + k + "' (first at line " +
+                                         std::to_string(loc_of(it->second, file).line) + "): YAML would keep only one of them");
+    } else if (!kv.first.IsNull()) {
+      fail(loc_of(kv.first, file), "a key must be a plain name, not a list or a map");
+    }
+    reject_duplicate_keys(kv.second, file);
+  }
 }
 
 Pose parse_pose(const YAML::Node& n, const SourceLoc& where) {
-  if (n.IsSequence()) return Pose(parse_vec3(n, where, "pose"), Quat::Identity());
+  if (n.IsSequence())
+    return Pose(parse_vec3(n, where, "pose (m)", -SceneLimits::coordinate, SceneLimits::coordinate), Quat::Identity());
   check_keys(n, where, "pose", {"xyz", "rpy", "quat"});
-  Vec3 xyz = n["xyz"] ? parse_vec3(n["xyz"], where, "pose.xyz") : Vec3::Zero();
+  Vec3 xyz = n["xyz"] ? parse_vec3(n["xyz"], where, "pose.xyz (m)", -SceneLimits::coordinate, SceneLimits::coordinate)
+                      : Vec3::Zero();
   if (n["rpy"] && n["quat"]) fail(where, "pose: give rpy or quat, not both");
   if (n["quat"]) {
     const YAML::Node q = n["quat"];
     if (!q.IsSequence() || q.size() != 4) fail(loc_of(q, where.file), "pose.quat: expected [x, y, z, w]");
     Quat quat(get_double(q[3], where, "quat"), get_double(q[0], where, "quat"), get_double(q[1], where, "quat"),
               get_double(q[2], where, "quat"));
-    if (quat.norm() < 1e-9) fail(loc_of(q, where.file), "pose.quat: zero quaternion");
-    return Pose(xyz, quat.normalized());
+    const double norm = quat.norm();
+    if (!std::isfinite(norm) || norm < 1e-9)
+      fail(loc_of(q, where.file), "pose.quat: cannot be normalized (norm " + num(norm) + ")");
+    return Pose(xyz, Quat(quat.coeffs() / norm));
   }
-  Vec3 rpy = n["rpy"] ? parse_vec3(n["rpy"], where, "pose.rpy") : Vec3::Zero();
+  Vec3 rpy = n["rpy"] ? parse_vec3(n["rpy"], where, "pose.rpy (rad)", -SceneLimits::angle, SceneLimits::angle) : Vec3::Zero();
   return Pose::from_xyz_rpy(xyz, rpy);
 }
 
@@ -287,17 +353,17 @@ Shape parse_shape(const YAML::Node& n, const SourceLoc& where, const std::string
   auto radius_length = [&](double& r, double& l) {
     check_keys(v, at, kind, {"radius", "length"});
     if (!v["radius"] || !v["length"]) fail(at, kind + ": needs radius and length");
-    r = get_positive(v["radius"], at, kind + ".radius");
-    l = get_positive(v["length"], at, kind + ".length");
+    r = get_size(v["radius"], at, kind + ".radius (m)");
+    // a capsule of length 0 is a sphere; a cylinder needs a length
+    l = get_double(v["length"], at, kind + ".length (m)", kind == "capsule" ? 0 : SceneLimits::min_size, SceneLimits::max_size);
   };
   if (kind == "box") {
-    Vec3 s = parse_vec3(v, at, "box");
-    if ((s.array() <= 0).any()) fail(at, "box: sizes must be positive");
-    return Shape::box(s, off);
+    return Shape::box(parse_vec3(v, at, "box sides (m)", SceneLimits::min_size, SceneLimits::max_size), off);
   }
   if (kind == "sphere") {
-    double r = v.IsMap() ? (check_keys(v, at, "sphere", {"radius"}), get_positive(v["radius"], at, "sphere.radius"))
-                         : get_positive(v, at, "sphere radius");
+    if (v.IsMap()) check_keys(v, at, "sphere", {"radius"});
+    if (v.IsMap() && !v["radius"]) fail(at, "sphere: needs radius");
+    double r = get_size(v.IsMap() ? v["radius"] : v, at, "sphere radius (m)");
     return Shape::sphere(r, off);
   }
   if (kind == "cylinder" || kind == "capsule") {
@@ -308,7 +374,7 @@ Shape parse_shape(const YAML::Node& n, const SourceLoc& where, const std::string
   check_keys(v, at, "mesh", {"file", "scale"});
   if (!v["file"]) fail(at, "mesh: needs file");
   std::string file = get_string(v["file"], at, "mesh.file");
-  double scale = v["scale"] ? get_positive(v["scale"], at, "mesh.scale") : 1.0;
+  double scale = v["scale"] ? get_double(v["scale"], at, "mesh.scale", 1e-6, 1e6) : 1.0;
   std::string path = fs::path(file).is_absolute() ? file : (fs::path(base_dir) / file).string();
   try {
     return Shape::from_mesh(load_mesh(path, scale), off);
@@ -331,12 +397,8 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
     std::string b = get_string(n["body"], at, what + ": body");
     if (!parse_body_type(b, e.body)) fail(loc_of(n["body"], file), what + ": body must be static, kinematic or dynamic, not '" + b + "'");
   }
-  if (n["mass"]) e.mass = get_positive(n["mass"], at, what + ": mass");
-  if (n["friction"]) e.material.friction = get_double(n["friction"], at, what + ": friction");
-  if (n["restitution"]) e.material.restitution = get_double(n["restitution"], at, what + ": restitution");
-  if (n["rolling_friction"]) e.material.rolling_friction = get_double(n["rolling_friction"], at, what + ": rolling_friction");
-  if (e.material.friction < 0 || e.material.restitution < 0 || e.material.restitution > 1 || e.material.rolling_friction < 0)
-    fail(at, what + ": friction and rolling_friction must be >= 0, restitution in [0, 1]");
+  if (n["mass"]) e.mass = get_double(n["mass"], at, what + ": mass (kg)", SceneLimits::min_mass, SceneLimits::max_mass);
+  get_material(n, at, what, e.material);
   if (n["sensor"]) e.sensor = get_bool(n["sensor"], at, what + ": sensor");
   if (n["contact_events"]) e.contact_events = get_bool(n["contact_events"], at, what + ": contact_events");
   if (n["tags"]) e.tags = get_tags(n["tags"], at);
@@ -352,6 +414,8 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
 Scene load_scene(const std::string& path) {
   Loader l;
   l.load(path, true, SourceLoc{path, 0});
+  if (l.scene.entities.empty() && l.scene.devices.empty())
+    l.scene.warnings.push_back(l.scene.files.front() + ": the scene has no entities and no devices: nothing will happen");
   return std::move(l.scene);
 }
 

@@ -3,6 +3,9 @@
 #include <ode/ode.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -56,14 +59,91 @@ std::uint64_t pair_key(EntityId a, EntityId b) {
   return (std::uint64_t(a) << 32) | b;
 }
 
+// ODE's own checks (a body's mass, a quaternion it cannot normalize, ...) end in abort() unless
+// a handler leaves by other means: here they throw, so the caller can refuse or fault.
+[[noreturn]] void ode_error(int num, const char* msg, va_list ap) {
+  char buf[512];
+  std::vsnprintf(buf, sizeof buf, msg, ap);
+  throw PhysicsError("ODE error " + std::to_string(num) + ": " + buf);
+}
+
+void ode_message(int num, const char* msg, va_list ap) {
+  char buf[512];
+  std::vsnprintf(buf, sizeof buf, msg, ap);
+  std::fprintf(stderr, "[emulator] ODE message %d: %s\n", num, buf);
+}
+
 void ode_init_once() {
   static std::once_flag once;
-  std::call_once(once, [] { dInitODE2(0); });
+  std::call_once(once, [] {
+    dInitODE2(0);
+    dSetErrorHandler(&ode_error);
+    dSetDebugHandler(&ode_error);
+    dSetMessageHandler(&ode_message);
+  });
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string check_size(double v, const char* what) {
+  if (!(v >= SceneLimits::min_size && v <= SceneLimits::max_size))
+    return std::string(what) + " must be in [" + num(SceneLimits::min_size) + ", " + num(SceneLimits::max_size) + "] m, not " + num(v);
+  return "";
+}
+
+std::string check_shape(const Shape& s) {
+  if (!s.offset.finite() || s.offset.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate) return "a shape's offset is not finite or too far";
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      for (int i = 0; i < 3; ++i)
+        if (auto bad = check_size(s.size[i], "a box side"); !bad.empty()) return bad;
+      return "";
+    case Shape::Kind::Sphere: return check_size(s.radius, "a sphere's radius");
+    case Shape::Kind::Cylinder:
+    case Shape::Kind::Capsule:
+      if (auto bad = check_size(s.radius, "a radius"); !bad.empty()) return bad;
+      if (s.kind == Shape::Kind::Capsule && s.length == 0) return "";  // a capsule without a middle: a sphere
+      return check_size(s.length, "a length");
+    case Shape::Kind::Mesh: {
+      if (!s.mesh || s.mesh->triangle_count() == 0) return "a mesh shape without triangles";
+      Vec3 lo, hi;
+      s.mesh->bounds(lo, hi);
+      if (!lo.allFinite() || !hi.allFinite() || (hi - lo).maxCoeff() > SceneLimits::max_size) return "a mesh larger than " + num(SceneLimits::max_size) + " m";
+      return "";
+    }
+  }
+  return "";
 }
 
 void to_ode(const Quat& q, dQuaternion out) { out[0] = q.w(); out[1] = q.x(); out[2] = q.y(); out[3] = q.z(); }
 
 }  // namespace
+
+std::string check_entity_spec(const EntitySpec& spec) {
+  if (spec.name.empty()) return "an entity needs a name";
+  if (!spec.pose.finite()) return "pose is not finite";
+  if (spec.pose.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
+    return "position " + num(spec.pose.p.cwiseAbs().maxCoeff()) + " m from the origin is beyond the " + num(SceneLimits::coordinate) + " m a scene may span";
+  const double qn = spec.pose.q.norm();
+  if (!std::isfinite(qn) || qn < 1e-9) return "orientation cannot be normalized (quaternion norm " + num(qn) + ")";
+  if (spec.sensor && spec.body == BodyType::Dynamic) return "a sensor cannot be dynamic";
+  if (spec.body == BodyType::Dynamic && spec.shapes.empty()) return "a dynamic body needs shapes";
+  if (spec.body == BodyType::Dynamic && !(spec.mass >= SceneLimits::min_mass && spec.mass <= SceneLimits::max_mass))
+    return "mass must be in [" + num(SceneLimits::min_mass) + ", " + num(SceneLimits::max_mass) + "] kg, not " + num(spec.mass);
+  const Material& m = spec.material;
+  if (!(m.friction >= 0 && m.friction <= SceneLimits::max_friction) || !(m.restitution >= 0 && m.restitution <= 1) ||
+      !(m.rolling_friction >= 0 && m.rolling_friction <= SceneLimits::max_rolling_friction))
+    return "friction must be in [0, " + num(SceneLimits::max_friction) + "], restitution in [0, 1], rolling_friction in [0, " +
+           num(SceneLimits::max_rolling_friction) + "]";
+  for (const auto* list : {&spec.shapes, &spec.visual})
+    for (const auto& s : *list)
+      if (auto bad = check_shape(s); !bad.empty()) return bad;
+  return "";
+}
 
 struct World::Impl {
   dWorldID world = nullptr;
@@ -252,12 +332,9 @@ void World::for_each(const std::function<void(const Entity&)>& f) const {
 EntityId World::add(const EntitySpec& spec_in) {
   EntitySpec spec = spec_in;
   const std::string what = "entity '" + spec.name + "'";
-  if (spec.name.empty()) throw std::invalid_argument("an entity needs a name");
+  if (auto bad = check_entity_spec(spec); !bad.empty()) throw std::invalid_argument(what + ": " + bad);
   if (by_name_.count(spec.name)) throw std::invalid_argument(what + ": the name is taken");
-  if (!spec.pose.finite()) throw std::invalid_argument(what + ": pose is not finite");
-  if (spec.sensor && spec.body == BodyType::Dynamic) throw std::invalid_argument(what + ": a sensor cannot be dynamic");
-  if (spec.body == BodyType::Dynamic && spec.shapes.empty()) throw std::invalid_argument(what + ": a dynamic body needs shapes");
-  if (spec.body == BodyType::Dynamic && !(spec.mass > 0)) throw std::invalid_argument(what + ": mass must be positive");
+  spec.pose.q.normalize();
   EntityId parent = kNoEntity;
   if (!spec.parent.empty()) {
     parent = id_of(spec.parent);
@@ -285,7 +362,25 @@ EntityId World::add(const EntitySpec& spec_in) {
   entities_[ent.id] = std::move(e);
   ++structure_version_;
 
-  // Physics side.
+  try {
+    create_physics(ent);
+    place_in_physics(ent);
+  } catch (const std::exception& err) {
+    // ODE refused something our checks let through: take the half-made entity out again.
+    const std::string why = err.what();
+    remove(ent.id);
+    throw std::invalid_argument(what + ": " + why);
+  }
+  if (!ent.spec.sensor && ent.spec.visible && !(ent.spec.visual.empty() && ent.spec.shapes.empty())) {
+    rays_->add(ent.id, ent.spec.visual.empty() ? ent.spec.shapes : ent.spec.visual, ent.world);
+    ent.in_rays = true;
+  }
+  ent.moved_frame = frame_;
+  return ent.id;
+}
+
+// Its ODE side: a body (dynamic only), a geom per shape in the space of its kind, tags.
+void World::create_physics(Entity& ent) {
   auto& ph = impl_->phys[ent.id];
   ent.physics = &ph;  // unordered_map nodes do not move
   const bool own_body = ent.spec.body == BodyType::Dynamic;
@@ -382,13 +477,6 @@ EntityId World::add(const EntitySpec& spec_in) {
     ph.geoms.push_back(g);
     ph.tags.push_back(std::move(tag));
   }
-  place_in_physics(ent);
-  if (!ent.spec.sensor && ent.spec.visible && !(ent.spec.visual.empty() && ent.spec.shapes.empty())) {
-    rays_->add(ent.id, ent.spec.visual.empty() ? ent.spec.shapes : ent.spec.visual, ent.world);
-    ent.in_rays = true;
-  }
-  ent.moved_frame = frame_;
-  return ent.id;
 }
 
 void World::remove(EntityId id) {
@@ -467,6 +555,8 @@ void World::update_subtree(Entity& e, bool self_moved) {
 void World::set_local_pose(EntityId id, const Pose& local) {
   Entity& e = mut(id);
   if (!local.finite()) throw std::invalid_argument("entity '" + e.name() + "': pose is not finite");
+  if (local.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
+    throw std::invalid_argument("entity '" + e.name() + "': position beyond the " + num(SceneLimits::coordinate) + " m a scene may span");
   if (e.spec.body == BodyType::Static)
     throw std::invalid_argument("entity '" + e.name() + "' is static: make it kinematic to move it");
   e.local = local;
@@ -491,6 +581,9 @@ const Pose& World::world_pose(EntityId id) const {
 void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
   Entity& e = mut(id);
   if (!lin.allFinite() || !ang.allFinite()) throw std::invalid_argument("entity '" + e.name() + "': velocity is not finite");
+  if (lin.norm() > SceneLimits::max_speed || ang.norm() > SceneLimits::max_spin)
+    throw std::invalid_argument("entity '" + e.name() + "': velocity beyond " + num(SceneLimits::max_speed) + " m/s or " +
+                                num(SceneLimits::max_spin) + " rad/s");
   if (e.spec.body == BodyType::Static) throw std::invalid_argument("entity '" + e.name() + "' is static and cannot move");
   auto& ph = impl_->phys[id];
   if (ph.body) {

@@ -1,8 +1,10 @@
 // rosrun emulator emulator SCENE [options]: see cli.cpp for the options.
 #include <signal.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 
 #include <ros/ros.h>
 
@@ -12,14 +14,25 @@
 #include "emulator/plugin_loader.hpp"
 #include "emulator/python_host.hpp"
 #include "master.hpp"
+#include "master_watch.hpp"
 #include "ros_bridge.hpp"
 
 namespace {
 
 emu::Pacer* g_pacer = nullptr;
 volatile sig_atomic_t g_stop = 0;
+// Until a master may have been started for us, nothing can be lost: a signal ends the process at
+// once (a 100,000-entity scene takes seconds to load). From then on it asks the start-up and
+// the frame loop to stop, which they see within a second.
+volatile sig_atomic_t g_exit_at_once = 1;
 
-void on_signal(int) {
+void on_signal(int sig) {
+  if (g_exit_at_once) {
+    static const char msg[] = "emulator: stopped by a signal while loading the scene\n";
+    ssize_t ignored = write(2, msg, sizeof msg - 1);
+    (void)ignored;
+    _exit(128 + sig);
+  }
   g_stop = 1;
   if (g_pacer) g_pacer->stop_from_signal();
 }
@@ -63,6 +76,7 @@ int main(int argc, char** argv) {
     return 0;
   }
 
+  install_signals();
   emu::Scene scene;
   if (!opt.list_devices) {
     try {
@@ -70,7 +84,11 @@ int main(int argc, char** argv) {
     } catch (const emu::ConfigError& e) {
       std::fprintf(stderr, "emulator: scene error:\n%s\n", e.what());
       return 2;
+    } catch (const std::exception& e) {  // e.g. yaml-cpp on input its parser cannot take
+      std::fprintf(stderr, "emulator: scene error:\n%s: cannot read the scene: %s\n", opt.scene.c_str(), e.what());
+      return 2;
     }
+    for (const auto& w : scene.warnings) std::fprintf(stderr, "emulator: warning: %s\n", w.c_str());
   }
   emu::DeviceRegistry registry;
   emu::load_native_plugins(registry, emu::native_plugin_dirs());
@@ -85,6 +103,8 @@ int main(int argc, char** argv) {
 
   pid_t master = 0;
   std::unique_ptr<emu::RosBridge> bridge;
+  g_exit_at_once = 0;
+  if (g_stop) return 0;
   if (!opt.no_ros) {
     emu::prepare_master_env(opt.start_master);
     ros::init(argc, argv, "emulator", ros::init_options::NoSigintHandler);
@@ -96,7 +116,6 @@ int main(int argc, char** argv) {
     ros::start();
     ros::param::set("/use_sim_time", true);  // nodes that ask for time get the emulator's
   }
-  install_signals();
 
   int rc = 0;
   {
@@ -105,6 +124,7 @@ int main(int argc, char** argv) {
     eo.seed_given = opt.seed_given;
     eo.keep_going = opt.keep_going;
     eo.out_dir = opt.out_dir;
+    eo.interrupted = [] { return g_stop != 0; };
     emu::Emulator emulator(scene, registry, eo);
     emu::BridgeOptions bo;
     bo.tf_rate = opt.tf_rate >= 0 ? opt.tf_rate : scene.settings.tf_rate;
@@ -117,6 +137,13 @@ int main(int argc, char** argv) {
     emulator.add_hooks(&python);
     try {
       emulator.configure();
+    } catch (const emu::Interrupted&) {
+      std::fprintf(stderr, "emulator: stopped by a signal while starting\n");
+      emulator.shutdown();
+      python.shutdown();
+      if (!opt.no_ros) ros::shutdown();
+      emu::stop_master(master);
+      return 0;
     } catch (const emu::ConfigError& e) {
       std::fprintf(stderr, "emulator: cannot start the scene:\n%s\n", e.what());
       python.shutdown();
@@ -127,6 +154,18 @@ int main(int argc, char** argv) {
     emu::Pacer pacer(emulator, opt.mode, opt.rate_factor);
     g_pacer = &pacer;
     if (g_stop) pacer.stop();
+    std::mutex lost_mutex;
+    std::string master_lost;
+    std::unique_ptr<emu::MasterWatch> watch;
+    if (!opt.no_ros)
+      watch = std::make_unique<emu::MasterWatch>(1.0, 5.0, [&](const std::string& why) {
+        std::fprintf(stderr, "emulator: %s; stopping (exit 1) so that a respawn registers it again\n", why.c_str());
+        {
+          std::lock_guard<std::mutex> lk(lost_mutex);
+          master_lost = why;
+        }
+        pacer.stop();
+      });
     emu::Lockstep lockstep(opt.lockstep_drop);
     if (bridge) {
       bridge->attach(pacer);
@@ -145,10 +184,17 @@ int main(int argc, char** argv) {
     try {
       pacer.run(opt.duration);
     } catch (const std::exception& e) {
+      // the world cannot be trusted any more (ODE failed in the step, say): stop with the logs whole
       std::fprintf(stderr, "emulator: stopped by an error in the frame loop: %s\n", e.what());
+      emulator.events().write("emulator", "fatal_error", emu::JsonFields().add("error", std::string(e.what())));
       rc = 1;
     }
     g_pacer = nullptr;
+    watch.reset();
+    if (!master_lost.empty()) {
+      emulator.events().write("emulator", "master_lost", emu::JsonFields().add("error", master_lost));
+      rc = 1;
+    }
     std::fprintf(stderr, "[emulator] stopped at frame %llu, sim time %.3f s, %llu overruns\n",
                  static_cast<unsigned long long>(emulator.frame()), emulator.sim_time(),
                  static_cast<unsigned long long>(emulator.stats().overruns));

@@ -69,25 +69,32 @@ RosBridge::RosBridge(Emulator& emu, BridgeOptions opts) : emu_(emu), opts_(opts)
 
 RosBridge::~RosBridge() {
   if (control_spinner_) control_spinner_->stop();
+  if (step_spinner_) step_spinner_->stop();
 }
 
 void RosBridge::attach(Pacer& pacer) {
   pacer_ = &pacer;
   ros::NodeHandle ctl("~");
   ctl.setCallbackQueue(&control_queue_);
-  // Runs on the control thread: it waits for the sim thread to run the frames.
-  control_services_.push_back(ctl.advertiseService<emulator_msgs::Step::Request, emulator_msgs::Step::Response>(
+  ros::NodeHandle stepper("~");
+  stepper.setCallbackQueue(&step_queue_);
+  // Waits for the sim thread to run the frames, on a step thread.
+  control_services_.push_back(stepper.advertiseService<emulator_msgs::Step::Request, emulator_msgs::Step::Response>(
       "step", [this](emulator_msgs::Step::Request& req, emulator_msgs::Step::Response& res) {
-        if (req.frames == 0) {
+        const std::string refused = pacer_->refuse_step(req.frames);
+        if (!refused.empty()) {
           res.success = false;
-          res.message = "frames must be at least 1";
-          res.frame = emu_.frame();
-          res.sim_time = emu_.sim_time();
+          res.message = refused;
+          std::uint64_t frame;
+          double t;
+          pacer_->step(0, 0, frame, t);  // refused too: only reads where the loop is
+          res.frame = frame;
+          res.sim_time = t;
           return true;
         }
         const double timeout = 60.0 + req.frames * 0.01;
         res.success = pacer_->step(req.frames, timeout, res.frame, res.sim_time);
-        res.message = res.success ? "ok" : "the emulator stopped or timed out before the frames ran";
+        res.message = res.success ? "ok" : "the emulator stopped, was resumed or timed out before the frames ran";
         return true;
       }));
   control_services_.push_back(ctl.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
@@ -111,6 +118,8 @@ void RosBridge::attach(Pacer& pacer) {
       }));
   control_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &control_queue_);
   control_spinner_->start();
+  step_spinner_ = std::make_unique<ros::AsyncSpinner>(4, &step_queue_);
+  step_spinner_->start();
 }
 
 void RosBridge::attach_lockstep(Lockstep& lockstep) {
@@ -126,9 +135,10 @@ void RosBridge::attach_lockstep(Lockstep& lockstep) {
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 }
 
-ros::NodeHandle* RosBridge::device_node(const std::string& device) {
-  auto nh = std::make_unique<ros::NodeHandle>("/" + device);
-  nh->setCallbackQueue(&device_queue_);
+ros::NodeHandle* RosBridge::device_node(DeviceContext& device) {
+  auto nh = std::make_unique<ros::NodeHandle>("/" + device.name());
+  device_callbacks_.push_back(std::make_unique<DeviceCallbacks>(device_queue_, device));
+  nh->setCallbackQueue(device_callbacks_.back().get());
   device_nodes_.push_back(std::move(nh));
   return device_nodes_.back().get();
 }

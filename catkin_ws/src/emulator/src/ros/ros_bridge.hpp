@@ -9,6 +9,7 @@
 #include <ros/ros.h>
 
 #include "emulator/emulator.hpp"
+#include "device_callbacks.hpp"
 #include "emulator/pacer.hpp"
 
 namespace emu {
@@ -26,7 +27,7 @@ class RosBridge final : public FrameHooks {
   // Free mode: acks on /lockstep (emulator_msgs/LockstepAck) feed `lockstep`, on the control
   // thread, so they arrive while the sim thread waits for them.
   void attach_lockstep(Lockstep& lockstep);
-  ros::NodeHandle* device_node(const std::string& device) override;
+  ros::NodeHandle* device_node(DeviceContext& device) override;
   void deliver() override;
   void publish(const StepInfo& info) override;
   void idle(double max_wait_s);  // while paused: keep serving device calls
@@ -42,7 +43,11 @@ class RosBridge final : public FrameHooks {
   Pacer* pacer_ = nullptr;
   ros::CallbackQueue device_queue_;
   ros::CallbackQueue control_queue_;
-  std::unique_ptr<ros::AsyncSpinner> control_spinner_;
+  // ~step calls wait for their frames: on threads of their own, so that pause, resume and the
+  // lockstep acks are never queued behind one
+  ros::CallbackQueue step_queue_;
+  std::unique_ptr<ros::AsyncSpinner> control_spinner_, step_spinner_;
+  std::vector<std::unique_ptr<DeviceCallbacks>> device_callbacks_;
   std::vector<std::unique_ptr<ros::NodeHandle>> device_nodes_;
   ros::NodeHandle nh_, pnh_;
   ros::Publisher clock_pub_, tf_pub_, tf_static_pub_, diag_pub_, markers_pub_, events_pub_;
