@@ -27,15 +27,10 @@ using namespace emu;
 DriveLimits limits_of(const Params& p) {
   DriveLimits l;
   const Vec3 s = p.get_vec3("max_speed"), a = p.get_vec3("max_accel");
-  if ((s.array() <= 0).any() || (a.array() <= 0).any())
-    throw p.error("max_speed", "max_speed and max_accel must be positive");
   l.max_speed = {s.x(), s.y(), s.z()};
   l.max_accel = {a.x(), a.y(), a.z()};
   l.cmd_timeout = p.get_double("cmd_timeout");
-  const std::string drive = p.get_string("drive");
-  if (drive != "omni" && drive != "differential")
-    throw p.error("drive", "drive must be omni or differential, not '" + drive + "'");
-  l.differential = drive == "differential";
+  l.differential = p.get_string("drive") == "differential";
   return l;
 }
 
@@ -53,8 +48,6 @@ class Agv final : public Device {
     odom_ = {x_, y_, yaw_};
     footprint_ = p.get_vec3("footprint");
     behaviour_ = p.get_string("behaviour");
-    if (behaviour_ != "none" && behaviour_ != "circle" && behaviour_ != "wander")
-      throw p.error("behaviour", "behaviour must be none, circle or wander");
     for (const auto& n : p.get_strings("bumper_ignore")) ignore_.insert(n);
     EntitySpec e;
     e.name = ctx.name();
@@ -306,22 +299,22 @@ EMULATOR_REGISTER_DEVICES(registry) {
   registry.add({"agv",
                 "AGV low level: /<name>/cmd_vel (Twist, watchdog), /<name>/pose, /<name>/odom, /<name>/bumper, /<name>/docked",
                 {
-                    {"footprint", ParamType::Vec3, "[0.9, 0.6, 0.3]", "length, width, height of the body (m); its top is the plate"},
-                    {"drive", ParamType::String, "omni", "omni (vx, vy, wz) or differential (vy is ignored)"},
-                    {"max_speed", ParamType::Vec3, "[1.0, 0.5, 1.0]", "limits of vx, vy (m/s) and wz (rad/s)"},
-                    {"max_accel", ParamType::Vec3, "[0.5, 0.5, 1.0]", "limits of their rates of change"},
-                    {"cmd_timeout", ParamType::Double, "0.5", "s without a cmd_vel: the drive stops"},
-                    {"pose_rate", ParamType::Double, "20", "Hz of /<name>/pose and /<name>/odom"},
+                    emu::ParamSpec{"footprint", ParamType::Vec3, "[0.9, 0.6, 0.3]", "length, width, height of the body (m); its top is the plate"}.in(0.01, 100),
+                    emu::ParamSpec{"drive", ParamType::String, "omni", "omni (vx, vy, wz) or differential (vy is ignored)"}.one_of({"omni", "differential"}),
+                    emu::ParamSpec{"max_speed", ParamType::Vec3, "[1.0, 0.5, 1.0]", "limits of vx, vy (m/s) and wz (rad/s)"}.above_zero(100),
+                    emu::ParamSpec{"max_accel", ParamType::Vec3, "[0.5, 0.5, 1.0]", "limits of their rates of change"}.above_zero(1000),
+                    emu::ParamSpec{"cmd_timeout", ParamType::Double, "0.5", "s without a cmd_vel: the drive stops"}.above_zero(60),
+                    emu::ParamSpec{"pose_rate", ParamType::Double, "20", "Hz of /<name>/pose and /<name>/odom"}.above_zero(1000),
                     {"noise", ParamType::Bool, "false", "localization noise and latency, odometry drift (seeded)"},
-                    {"pos_sigma", ParamType::Double, "0.005", "m, localization noise (with noise)"},
-                    {"yaw_sigma", ParamType::Double, "0.003", "rad, localization noise (with noise)"},
-                    {"latency", ParamType::Double, "0.05", "s, localization latency (with noise)"},
-                    {"odom_drift", ParamType::Double, "0.01", "odometry scale error (with noise)"},
-                    {"odom_yaw_bias", ParamType::Double, "0.002", "rad/s odometry yaw drift (with noise)"},
-                    {"dock_tolerance", ParamType::Double, "0.05", "m from a region's centre that counts as docked"},
-                    {"dock_yaw_tolerance", ParamType::Double, "0.05", "rad from a region's axis (either way round)"},
-                    {"behaviour", ParamType::String, "none", "none, circle or wander: internal control, for fleets without ROS traffic"},
-                    {"behaviour_speed", ParamType::Double, "0.5", "m/s of the internal behaviour"},
+                    emu::ParamSpec{"pos_sigma", ParamType::Double, "0.005", "m, localization noise (with noise)"}.in(0, 10),
+                    emu::ParamSpec{"yaw_sigma", ParamType::Double, "0.003", "rad, localization noise (with noise)"}.in(0, 3.2),
+                    emu::ParamSpec{"latency", ParamType::Double, "0.05", "s, localization latency (with noise)"}.in(0, 10),
+                    emu::ParamSpec{"odom_drift", ParamType::Double, "0.01", "odometry scale error (with noise)"}.in(-0.5, 0.5),
+                    emu::ParamSpec{"odom_yaw_bias", ParamType::Double, "0.002", "rad/s odometry yaw drift (with noise)"}.in(-1, 1),
+                    emu::ParamSpec{"dock_tolerance", ParamType::Double, "0.05", "m from a region's centre that counts as docked"}.above_zero(10),
+                    emu::ParamSpec{"dock_yaw_tolerance", ParamType::Double, "0.05", "rad from a region's axis (either way round)"}.above_zero(3.2),
+                    emu::ParamSpec{"behaviour", ParamType::String, "none", "none, circle or wander: internal control, for fleets without ROS traffic"}.one_of({"none", "circle", "wander"}),
+                    emu::ParamSpec{"behaviour_speed", ParamType::Double, "0.5", "m/s of the internal behaviour"}.in(0, 100),
                     {"ros", ParamType::Bool, "true", "false: no ROS interfaces (internally controlled fleets)"},
                     {"bumper_ignore", ParamType::StringList, "[]", "entities the bumper does not feel"},
                     {"color", ParamType::String, "yellow", "for pictures"},

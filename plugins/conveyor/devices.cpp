@@ -54,8 +54,15 @@ EventFn events_of(DeviceContext& ctx) {
   return [&ctx](const std::string& what, const JsonFields& f) { ctx.event(what, f); };
 }
 
+// Lengths and positions along or on the track: within the span of a scene.
+constexpr double kSpan = emu::SceneLimits::coordinate;
+
 emu::Vec3 vec3_of(const YAML::Node& n, const emu::SourceLoc& where, const std::string& what) {
-  return emu::parse_vec3(n, emu::loc_of(n, where.file), what);
+  return emu::parse_vec3(n, emu::loc_of(n, where.file), what, -kSpan, kSpan);
+}
+
+double number_of(const YAML::Node& n, const emu::SourceLoc& where, const std::string& what, double lo, double hi) {
+  return emu::parse_number(n, emu::loc_of(n, where.file), what, lo, hi);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -108,6 +115,11 @@ class Chain final : public emu::Device {
 
  private:
   void set_speed(double v) {
+    // a request is held to the range of the scene's `speed`
+    if (const std::string why = ctx_->params().check("speed", v); !why.empty()) {
+      ctx_->event("bad_command", JsonFields().add("command", "set_speed").add("error", why));
+      return;
+    }
     Result r = line_->set_speed(v);
     if (!r.ok) {
       last_error_ = r.message;
@@ -129,7 +141,7 @@ class Chain final : public emu::Device {
     };
     if (!n.IsMap() || !n["segments"] || !n["segments"].IsSequence())
       throw fail(n, "needs segments: a list of {name, points, closed | next}");
-    const double radius = n["corner_radius"] ? n["corner_radius"].as<double>() : 0.0;
+    const double radius = n["corner_radius"] ? number_of(n["corner_radius"], where, "track.corner_radius (m)", 0, 100) : 0.0;
     Network net;
     std::vector<std::pair<int, YAML::Node>> nexts;
     for (const auto& s : n["segments"]) {
@@ -175,14 +187,17 @@ class Chain final : public emu::Device {
       const int si = line_->network().find(seg);
       if (si < 0 || !t["name"] || !t["at"])
         throw ConfigError(emu::loc_of(t, tw.file).str() + ": device '" + ctx_->name() + "': a trolley needs name, at and an existing segment");
-      want.push_back({t["name"].as<std::string>(), si, t["at"].as<double>(), emu::loc_of(t, tw.file)});
+      want.push_back({t["name"].as<std::string>(), si, number_of(t["at"], tw, "trolley at (m)", -kSpan, kSpan), emu::loc_of(t, tw.file)});
     }
     const YAML::Node fleet = p.get_yaml("fleet");
     if (fleet.IsMap() && fleet["count"]) {
-      const int count = fleet["count"].as<int>();
-      const double spacing = fleet["spacing"] ? fleet["spacing"].as<double>() : 2 * p.get_double("trolley_length");
+      const emu::SourceLoc fw = p.where("fleet");
+      const int count = int(emu::parse_whole(fleet["count"], emu::loc_of(fleet["count"], fw.file), "fleet.count", 0, 10000));
+      const double spacing =
+          fleet["spacing"] ? number_of(fleet["spacing"], fw, "fleet.spacing (m)", 0.001, kSpan) : 2 * p.get_double("trolley_length");
       const int si = fleet["segment"] ? line_->network().find(fleet["segment"].as<std::string>()) : 0;
-      double at = fleet["first"] ? fleet["first"].as<double>() : line_->network().segment(si).length();
+      if (si < 0) throw p.error("fleet", "fleet.segment: the track has no segment '" + fleet["segment"].as<std::string>() + "'");
+      double at = fleet["first"] ? number_of(fleet["first"], fw, "fleet.first (m)", -kSpan, kSpan) : line_->network().segment(si).length();
       for (int i = 0; i < count; ++i, at -= spacing)
         want.push_back({"trolley_" + std::to_string(i + 1), si, at, p.where("fleet")});
     }
@@ -418,15 +433,15 @@ EMULATOR_REGISTER_DEVICES(registry) {
                 "power-and-free chain drive: the track, its trolleys and carriers; /<name>/set_speed (std_msgs/Float64)",
                 {
                     {"track", ParamType::Yaml, "", "{corner_radius, segments: [{name, points, closed | next: [..]}]}"},
-                    {"speed", ParamType::Double, "0.2", "chain speed (m/s)"},
-                    {"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"},
-                    {"trolley_length", ParamType::Double, "0.5", "length of a trolley's collision volume along the track (m)"},
+                    emu::ParamSpec{"speed", ParamType::Double, "0.2", "chain speed (m/s)"}.in(0, 10),
+                    emu::ParamSpec{"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"}.in(0, 1000),
+                    emu::ParamSpec{"trolley_length", ParamType::Double, "0.5", "length of a trolley's collision volume along the track (m)"}.in(0.01, 100),
                     {"trolleys", ParamType::Yaml, "[]", "list of {name, segment, at}: the front of each trolley"},
                     {"fleet", ParamType::Yaml, "{}", "{count, spacing, segment, first}: many trolleys named trolley_N"},
                     {"carrier", ParamType::Yaml, "[]", "shapes of the carrier under each trolley (scene shape entries)"},
-                    {"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"},
+                    emu::ParamSpec{"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"}.in(-100, 100),
                     {"hooks", ParamType::Yaml, "[]", "list of [x, y, z]: hook frames in the carrier frame"},
-                    {"hook_pin_length", ParamType::Double, "0", "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"},
+                    emu::ParamSpec{"hook_pin_length", ParamType::Double, "0", "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"}.in(0, 10),
                 },
                 -10, "", [] { return std::make_unique<pnf::Chain>(); }});
   registry.add({"pnf_stop",
@@ -434,7 +449,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
                 {
                     {"chain", ParamType::String, "", "the pnf_chain it stands on"},
                     {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-                    {"at", ParamType::Double, "", "beam position along the segment (m)"},
+                    emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
                     {"sensor", ParamType::String, "''", "pnf_presence_sensor that tells when a released trolley is fully past"},
                     {"start_blocked", ParamType::Bool, "false", "beam in at start"},
                 },
@@ -444,8 +459,8 @@ EMULATOR_REGISTER_DEVICES(registry) {
                 {
                     {"chain", ParamType::String, "", "the pnf_chain it watches"},
                     {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-                    {"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"},
-                    {"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"},
+                    emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
+                    emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(emu::SceneLimits::coordinate),
                 },
                 -5, "", [] { return std::make_unique<pnf::PresenceDevice>(); }});
   registry.add({"pnf_diverter",

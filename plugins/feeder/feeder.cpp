@@ -20,26 +20,18 @@ using namespace emu;
 using namespace emu::feeder;
 
 
-double positive(const Params& p, const std::string& key) {
-  const double v = p.get_double(key);
-  if (!(v > 0)) throw p.invalid(key, "must be positive");
-  return v;
-}
-
 class Feeder final : public Device {
  public:
   void configure(DeviceContext& ctx) override {
     ctx_ = &ctx;
     const Params& p = ctx.params();
-    const double length = positive(p, "length"), width = positive(p, "width"), thick = positive(p, "thickness");
+    const double length = p.get_double("length"), width = p.get_double("width"), thick = p.get_double("thickness");
     Vec3 dir = p.get_vec3("direction");
     if (!(dir.norm() > 1e-9)) throw p.invalid("direction", "must not be zero");
     vib_.direction = dir.normalized();
     vib_.amplitude = p.get_double("amplitude");
-    if (!(vib_.amplitude >= 0)) throw p.invalid("amplitude", "must be 0 or more");
-    if (!parse_pattern(p.get_string("pattern"), vib_.pattern)) throw p.invalid("pattern", "'" + p.get_string("pattern") + "' is not triangle or sine");
+    parse_pattern(p.get_string("pattern"), vib_.pattern);  // one of its declared choices
     vib_.frequency = p.get_double("frequency");
-    if (!(vib_.frequency >= 0)) throw p.invalid("frequency", "must be 0 (half the frame rate) or positive");
     start_after_ = p.get_double("start_after");
     enabled_ = p.get_bool("enabled");
 
@@ -103,7 +95,7 @@ class Feeder final : public Device {
   // wall at the feed end and, optionally, at the far end.
   void add_walls(const Params& p, double length, double width) {
     World& w = ctx_->world();
-    const double angle = p.get_double("side_angle_deg") * M_PI / 180, side = positive(p, "side_length");
+    const double angle = p.get_double("side_angle_deg") * M_PI / 180, side = p.get_double("side_length");
     const double st = 0.005, gap = 0.002;  // side plate thickness; clearance to the plate
     EntitySpec walls;
     walls.name = ctx_->name() + "/walls";
@@ -170,9 +162,8 @@ class Barrier final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     const Vec3 size = p.get_vec3("size");
-    if ((size.array() <= 0).any()) throw p.invalid("size", "every side must be positive");
-    travel_ = positive(p, "travel");
-    speed_ = positive(p, "speed");
+    travel_ = p.get_double("travel");
+    speed_ = p.get_double("speed");
     inserted_ = p.get_bool("inserted");
     position_ = inserted_ ? 0 : travel_;
     base_ = ctx.pose();
@@ -248,31 +239,31 @@ EMULATOR_REGISTER_DEVICES(registry) {
                 "vibrating feeder: a friction plate between inclined low-friction sides, toggling between two close poses; "
                 "/<name>/enable (SetBool), /<name>/set_amplitude (Float64)",
                 {
-                    {"length", ParamType::Double, "1.2", "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"},
-                    {"width", ParamType::Double, "0.2", "m"},
-                    {"thickness", ParamType::Double, "0.01", "m"},
-                    {"friction", ParamType::Double, "0.8", "of the plate"},
-                    {"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"},
-                    {"side_length", ParamType::Double, "0.06", "m along the slope"},
-                    {"side_friction", ParamType::Double, "0.1", "of the side plates and walls"},
-                    {"wall_height", ParamType::Double, "0.06", "m, the end walls"},
+                    emu::ParamSpec{"length", ParamType::Double, "1.2", "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"}.above_zero(100),
+                    emu::ParamSpec{"width", ParamType::Double, "0.2", "m"}.above_zero(100),
+                    emu::ParamSpec{"thickness", ParamType::Double, "0.01", "m"}.above_zero(10),
+                    emu::ParamSpec{"friction", ParamType::Double, "0.8", "of the plate"}.in(0, 100),
+                    emu::ParamSpec{"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"}.in(-89, 89),
+                    emu::ParamSpec{"side_length", ParamType::Double, "0.06", "m along the slope"}.above_zero(100),
+                    emu::ParamSpec{"side_friction", ParamType::Double, "0.1", "of the side plates and walls"}.in(0, 100),
+                    emu::ParamSpec{"wall_height", ParamType::Double, "0.06", "m, the end walls"}.above_zero(100),
                     {"end_wall", ParamType::Bool, "false", "close the far end too (otherwise parts fall off it)"},
                     {"walls", ParamType::Bool, "true", "false: the plate alone (the scene gives the walls)"},
-                    {"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]", "vibration direction in the plate's frame (25 degrees up the feed)"},
-                    {"amplitude", ParamType::Double, "0.001", "m between the two poses"},
-                    {"frequency", ParamType::Double, "0", "Hz of a full period (0: half the frame rate, toggling every frame)"},
-                    {"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"},
+                    emu::ParamSpec{"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]", "vibration direction in the plate's frame (25 degrees up the feed)"}.in(-1e3, 1e3),
+                    emu::ParamSpec{"amplitude", ParamType::Double, "0.001", "m between the two poses"}.in(0, 1),
+                    emu::ParamSpec{"frequency", ParamType::Double, "0", "Hz of a full period (0: half the frame rate, toggling every frame)"}.in(0, 10000),
+                    emu::ParamSpec{"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"}.one_of({"triangle", "sine"}),
                     {"enabled", ParamType::Bool, "true", "vibrating at start"},
-                    {"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"},
+                    emu::ParamSpec{"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"}.in(0, 1e6),
                 },
                 0, "", [] { return std::make_unique<Feeder>(); }});
   registry.add({"feeder_barrier",
                 "a thin plate that slides down into a feeder's flow on /<name>/insert (SetBool); /<name>/inserted (Bool)",
                 {
-                    {"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"},
-                    {"travel", ParamType::Double, "0.06", "m it rises when out"},
-                    {"speed", ParamType::Double, "0.2", "m/s sliding"},
-                    {"friction", ParamType::Double, "0.1", ""},
+                    emu::ParamSpec{"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"}.above_zero(100),
+                    emu::ParamSpec{"travel", ParamType::Double, "0.06", "m it rises when out"}.above_zero(100),
+                    emu::ParamSpec{"speed", ParamType::Double, "0.2", "m/s sliding"}.above_zero(100),
+                    emu::ParamSpec{"friction", ParamType::Double, "0.1", ""}.in(0, 100),
                     {"inserted", ParamType::Bool, "false", "in at start"},
                 },
                 0, "", [] { return std::make_unique<Barrier>(); }});

@@ -44,8 +44,10 @@ class FloorMap final : public Device {
     const double res = p.get_double("resolution");
     const auto& b = p.get_list("bounds");
     const auto& band = p.get_list("band");
-    if (!(res > 0) || b.size() != 4 || b[2] <= b[0] || b[3] <= b[1] || band.size() != 2 || band[1] <= band[0])
-      throw p.error("bounds", "needs resolution > 0, bounds [xmin, ymin, xmax, ymax] and band [zmin, zmax] with min < max");
+    if (b.size() != 4 || b[2] <= b[0] || b[3] <= b[1] || band.size() != 2 || band[1] <= band[0])
+      throw p.error("bounds", "needs bounds [xmin, ymin, xmax, ymax] and band [zmin, zmax] with min < max");
+    if ((b[2] - b[0]) / res * ((b[3] - b[1]) / res) > 1e8)
+      throw p.invalid("resolution", "the map would have more than 10^8 cells: coarsen the resolution or shrink the bounds");
     nav_msgs::OccupancyGrid g;
     g.header.frame_id = "world";
     g.info.resolution = float(res);
@@ -101,9 +103,9 @@ EMULATOR_REGISTER_DEVICES(registry) {
   registry.add({"floor_map",
                 "the plant's map server: /floor_map (OccupancyGrid of static obstacles at AGV height) and /floor_regions, latched",
                 {
-                    {"resolution", ParamType::Double, "0.05", "m per cell"},
-                    {"bounds", ParamType::DoubleList, "[-10, -10, 10, 10]", "[xmin, ymin, xmax, ymax] of the map (m)"},
-                    {"band", ParamType::DoubleList, "[0.02, 2.0]", "[zmin, zmax]: what lies in this height band is an obstacle"},
+                    emu::ParamSpec{"resolution", ParamType::Double, "0.05", "m per cell"}.above_zero(100),
+                    emu::ParamSpec{"bounds", ParamType::DoubleList, "[-10, -10, 10, 10]", "[xmin, ymin, xmax, ymax] of the map (m)"}.in(-1e4, 1e4),
+                    emu::ParamSpec{"band", ParamType::DoubleList, "[0.02, 2.0]", "[zmin, zmax]: what lies in this height band is an obstacle"}.in(-1e4, 1e4),
                 },
                 0, "", [] { return std::make_unique<FloorMap>(); }});
 }

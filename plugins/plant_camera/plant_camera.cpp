@@ -37,14 +37,9 @@ class PlantCamera final : public Device {
     spec.up = p.get_vec3("up");
     spec.fov_deg = p.get_double("fov_deg");
     spec.ortho_width = p.get_double("ortho_width");
-    spec.width = int(std::min<long>(p.get_int("width"), 1 << 15));
-    spec.height = int(std::min<long>(p.get_int("height"), 1 << 15));
-    if (p.get_int("width") < 1) throw p.invalid("width", "must be at least 1, not " + std::to_string(p.get_int("width")));
-    if (p.get_int("height") < 1) throw p.invalid("height", "must be at least 1, not " + std::to_string(p.get_int("height")));
-    const std::string& projection = p.get_string("projection");
-    if (projection != "perspective" && projection != "orthographic")
-      throw p.invalid("projection", "must be perspective or orthographic, not '" + projection + "'");
-    spec.orthographic = projection == "orthographic";
+    spec.width = int(p.get_int("width"));
+    spec.height = int(p.get_int("height"));
+    spec.orthographic = p.get_string("projection") == "orthographic";
     try {
       camera_.emplace(spec);
     } catch (const std::invalid_argument& e) {
@@ -54,18 +49,12 @@ class PlantCamera final : public Device {
       throw p.error(p.has(key) ? key : "eye", "parameter '" + key + "'" + why.substr(key.size()));
     }
     interval_ = p.get_double("interval");
-    if (!(interval_ > 0) || !std::isfinite(interval_))
-      throw p.invalid("interval", "must be positive (s of sim time)");
     light_.max_distance = p.get_double("max_distance");
-    if (!(light_.max_distance > 0)) throw p.invalid("max_distance", "must be positive");
     const Vec3 sun = p.get_vec3("sun");
-    if (!(sun.norm() > 0) || !sun.allFinite()) throw p.invalid("sun", "must be a non-zero direction");
+    if (!(sun.norm() > 0)) throw p.invalid("sun", "must be a non-zero direction");
     light_.sun = sun.normalized();
     light_.ambient = p.get_double("ambient");
-    if (!(light_.ambient >= 0 && light_.ambient <= 1)) throw p.invalid("ambient", "must be 0 to 1");
     light_.supersample = int(p.get_int("supersample"));
-    if (light_.supersample < 1 || light_.supersample > 4)
-      throw p.invalid("supersample", "must be 1 (off) to 4");
     out_dir_ = p.get_string("out_dir");
     if (out_dir_.empty() && !ctx.out_dir().empty()) out_dir_ = ctx.out_dir() + "/pictures";
     if (out_dir_.empty()) throw p.invalid("out_dir", "no folder for the pictures (give out_dir, or run with --out)");
@@ -161,20 +150,20 @@ EMULATOR_REGISTER_DEVICES(registry) {
   registry.add({"plant_camera",
                 "renders the plant with the ray mirror every `interval` s to <out_dir>/<name>_<frame>.ppm; /<name>/snapshot (Trigger)",
                 {
-                    {"eye", ParamType::Vec3, "", "where the camera stands (world, m)"},
-                    {"target", ParamType::Vec3, "", "the point it looks at (world, m)"},
-                    {"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"},
-                    {"projection", ParamType::String, "perspective", "perspective or orthographic"},
-                    {"fov_deg", ParamType::Double, "45", "vertical field of view (perspective, degrees)"},
-                    {"ortho_width", ParamType::Double, "10", "m across the picture (orthographic)"},
-                    {"width", ParamType::Int, "800", "pixels"},
-                    {"height", ParamType::Int, "500", "pixels"},
-                    {"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"},
+                    emu::ParamSpec{"eye", ParamType::Vec3, "", "where the camera stands (world, m)"}.in(-1e4, 1e4),
+                    emu::ParamSpec{"target", ParamType::Vec3, "", "the point it looks at (world, m)"}.in(-1e4, 1e4),
+                    emu::ParamSpec{"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"}.in(-1e3, 1e3),
+                    emu::ParamSpec{"projection", ParamType::String, "perspective", "perspective or orthographic"}.one_of({"perspective", "orthographic"}),
+                    emu::ParamSpec{"fov_deg", ParamType::Double, "45", "vertical field of view (perspective, degrees)"}.in(1, 170),
+                    emu::ParamSpec{"ortho_width", ParamType::Double, "10", "m across the picture (orthographic)"}.above_zero(1e4),
+                    emu::ParamSpec{"width", ParamType::Int, "800", "pixels"}.in(1, 8192),
+                    emu::ParamSpec{"height", ParamType::Int, "500", "pixels"}.in(1, 8192),
+                    emu::ParamSpec{"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"}.above_zero(1e6),
                     {"out_dir", ParamType::String, "''", "folder for the pictures (created; '': <--out folder>/pictures)"},
-                    {"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"},
-                    {"sun", ParamType::Vec3, "[-0.45, -0.3, 1]", "direction towards the sun (world)"},
-                    {"ambient", ParamType::Double, "0.35", "share of light in the shade (0 to 1)"},
-                    {"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"},
+                    emu::ParamSpec{"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"}.above_zero(1e5),
+                    emu::ParamSpec{"sun", ParamType::Vec3, "[-0.45, -0.3, 1]", "direction towards the sun (world)"}.in(-1e3, 1e3),
+                    emu::ParamSpec{"ambient", ParamType::Double, "0.35", "share of light in the shade (0 to 1)"}.in(0, 1),
+                    emu::ParamSpec{"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"}.in(1, 4),
                 },
                 // Late in each phase: the picture shows the frame as the other devices left it.
                 100, "", [] { return std::make_unique<PlantCamera>(); }});

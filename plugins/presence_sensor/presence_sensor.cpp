@@ -29,7 +29,6 @@ class PresenceSensor final : public Device {
     s.pose = parent ? w.world_pose(parent->id).inverse() * ctx.pose() : ctx.pose();
     s.sensor = true;
     const Vec3 size = p.get_vec3("size");
-    if ((size.array() <= 0).any()) throw p.invalid("size", "every side must be positive");
     s.shapes.push_back(Shape::box(size));
     s.tags["device"] = ctx.name();
     volume_ = w.add(s);
@@ -98,7 +97,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
   registry.add({"presence_sensor",
                 "box sensing volume; publishes /<name>/presence (std_msgs/Bool, latched) when occupancy changes",
                 {
-                    {"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"},
+                    emu::ParamSpec{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"}.above_zero(1e4),
                     {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type); '' counts all"},
                     {"ignore", ParamType::StringList, "[]", "entity names never counted (e.g. the structure the sensor is mounted on)"},
                 },

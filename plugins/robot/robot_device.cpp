@@ -45,8 +45,6 @@ class Robot final : public Device {
     load_arm(p);
     const double accel = p.get_double("acceleration");
     const double watchdog = p.get_double("watchdog_timeout");
-    if (!(accel > 0)) throw p.invalid("acceleration", "must be positive");
-    if (!(watchdog > 0)) throw p.invalid("watchdog_timeout", "must be positive");
     try {
       controller_ = std::make_unique<LowLevelController>(arm_, accel, p.get_list("initial"), watchdog);
     } catch (const std::invalid_argument& e) {
@@ -56,13 +54,10 @@ class Robot final : public Device {
     if (tool_ < 0) throw p.invalid("tool_link", "no link '" + p.get_string("tool_link") + "' in " + urdf_path_);
     grasp_size_ = p.get_vec3("grasp_size");
     grasp_offset_ = p.get_vec3("grasp_offset");
-    if ((grasp_size_.array() <= 0).any()) throw p.invalid("grasp_size", "every side must be positive");
     for (const auto& n : p.get_strings("ignore_collisions")) ignored_.insert(n);
     control_rate_ = p.get_double("control_rate");
-    if (!(control_rate_ > 0)) throw p.invalid("control_rate", "must be positive");
     add_links(ctx);
     if (const long port = p.get_int("udp_port"); port > 0) {
-      if (port > 65535) throw p.invalid("udp_port", "must be 1..65535");
       try {
         udp_.bind(p.get_string("udp_address"), int(port));
       } catch (const std::runtime_error& e) {
@@ -451,14 +446,14 @@ EMULATOR_REGISTER_DEVICES(registry) {
                 {
                     {"urdf", ParamType::String, "", "the arm's URDF file (relative to the scene file)"},
                     {"tool_link", ParamType::String, "tcp", "link that grasps (its frame is the tool frame)"},
-                    {"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"},
-                    {"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"},
-                    {"initial", ParamType::DoubleList, "[]", "joint positions at start ([]: all 0)"},
-                    {"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"},
-                    {"watchdog_timeout", ParamType::Double, "0.05", "s of sim time without a command before a protective stop"},
+                    emu::ParamSpec{"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"}.above_zero(10),
+                    emu::ParamSpec{"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"}.in(-10, 10),
+                    emu::ParamSpec{"initial", ParamType::DoubleList, "[]", "joint positions at start ([]: all 0)"}.in(-1e3, 1e3),
+                    emu::ParamSpec{"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"}.above_zero(1e4),
+                    emu::ParamSpec{"watchdog_timeout", ParamType::Double, "0.05", "s of sim time without a command before a protective stop"}.above_zero(3600),
                     {"ignore_collisions", ParamType::StringList, "[]", "entities the links may touch without a collision event"},
-                    {"control_rate", ParamType::Double, "125", "control cycles per second: each takes one queued UDP command"},
-                    {"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"},
+                    emu::ParamSpec{"control_rate", ParamType::Double, "125", "control cycles per second: each takes one queued UDP command"}.above_zero(10000),
+                    emu::ParamSpec{"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"}.in(0, 65535),
                     {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
                 },
                 0, "", [] { return std::make_unique<Robot>(); }});

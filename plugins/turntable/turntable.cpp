@@ -20,12 +20,9 @@ class Turntable final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     speed_ = p.get_double("speed");
-    if (!(speed_ > 0)) throw p.invalid("speed", "must be positive");
     const Vec3 inner = p.get_vec3("box_size");
     const double wall = p.get_double("wall");
     const double r = p.get_double("radius");
-    if ((inner.array() <= 0).any() || wall <= 0 || r <= 0)
-      throw p.error("box_size", "box_size, wall and radius must be positive");
     World& w = ctx.world();
     base_ = ctx.pose();
     EntitySpec table;
@@ -127,12 +124,12 @@ EMULATOR_REGISTER_DEVICES(registry) {
   registry.add({"turntable",
                 "table with two opposing boxes; /<name>/rotate (Trigger: 180 degrees, refused while turning), /<name>/state",
                 {
-                    {"speed", ParamType::Double, "1.0", "rad/s while turning"},
-                    {"radius", ParamType::Double, "0.35", "m from the axis to each box's centre (box A at +x: the CNC side)"},
-                    {"box_size", ParamType::Vec3, "[0.3, 0.3, 0.15]", "inside of a box (m)"},
-                    {"wall", ParamType::Double, "0.01", "wall thickness (m)"},
-                    {"table_radius", ParamType::Double, "0.6", "m"},
-                    {"friction", ParamType::Double, "0.7", "of the boxes"},
+                    emu::ParamSpec{"speed", ParamType::Double, "1.0", "rad/s while turning"}.above_zero(100),
+                    emu::ParamSpec{"radius", ParamType::Double, "0.35", "m from the axis to each box's centre (box A at +x: the CNC side)"}.above_zero(100),
+                    emu::ParamSpec{"box_size", ParamType::Vec3, "[0.3, 0.3, 0.15]", "inside of a box (m)"}.above_zero(100),
+                    emu::ParamSpec{"wall", ParamType::Double, "0.01", "wall thickness (m)"}.above_zero(10),
+                    emu::ParamSpec{"table_radius", ParamType::Double, "0.6", "m"}.above_zero(100),
+                    emu::ParamSpec{"friction", ParamType::Double, "0.7", "of the boxes"}.in(0, 100),
                 },
                 0, "", [] { return std::make_unique<Turntable>(); }});
 }

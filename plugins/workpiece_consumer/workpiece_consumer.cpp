@@ -18,7 +18,6 @@ class Consumer final : public Device {
   void configure(DeviceContext& ctx) override {
     ctx_ = &ctx;
     const Vec3 size = ctx.params().get_vec3("size");
-    if ((size.array() <= 0).any()) throw ctx.params().invalid("size", "every side must be positive");
     EntitySpec s;
     s.name = ctx.name();
     s.pose = ctx.pose();
@@ -65,6 +64,6 @@ class Consumer final : public Device {
 
 EMULATOR_REGISTER_DEVICES(registry) {
   registry.add({"workpiece_consumer", "volume that destroys the workpieces entering it; /<name>/consumed (UInt32, latched)",
-                {{"size", ParamType::Vec3, "[0.5, 0.5, 0.2]", "extents of the box volume (m)"}},
+                {emu::ParamSpec{"size", ParamType::Vec3, "[0.5, 0.5, 0.2]", "extents of the box volume (m)"}.above_zero(1e4)},
                 0, "", [] { return std::make_unique<Consumer>(); }});
 }

@@ -8,15 +8,13 @@ class CncMachine(Device):
 
     TYPE = "cnc_machine"
     PARAMS = [
-        Param("machining_time", float, 5.0, "s of sim time per workpiece"),
+        Param("machining_time", float, 5.0, "s of sim time per workpiece", positive=True, max=1e6),
         Param("types", (str,), [], "workpiece types it can make ([] : any defined)"),
-        Param("clearance", float, 0.04, "m round the outlet that must be clear to drop (0: no check)"),
+        Param("clearance", float, 0.04, "m round the outlet that must be clear to drop (0: no check)", min=0, max=10),
     ]
 
     def configure(self, ctx):
         self.ctx = ctx
-        if ctx.params["machining_time"] <= 0:
-            raise ValueError("%s: device '%s': machining_time must be positive" % (ctx.where, ctx.name))
         self.site = Site(ctx, ctx.params["types"], ctx.params["clearance"])
         self.pub = None
         self.reset()

@@ -8,14 +8,14 @@ from emulator import BadRequest, Device, Param
 SHAPE_SIZES = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}
 
 
-def _shape_entry(shape, size):
-    if shape not in SHAPE_SIZES:
-        raise BadRequest("shape must be one of %s, not %r" % (", ".join(sorted(SHAPE_SIZES)), shape))
+def _shape_entry(check, shape, size):
+    """The scene entry of a shape; `check(param, value, what)` holds the values to the ranges
+    the parameters declare (ctx.check: a request is refused as the scene's value would be)."""
+    check("shape", shape, "shape")
     if len(size) != SHAPE_SIZES[shape]:
         raise BadRequest("a %s needs %d size values, got %d" % (shape, SHAPE_SIZES[shape], len(size)))
     for v in size:
-        if not math.isfinite(v) or v <= 0:
-            raise BadRequest("size values must be positive and finite, got %r" % (list(size),))
+        check("size", v, "size values")
     if shape == "box":
         return {"box": [float(v) for v in size]}
     if shape == "sphere":
@@ -28,24 +28,25 @@ class EntitySpawner(Device):
 
     TYPE = "entity_spawner"
     PARAMS = [
-        Param("shape", str, "box", "shape of what the rate mode spawns: box, sphere, cylinder or capsule"),
-        Param("size", (float,), [0.1, 0.1, 0.1], "its size: box [x, y, z]; sphere [r]; cylinder, capsule [r, length]"),
-        Param("mass", float, 1.0, "kg, for dynamic bodies"),
-        Param("body", str, "dynamic", "static, kinematic or dynamic"),
-        Param("rate", float, 0.0, "entities per second of sim time at the device pose; 0: only on request"),
-        Param("lifetime", float, 0.0, "seconds of sim time after which a spawned entity is removed; 0: never"),
-        Param("max_entities", int, 100, "at most this many of its entities exist at once"),
+        Param("shape", str, "box", "shape of what the rate mode spawns", choices=sorted(SHAPE_SIZES)),
+        Param("size", (float,), [0.1, 0.1, 0.1], "its size (m): box [x, y, z]; sphere [r]; cylinder, capsule [r, length]",
+              min=1e-5, max=1e4),
+        Param("mass", float, 1.0, "kg, for dynamic bodies", min=1e-6, max=1e6),
+        Param("body", str, "dynamic", "what it spawns", choices=["static", "kinematic", "dynamic"]),
+        Param("rate", float, 0.0, "entities per second of sim time at the device pose; 0: only on request", min=0, max=1000),
+        Param("lifetime", float, 0.0, "seconds of sim time after which a spawned entity is removed; 0: never",
+              min=0, max=1e6),
+        Param("max_entities", int, 100, "at most this many of its entities exist at once", min=1, max=1000000),
         Param("color", str, "orange", "colour tag of spawned entities (for markers and pictures)"),
     ]
 
     def configure(self, ctx):
         self.ctx = ctx
         p = ctx.params
-        if p["body"] not in ("static", "kinematic", "dynamic"):
-            raise ValueError("%s: param 'body' must be static, kinematic or dynamic, not %r" % (ctx.where, p["body"]))
-        self.default_shape = _shape_entry(p["shape"], p["size"])  # checks the scene's values too
-        if p["rate"] < 0 or p["lifetime"] < 0 or p["max_entities"] < 1:
-            raise ValueError("%s: rate and lifetime must be >= 0 and max_entities >= 1" % ctx.where)
+        try:
+            self.default_shape = _shape_entry(ctx.check, p["shape"], p["size"])  # the size count
+        except BadRequest as e:
+            raise ValueError("%s: device '%s': parameter 'size': %s" % (ctx.where, ctx.name, e))
         self.reset()
         if ctx.ros is not None:
             from emulator_msgs.srv import Remove, RemoveResponse, Spawn, SpawnResponse
@@ -78,7 +79,7 @@ class EntitySpawner(Device):
 
     # --- services -----------------------------------------------------------------------
     def on_spawn(self, req):
-        shape = _shape_entry(req.shape or self.ctx.params["shape"], list(req.size) or self.ctx.params["size"])
+        shape = _shape_entry(self.ctx.check, req.shape or self.ctx.params["shape"], list(req.size) or self.ctx.params["size"])
         pos, ori = req.pose.position, req.pose.orientation
         xyz = [pos.x, pos.y, pos.z]
         quat = [ori.x, ori.y, ori.z, ori.w]
@@ -87,11 +88,9 @@ class EntitySpawner(Device):
                 raise BadRequest("%s has a NaN or infinite value: %r" % (label, vals))
         if all(v == 0 for v in quat):
             quat = [0.0, 0.0, 0.0, 1.0]  # an unset orientation means none
-        body = req.body or self.ctx.params["body"]
-        if body not in ("static", "kinematic", "dynamic"):
-            raise BadRequest("body must be static, kinematic or dynamic, not %r" % body)
-        if not math.isfinite(req.mass) or req.mass < 0:
-            raise BadRequest("mass must be finite and >= 0, got %r" % req.mass)
+        body = self.ctx.check("body", req.body or self.ctx.params["body"])
+        if req.mass != 0:  # 0: unset, the parameter's
+            self.ctx.check("mass", req.mass)
         frame = req.frame or "world"
         if frame != "world" and not self.ctx.world.exists(frame):
             raise BadRequest("frame %r is not an entity" % frame)

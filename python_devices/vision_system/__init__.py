@@ -13,18 +13,18 @@ class VisionSystem(Device):
 
     TYPE = "vision_system"
     PARAMS = [
-        Param("fov_h_deg", float, 60.0, "horizontal field of view (degrees)"),
-        Param("fov_v_deg", float, 45.0, "vertical field of view (degrees)"),
-        Param("near", float, 0.05, "m: the frustum starts here along the optical axis"),
-        Param("far", float, 2.0, "m: and ends here"),
-        Param("min_visible", float, 0.3, "fraction of a workpiece's sample points that must be seen"),
+        Param("fov_h_deg", float, 60.0, "horizontal field of view (degrees)", positive=True, max=179),
+        Param("fov_v_deg", float, 45.0, "vertical field of view (degrees)", positive=True, max=179),
+        Param("near", float, 0.05, "m: the frustum starts here along the optical axis", min=0, max=1e4),
+        Param("far", float, 2.0, "m: and ends here", positive=True, max=1e4),
+        Param("min_visible", float, 0.3, "fraction of a workpiece's sample points that must be seen", min=0, max=1),
     ]
 
     def configure(self, ctx):
         self.ctx = ctx
         p = ctx.params
-        if not (0 < p["fov_h_deg"] < 180 and 0 < p["fov_v_deg"] < 180 and 0 <= p["near"] < p["far"]):
-            raise ValueError("%s: device '%s': need 0 < fov < 180 degrees and 0 <= near < far" % (ctx.where, ctx.name))
+        if not p["near"] < p["far"]:
+            raise ValueError("%s: device '%s': near (%g) must be less than far (%g)" % (ctx.where, ctx.name, p["near"], p["far"]))
         self.tan_h = math.tan(math.radians(p["fov_h_deg"]) / 2)
         self.tan_v = math.tan(math.radians(p["fov_v_deg"]) / 2)
         self.apex, self.q = ctx.pose  # the optical axis is the device frame's z (ROS optical convention)

@@ -11,17 +11,15 @@ class WorkpieceProducer(Device):
     TYPE = "workpiece_producer"
     PARAMS = [
         Param("type", str, "", "what rate mode makes ('' : rate mode off)"),
-        Param("rate", float, 0.0, "workpieces per second of sim time; 0: only on order"),
+        Param("rate", float, 0.0, "workpieces per second of sim time; 0: only on order", min=0, max=1000),
         Param("types", (str,), [], "types it may make on order ([] : any defined)"),
-        Param("clearance", float, 0.0, "m round the outlet that must be clear before the next (0: no check)"),
-        Param("max_alive", int, 0, "rate mode pauses while this many of its workpieces exist (0: no cap)"),
+        Param("clearance", float, 0.0, "m round the outlet that must be clear before the next (0: no check)", min=0, max=10),
+        Param("max_alive", int, 0, "rate mode pauses while this many of its workpieces exist (0: no cap)", min=0, max=1000000),
     ]
 
     def configure(self, ctx):
         self.ctx = ctx
         p = ctx.params
-        if p["rate"] < 0:
-            raise ValueError("%s: device '%s': rate must be >= 0" % (ctx.where, ctx.name))
         self.site = Site(ctx, p["types"], p["clearance"])
         if p["type"]:
             try:
@@ -39,8 +37,10 @@ class WorkpieceProducer(Device):
             ctx.ros.subscriber("set_rate", Float64, lambda m: self.set_rate(m.data))
 
     def set_rate(self, rate):
-        if not math.isfinite(rate) or rate < 0:
-            self.ctx.event("bad_command", command="set_rate", error="rate must be finite and >= 0, not %r" % rate)
+        try:
+            self.ctx.check("rate", rate)  # the scene's range holds for requests too
+        except BadRequest as e:
+            self.ctx.event("bad_command", command="set_rate", error=str(e))
             return
         self.rate = rate
         self.ctx.event("rate", value=rate)

@@ -78,6 +78,6 @@ TEST(AgvScene, BadParametersAreNamed) {
     Floor f("devices:\n  - {type: agv, name: a, params: {drive: tracked}}\n");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("device 'a': drive must be omni or differential, not 'tracked'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("device 'a': parameter 'drive': must be one of omni, differential, not 'tracked'"), std::string::npos) << e.what();
   }
 }

@@ -61,5 +61,5 @@ TEST(ConveyorScene, ErrorsNameTheLineDeviceAndKey) {
             std::string::npos);
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_diverter, name: d, params: {chain: pnf, segment: loop}}\n"),
             "s.yaml:8: device 'd': diverter 'd': segment 'loop' is not a switch (it needs two successors)");
-  EXPECT_EQ(configure_error(loop + "      speed: -1\n"), "s.yaml:8: device 'pnf': chain speed must be finite and >= 0 m/s, not -1.000000");
+  EXPECT_EQ(configure_error(loop + "      speed: -1\n"), "s.yaml:8: device 'pnf': parameter 'speed': must be in [0, 10], not -1");
 }

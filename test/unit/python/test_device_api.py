@@ -31,7 +31,8 @@ def test_discover_reports_types_params_and_failures(tmp_path):
 
             more text that --list-devices does not show
             """
-            PARAMS = [Param("speed", float, 0.5, "m/s"), Param("port", int, doc="required")]
+            PARAMS = [Param("speed", float, 0.5, "m/s", min=0, max=5), Param("port", int, doc="required"),
+                      Param("mode", str, "a", "how", choices=["a", "b"])]
             PRIORITY = 3
             def configure(self, ctx):
                 pass
@@ -43,7 +44,9 @@ def test_discover_reports_types_params_and_failures(tmp_path):
     empty = write_module(tmp_path, "empty_device", "X = 1\n")
     found, failures = _host.discover([str(tmp_path)])
     assert found == [("good_device", "does good things",
-                      [("speed", "double", "0.5", "m/s"), ("port", "int", "", "required")], 3, good)]
+                      [("speed", "double", "0.5", "m/s", 0.0, 5.0, False, []),
+                       ("port", "int", "", "required", -1e9, 1e9, False, []),
+                       ("mode", "string", "a", "how", -1e9, 1e9, False, ["a", "b"])], 3, good)]
     failures = dict(failures)
     assert failures[broken].endswith("ModuleNotFoundError: No module named 'a_module_that_does_not_exist'")
     assert failures[broken].startswith(broken + ":3: ")
@@ -61,7 +64,7 @@ def test_repository_devices_are_discoverable():
     assert "entity_spawner" in names
     for name, doc, params, _prio, _origin in found:
         assert doc, "%s has no one-line doc" % name
-        for pname, _type, _default, pdoc in params:
+        for pname, _type, _default, pdoc, *_range in params:
             assert pdoc, "%s.%s has no doc" % (name, pname)
 
 

@@ -80,6 +80,12 @@ class Params {
   const std::map<std::string, ParamValue>& all() const { return values_; }
   // Where the value of `key` was written (the scene line), or the device's line for defaults.
   SourceLoc where(const std::string& key) const;
+  // A runtime request's value for what `key` declares, checked against the same range as the
+  // scene's: "" when it is in, else why ("must be in [0, 5], not 7"). A value refused in a
+  // scene is refused the same way in a request.
+  std::string check(const std::string& key, double value) const;
+  std::string check(const std::string& key, const std::string& value) const;
+  const ParamSpec& spec(const std::string& key) const;
   // "file:line: device 'name': why", pointing at `key`: what a device throws for a bad value.
   ConfigError error(const std::string& key, const std::string& why) const {
     return ConfigError(where(key).str() + ": device '" + device_ + "': " + why);
@@ -93,6 +99,7 @@ class Params {
  private:
   std::map<std::string, ParamValue> values_;
   std::map<std::string, SourceLoc> where_;
+  std::map<std::string, ParamSpec> specs_;
   SourceLoc device_where_;
   std::string device_;
 };

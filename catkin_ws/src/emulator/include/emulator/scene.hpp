@@ -55,6 +55,11 @@ Scene load_scene(const std::string& path);
 //   {xyz: [x, y, z], rpy: [r, p, y]}  or  {xyz: [...], quat: [x, y, z, w]}  or  [x, y, z].
 Pose parse_pose(const YAML::Node& n, const SourceLoc& where);
 Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what);
+// A number of a device's own YAML structure (a track's radius, a fleet's count), finite and in
+// [lo, hi]; the error names the file and line of `n`.
+double parse_number(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi);
+// The same, a whole number.
+long parse_whole(const YAML::Node& n, const SourceLoc& where, const std::string& what, long lo, long hi);
 // The same with every coordinate in [lo, hi].
 Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi);
 // Throws ConfigError naming both lines when any map in `n` (at any depth) repeats a key: YAML

@@ -10,7 +10,7 @@ import traceback
 
 import yaml
 
-from .device import REQUIRED, Device
+from .device import REQUIRED, BadRequest, Device
 
 _types = {}          # type name -> class
 _loaded = {}         # module __init__.py -> the type records it gave (imported once per process)
@@ -76,7 +76,8 @@ def discover(dirs):
                     failures.append((init, "device type '%s' is defined twice" % name))
                     continue
                 _types[name] = cls
-                params = [(p.name, p.type_name, _default_yaml(p), p.doc) for p in cls.PARAMS]
+                params = [(p.name, p.type_name, _default_yaml(p), p.doc, p.min, p.max, p.positive, p.choices)
+                          for p in cls.PARAMS]
                 records.append((name, _doc_line(cls), params, int(cls.PRIORITY), init))
             _loaded[init] = records
             found.extend(records)
@@ -107,6 +108,14 @@ class Context:
 
     def listen_contacts(self, entity):
         self._h.listen_contacts(entity)
+
+    def check(self, param, value, what=None):
+        """Refuse a request's `value` (BadRequest) unless it lies in the range declared for
+        parameter `param`, exactly as the scene's value of it was checked. Returns the value."""
+        why = self._h.check_param(param, value)
+        if why:
+            raise BadRequest("%s: %s" % (what, why.split(": ", 1)[1]) if what else why)
+        return value
 
 
 class _Slot:

@@ -21,21 +21,32 @@ _TYPE_NAMES = {
 }
 
 
+# Every number without a declared range must lie within this one (as in the core).
+DEFAULT_BOUND = 1e9
+
+
 class Param:
-    """One declared parameter: name, type, default (or REQUIRED) and one line of doc.
+    """One declared parameter: name, type, default (or REQUIRED), one line of doc, and what a
+    value may be: ``min``/``max`` for every number of it, ``positive`` (> 0), ``choices`` for a
+    string (or each string of a list).
 
     Types: bool, int, float, str, "vec3", (float,) for a list of numbers, (str,) for a list of
-    strings, "yaml" for any structure. The scene loader rejects unknown keys and wrong types
-    before the device sees them.
+    strings, "yaml" for any structure. The scene loader rejects unknown keys, wrong types and
+    values out of range before the device sees them; ``ctx.check(name, value)`` applies the same
+    range to a runtime request.
     """
 
-    def __init__(self, name, type, default=REQUIRED, doc=""):
+    def __init__(self, name, type, default=REQUIRED, doc="", min=None, max=None, positive=False, choices=None):
         if type not in _TYPE_NAMES:
             raise TypeError("Param %r: unsupported type %r" % (name, type))
         self.name = name
         self.type = type
         self.default = default
         self.doc = doc
+        self.positive = bool(positive)
+        self.min = float(0 if positive and min is None else (-DEFAULT_BOUND if min is None else min))
+        self.max = float(DEFAULT_BOUND if max is None else max)
+        self.choices = [str(c) for c in (choices or [])]
 
     @property
     def type_name(self):

@@ -205,8 +205,25 @@ Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& g
       fail(at, s.name, e.what());
     }
     p.where_[s.name] = at;
+    p.specs_[s.name] = s;
   }
   return p;
+}
+
+const ParamSpec& Params::spec(const std::string& key) const {
+  auto it = specs_.find(key);
+  if (it == specs_.end()) throw ConfigError("device '" + device_ + "': no parameter '" + key + "' was declared");
+  return it->second;
+}
+
+std::string Params::check(const std::string& key, double value) const {
+  const std::string why = spec(key).check_number(value);
+  return why.empty() ? why : key + ": " + why;
+}
+
+std::string Params::check(const std::string& key, const std::string& value) const {
+  const std::string why = spec(key).check_choice(value);
+  return why.empty() ? why : key + ": " + why;
 }
 
 const ParamValue& Params::at(const std::string& key) const {

@@ -284,6 +284,14 @@ struct Loader {
 
 }  // namespace
 
+double parse_number(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi) {
+  return get_double(n, where, what, lo, hi);
+}
+
+long parse_whole(const YAML::Node& n, const SourceLoc& where, const std::string& what, long lo, long hi) {
+  return get_whole(n, where, what, lo, hi);
+}
+
 Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi) {
   if (!n.IsSequence() || n.size() != 3) fail(loc_of(n, where.file), what + ": expected [x, y, z]");
   return Vec3(get_double(n[0], where, what, lo, hi), get_double(n[1], where, what, lo, hi), get_double(n[2], where, what, lo, hi));

@@ -365,6 +365,10 @@ EntityId World::add(const EntitySpec& spec_in) {
   try {
     create_physics(ent);
     place_in_physics(ent);
+    // ODE's quadtree files a new geom at its root and moves it to its block on the next clean,
+    // searching the root's list: 100,000 statics cleaned at once took minutes. One at a time,
+    // the one to move is at the head of that list.
+    if (ent.static_chain && !ent.spec.sensor) dSpaceClean(impl_->statics);
   } catch (const std::exception& err) {
     // ODE refused something our checks let through: take the half-made entity out again.
     const std::string why = err.what();

@@ -289,6 +289,12 @@ PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
         // Routed through the core's log so Python and C++ events interleave in frame order.
         d.ctx->event_json(what, fields_json);
       })
+      .def("check_param", [](const PyDevice& d, const std::string& key, py::handle value) {
+        // the declared range of the scene's parameter, applied to a request's value
+        if (py::isinstance<py::str>(value)) return d.ctx->params().check(key, value.cast<std::string>());
+        if (py::isinstance<py::bool_>(value)) return std::string();
+        return d.ctx->params().check(key, value.cast<double>());
+      }, "'' when value is within the declared range of parameter key, else why not.")
       .def("listen_contacts", [](const PyDevice& d, const std::string& entity) {
         EntityId id = d.ctx->world().id_of(entity);
         if (!id) throw py::key_error("no entity '" + entity + "'");

@@ -171,8 +171,13 @@ void PythonHost::register_types(DeviceRegistry& registry, const std::vector<std:
     for (auto p : t[2].cast<py::list>()) {
       auto pt = p.cast<py::tuple>();
       try {
-        type.params.push_back({pt[0].cast<std::string>(), param_type_from(pt[1].cast<std::string>()),
-                               pt[2].cast<std::string>(), pt[3].cast<std::string>()});
+        ParamSpec spec{pt[0].cast<std::string>(), param_type_from(pt[1].cast<std::string>()), pt[2].cast<std::string>(),
+                       pt[3].cast<std::string>()};
+        spec.min = pt[4].cast<double>();
+        spec.max = pt[5].cast<double>();
+        spec.positive = pt[6].cast<bool>();
+        spec.choices = pt[7].cast<std::vector<std::string>>();
+        type.params.push_back(std::move(spec));
       } catch (const ConfigError& e) {
         registry.add_failure(t[4].cast<std::string>(), e.what());
       }

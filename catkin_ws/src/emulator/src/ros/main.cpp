@@ -50,9 +50,12 @@ void list_devices(const emu::DeviceRegistry& reg) {
   for (const auto* t : reg.all()) {
     std::printf("\n%s  -  %s\n  from %s%s\n", t->name.c_str(), t->doc.c_str(), t->origin.c_str(),
                 t->priority ? (" (priority " + std::to_string(t->priority) + ")").c_str() : "");
-    for (const auto& p : t->params)
-      std::printf("    %-22s %-15s %-18s %s\n", p.name.c_str(), emu::param_type_name(p.type),
-                  p.required() ? "(required)" : ("= " + p.default_yaml).c_str(), p.doc.c_str());
+    for (const auto& p : t->params) {
+      const std::string range = p.range_text();
+      std::printf("    %-22s %-15s %-18s %s%s\n", p.name.c_str(), emu::param_type_name(p.type),
+                  p.required() ? "(required)" : ("= " + p.default_yaml).c_str(), p.doc.c_str(),
+                  range.empty() ? "" : (" [" + range + "]").c_str());
+    }
     if (t->params.empty()) std::printf("    (no parameters)\n");
   }
   if (!reg.failures().empty()) {
