@@ -11,6 +11,7 @@ JointServo::JointServo(const ServoLimits& limits, double position)
 bool JointServo::set_target(double target) {
   double t = target;
   if (limits_.limited) t = std::clamp(t, limits_.lower, limits_.upper);
+  else t = std::clamp(t, -kUnlimitedBound, kUnlimitedBound);
   target_ = t;
   return t == target;
 }

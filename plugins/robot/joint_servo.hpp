@@ -15,6 +15,9 @@ struct ServoLimits {
 class JointServo {
  public:
   explicit JointServo(const ServoLimits& limits = {}, double position = 0);
+  // A joint without position limits (continuous) still stops at this many rad (or m) either
+  // way: a target of 1e308 is clamped as one beyond a limit is, not followed into overflow.
+  static constexpr double kUnlimitedBound = 1e4;
   // A new target; returns false when it was beyond the position limits and got clamped.
   bool set_target(double target);
   // Advances dt seconds. A streamed, feasible target is followed without lag (the target's own

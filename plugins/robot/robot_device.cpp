@@ -109,6 +109,7 @@ class Robot final : public Device {
     out.emplace_back("commands", std::to_string(commands_));
     out.emplace_back("udp_dropped", std::to_string(dropped_));
     out.emplace_back("udp_overrun", std::to_string(overrun_));
+    out.emplace_back("udp_dropped_by_kernel", std::to_string(udp_.kernel_drops()));
     out.emplace_back("udp_queued", std::to_string(queue_.size()));
     out.emplace_back("collisions", std::to_string(collisions_));
     out.emplace_back("held", held_ ? ctx_->workpieces().skin_name(held_) : "");
@@ -272,7 +273,8 @@ class Robot final : public Device {
     s.sim_time = sim_time;
     const auto q = controller_->positions(), v = controller_->velocities();
     for (size_t i = 0; i < q.size(); ++i) s.position[i] = q[i], s.velocity[i] = v[i];
-    s.dropped = std::uint32_t(dropped_);
+    // every command that was not applied: refused, overrun by later ones, or lost in the kernel
+    s.dropped = std::uint32_t(dropped_ + overrun_ + udp_.kernel_drops());
     s.clamped_frames = std::uint32_t(clamped_frames_);
     std::array<std::uint8_t, udp::kStateSize> buf;
     for (; replies_due_ > 0; --replies_due_) {
@@ -322,6 +324,8 @@ class Robot final : public Device {
     m.commands = std::uint32_t(commands_);
     m.rejected = std::uint32_t(rejected_);
     m.udp_dropped = std::uint32_t(dropped_);
+    m.udp_overrun = std::uint32_t(overrun_);
+    m.udp_dropped_by_kernel = std::uint32_t(udp_.kernel_drops());
     m.clamped_frames = std::uint32_t(clamped_frames_);
     m.collisions = std::uint32_t(collisions_);
     m.held = held_ ? ctx_->workpieces().skin_name(held_) : "";

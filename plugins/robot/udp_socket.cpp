@@ -30,6 +30,8 @@ void UdpSocket::bind(const std::string& address, int port) {
     fd_ = -1;
     throw std::runtime_error("cannot bind UDP " + where + ": " + why);
   }
+  const int on = 1;
+  ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on);  // the kernel's drop count with each datagram
   socklen_t len = sizeof a;
   ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
   port_ = ntohs(a.sin_port);
@@ -39,12 +41,27 @@ std::vector<Datagram> UdpSocket::drain() {
   std::vector<Datagram> out;
   if (fd_ < 0) return out;
   std::uint8_t buf[2048];
+  alignas(cmsghdr) std::uint8_t control[CMSG_SPACE(sizeof(std::uint32_t))];
   for (;;) {
     Datagram d;
-    socklen_t len = sizeof d.from;
+    iovec iov{buf, sizeof buf};
+    msghdr msg{};
+    msg.msg_name = &d.from;
+    msg.msg_namelen = sizeof d.from;
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
     // MSG_TRUNC: the real size is returned even when it did not fit, so oversize is seen.
-    const ssize_t n = ::recvfrom(fd_, buf, sizeof buf, MSG_TRUNC, reinterpret_cast<sockaddr*>(&d.from), &len);
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_TRUNC);
     if (n < 0) break;  // EAGAIN: nothing more (other errors: nothing to read either)
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t count;
+        std::memcpy(&count, CMSG_DATA(c), sizeof count);
+        kernel_drops_ += std::uint32_t(count - kernel_counter_);  // modulo 2^32, as the kernel counts
+        kernel_counter_ = count;
+      }
     d.truncated = size_t(n) > sizeof buf;
     d.data.assign(buf, buf + std::min(size_t(n), sizeof buf));
     if (d.truncated) d.data.resize(size_t(n) > 65535 ? 65535 : size_t(n));  // size kept for the check

@@ -29,11 +29,16 @@ class UdpSocket {
   std::vector<Datagram> drain();
   void send(const sockaddr_in& to, const std::uint8_t* data, size_t size);
   std::uint64_t send_errors() const { return send_errors_; }
+  // Datagrams the kernel dropped because the socket's receive buffer was full (SO_RXQ_OVFL),
+  // so far: a burst between two frames loses packets before the emulator sees them.
+  std::uint64_t kernel_drops() const { return kernel_drops_; }
 
  private:
   int fd_ = -1;
   int port_ = 0;
   std::uint64_t send_errors_ = 0;
+  std::uint64_t kernel_drops_ = 0;
+  std::uint32_t kernel_counter_ = 0;  // the kernel's own count (32 bits, wraps)
 };
 
 std::string address_str(const sockaddr_in& a);

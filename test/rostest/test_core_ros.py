@@ -88,7 +88,7 @@ class CoreScenario(unittest.TestCase):
     def test_5_bad_calls_get_errors_and_the_emulator_runs_on(self):
         bad = [
             (spawn_request(pose=Pose(position=self._point(math.nan, 0, 1))), "NaN"),
-            (spawn_request(shape="cone"), "shape must be one of"),
+            (spawn_request(shape="cone"), "shape: must be one of box, capsule, cylinder, sphere, not 'cone'"),
             (spawn_request(size=[0.1]), "a box needs 3 size values"),
             (spawn_request(frame="nowhere"), "frame 'nowhere' is not an entity"),
             (spawn_request(name="floor"), "exists already"),

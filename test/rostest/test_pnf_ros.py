@@ -128,11 +128,12 @@ class PnfScenario(unittest.TestCase):
         for _ in range(40):
             self.advance(1)
             bad = [e for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]
-            if len(bad) >= 1:
+            if len(bad) >= 2:
                 break
         bad = [json.loads(e.fields_json)["error"] for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]
         self.assertTrue(bad, "no bad_command event for a NaN speed")
-        self.assertIn("chain speed must be finite and >= 0", bad[0])
+        self.assertIn("speed: must be finite, not nan", bad[0])
+        self.assertIn("speed: must be in [0, 10], not -1", bad[1])
         # the emulator runs on
         before = self.frame
         self.advance(10)

@@ -136,7 +136,14 @@ class RobotCell(unittest.TestCase):
         name = "workpiece_%d" % r.workpiece_id
         ok = self.events.wait_for(lambda ms: any(m.event == "frozen" and event_fields(m).get("workpiece") == r.workpiece_id for m in ms), 20)
         self.assertTrue(ok, "the bracket never came to rest in the tray")
+        # frozen into the tray, the workpiece is re-parented on /tf_static, which may come after
+        # the event: until then tf has it on its pool body, parked 1000 m below
+        deadline = time.time() + 10
         wp, _ = lookup(self.tf, BASE, name)
+        while np.linalg.norm(wp) > 10 and time.time() < deadline:
+            time.sleep(0.05)
+            wp, _ = lookup(self.tf, BASE, name)
+        self.assertLess(np.linalg.norm(wp), 10, "tf never showed %s in the tray" % name)
         _, tool_q = lookup(self.tf, BASE, TCP)
         place = lookup(self.tf, BASE, "place_table_1")[0] + np.array([0.0, 0.0, 0.15])  # the table's top, in base
         goal = PickPlaceGoal(pick=pose_goal(BASE, wp + np.array([0, 0, 0.016]), tool_q),

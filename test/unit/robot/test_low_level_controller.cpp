@@ -71,6 +71,21 @@ TEST(LowLevelController, BadTargetsAreRejectedWholeAndLimitsClamped) {
   EXPECT_FALSE(c.reset(why));  // not in a protective stop
 }
 
+// Issue 14, item 6: a huge but finite target is clamped (as the README says), not dropped, and
+// nothing overflows.
+TEST(LowLevelController, HugeTargetsAreClampedNotDropped) {
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 0.05);
+  std::string why;
+  for (double huge : {1e308, -1e308, 1e20}) {
+    for (int i = 0; i < 20; ++i) {  // streamed, so that the watchdog does not stop it
+      ASSERT_EQ(c.command(std::vector<double>(6, huge), why), LowLevelController::Verdict::Clamped) << huge << ": " << why;
+      c.step(0.01);
+    }
+    for (double q : c.positions()) EXPECT_TRUE(std::isfinite(q) && std::abs(q) <= JointServo::kUnlimitedBound) << q;
+  }
+}
+
 TEST(LowLevelController, InitialPositionsOutsideTheLimitsAreAnError) {
   const ArmModel a = arm();
   EXPECT_THROW(LowLevelController(a, 15.0, {0, 0, 4.0, 0, 0, 0}, 0.05), std::invalid_argument);

@@ -119,9 +119,17 @@ struct Loader {
   std::set<std::string> open_files;  // include cycle detection
 
   void load(const std::string& path, bool top, const SourceLoc& included_from) {
-    fs::path abs = fs::weakly_canonical(fs::absolute(path));
+    fs::path abs;
+    bool exists = false;
+    try {
+      abs = fs::weakly_canonical(fs::absolute(path));
+      exists = fs::is_regular_file(abs);
+    } catch (const fs::filesystem_error& e) {  // a name too long, a loop of links...
+      if (top) throw ConfigError(path + ": " + e.code().message());
+      fail(included_from, "cannot include '" + path.substr(0, 200) + "': " + e.code().message());
+    }
     const std::string file = abs.string();
-    if (!fs::exists(abs)) {
+    if (!exists) {
       if (top) throw ConfigError(file + ": scene file not found");
       fail(included_from, "included file not found: " + file);
     }
