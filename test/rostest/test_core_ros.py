@@ -92,6 +92,15 @@ class CoreScenario(unittest.TestCase):
             (spawn_request(size=[0.1]), "a box needs 3 size values"),
             (spawn_request(frame="nowhere"), "frame 'nowhere' is not an entity"),
             (spawn_request(name="floor"), "exists already"),
+            # issue 14: these aborted the process inside ODE, or were taken without a word
+            (spawn_request(pose=Pose(position=self._point(0, 0, 1), orientation=self._quat(1e308, 0, 0, 1))),
+             "pose.quat (x, y, z, w): must be in"),
+            (spawn_request(size=[1e308, 0.1, 0.1]), "size values: must be in [1e-05, 10000], not 1e+308"),
+            (spawn_request(mass=1e308), "mass: must be in [1e-06, 1e+06], not 1e+308"),
+            (spawn_request(mass=1e-300), "mass: must be in [1e-06, 1e+06]"),
+            (spawn_request(pose=Pose(position=self._point(1e308, 0, 1))), "pose.xyz (m): must be in [-10000, 10000]"),
+            (spawn_request(name="x" * 10000), "10000 characters: at most 128"),
+            (spawn_request(name="a//b"), "is not a valid ROS name"),
         ]
         for req, message in bad:
             with self.assertRaises(rospy.ServiceException) as cm:
@@ -117,6 +126,11 @@ class CoreScenario(unittest.TestCase):
         reported = {"frame_ms_mean", "overruns", "entities", "devices"}  # names of values, not a timing check
         self.assertTrue(reported.issubset(keys), keys)
         self.assertTrue(self.markers.wait_for(lambda m: m and any(x.ns == "floor" for x in m[-1].markers)))
+
+    @staticmethod
+    def _quat(x, y, z, w):
+        from geometry_msgs.msg import Quaternion
+        return Quaternion(x=x, y=y, z=z, w=w)
 
     @staticmethod
     def _point(x, y, z):

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The runtime fuzzer: every service and every subscribed topic the emulator offers in the scene
 under test is called, or sent, with bad values (NaN, +-inf, +-1e308, empty and 10,000-character
 strings, slash names, negative and huge counts, unknown names), seeded. After each call the

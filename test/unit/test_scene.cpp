@@ -162,7 +162,7 @@ TEST(SceneErrors, HugeAndDegenerateNumbersAreRefused) {
       {"entities:\n  - {name: a, shapes: [{sphere: -1e308}]}\n", "sphere radius (m): must be in"},
       {"entities:\n  - {name: a, shapes: [{cylinder: {radius: 0.1, length: 1e308}}]}\n", "cylinder.length (m): must be in"},
       {"entities:\n  - {name: a, pose: {xyz: [1e308, 0, 0]}}\n", "pose.xyz (m): must be in [-10000, 10000]"},
-      {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], quat: [1e308, 0, 0, 1]}}\n", "quat: must be in"},
+      {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], quat: [1e308, 0, 0, 1]}}\n", "pose.quat (x, y, z, w): must be in"},
       {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], rpy: [0, 0, 90]}}\n", "pose.rpy (rad): must be in"},
       {"entities:\n  - {name: a, body: dynamic, mass: 1e308, shapes: [{sphere: 0.1}]}\n", "mass (kg): must be in [1e-06, 1e+06]"},
       {"entities:\n  - {name: a, body: dynamic, mass: 1e-300, shapes: [{sphere: 0.1}]}\n", "mass (kg): must be in"},

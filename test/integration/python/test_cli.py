@@ -92,6 +92,27 @@ def test_sigterm_leaves_complete_logs(tmp_path):
     assert len(rows) - 1 == events[-1]["frames"]  # one row per frame, none lost
 
 
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
+    """Issue 14: killed mid-run, even by SIGKILL, the logs hold whole lines only (a busy free-mode
+    run writes thousands of lines a second, so the kill lands in the middle of the writing)."""
+    for k, delay in enumerate([0.7, 1.3, 2.1]):
+        out = tmp_path / ("out%d" % k)
+        p = subprocess.Popen([EMULATOR_BIN, EXAMPLE, "--no-ros", "--mode", "free", "--out", str(out)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        p.send_signal(sig)
+        p.wait(30)
+        text = (out / "events.jsonl").read_text()
+        assert text == "" or text.endswith("\n")
+        for line in text.splitlines():
+            json.loads(line)
+        perf = (out / "perf.csv").read_text()
+        assert perf.endswith("\n")
+        for row in perf.splitlines()[1:]:
+            assert len(row.split(",")) == 7, row
+
+
 def free_port():
     import socket
     s = socket.socket()

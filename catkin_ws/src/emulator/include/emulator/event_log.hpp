@@ -1,11 +1,12 @@
 // The event log: one JSON object per line, stamped with sim time (events.jsonl).
 #pragma once
 #include <cstdint>
-#include <cstdio>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "emulator/line_file.hpp"
 
 namespace emu {
 
@@ -42,11 +43,10 @@ class EventLog {
   std::uint64_t count() const { return count_; }
 
  private:
-  std::FILE* f_ = nullptr;
+  LineFile file_;
   double t_ = 0;
   std::uint64_t frame_ = 0;
   std::uint64_t count_ = 0;
-  bool dirty_ = false;
   std::vector<Sink> sinks_;
 };
 

@@ -1,14 +1,14 @@
 // The performance log (perf.csv): one line per frame.
 #pragma once
 #include <cstdint>
-#include <cstdio>
 #include <string>
+
+#include "emulator/line_file.hpp"
 
 namespace emu {
 
 class PerfLog {
  public:
-  ~PerfLog() { close(); }
   bool open(const std::string& path);
   void write(std::uint64_t frame, double sim_time, double wall_ms, std::uint64_t overruns,
              size_t entities, size_t moving, size_t devices);
@@ -16,7 +16,7 @@ class PerfLog {
   void close();
 
  private:
-  std::FILE* f_ = nullptr;
+  LineFile file_;
 };
 
 }  // namespace emu

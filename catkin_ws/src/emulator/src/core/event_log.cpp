@@ -46,11 +46,7 @@ JsonFields& JsonFields::add(const std::string& k, bool v) { return add_raw(k, v 
 
 EventLog::~EventLog() { close(); }
 
-bool EventLog::open(const std::string& path) {
-  close();
-  f_ = std::fopen(path.c_str(), "w");
-  return f_ != nullptr;
-}
+bool EventLog::open(const std::string& path) { return file_.open(path); }
 
 void EventLog::write(const std::string& device, const std::string& what, const JsonFields& fields) {
   std::string body = "{";
@@ -64,27 +60,20 @@ void EventLog::write(const std::string& device, const std::string& what, const J
 
 void EventLog::write_json(const std::string& device, const std::string& what, const std::string& fields_json) {
   ++count_;
-  if (f_) {
+  if (file_.is_open()) {
     // {"t":..,"frame":..,"device":..,"event":.., <fields>} with the fields spliced in flat.
     std::string line = "{\"t\":" + json_number(t_) + ",\"frame\":" + std::to_string(frame_) +
                        ",\"device\":" + json_string(device) + ",\"event\":" + json_string(what);
     std::string inner = fields_json.size() >= 2 ? fields_json.substr(1, fields_json.size() - 2) : "";
     if (!inner.empty() && inner.find_first_not_of(" ") != std::string::npos) line += "," + inner;
     line += "}\n";
-    std::fwrite(line.data(), 1, line.size(), f_);
-    dirty_ = true;
+    file_.add(line);
   }
   for (auto& s : sinks_) s(t_, frame_, device, what, fields_json);
 }
 
-void EventLog::flush() {
-  if (f_ && dirty_) std::fflush(f_);
-  dirty_ = false;
-}
+void EventLog::flush() { file_.flush(); }
 
-void EventLog::close() {
-  if (f_) std::fclose(f_);
-  f_ = nullptr;
-}
+void EventLog::close() { file_.close(); }
 
 }  // namespace emu

@@ -340,8 +340,9 @@ Pose parse_pose(const YAML::Node& n, const SourceLoc& where) {
   if (n["quat"]) {
     const YAML::Node q = n["quat"];
     if (!q.IsSequence() || q.size() != 4) fail(loc_of(q, where.file), "pose.quat: expected [x, y, z, w]");
-    Quat quat(get_double(q[3], where, "quat"), get_double(q[0], where, "quat"), get_double(q[1], where, "quat"),
-              get_double(q[2], where, "quat"));
+    const std::string what = "pose.quat (x, y, z, w)";
+    Quat quat(get_double(q[3], where, what), get_double(q[0], where, what), get_double(q[1], where, what),
+              get_double(q[2], where, what));
     const double norm = quat.norm();
     if (!std::isfinite(norm) || norm < 1e-9)
       fail(loc_of(q, where.file), "pose.quat: cannot be normalized (norm " + num(norm) + ")");
