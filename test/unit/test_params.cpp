@@ -63,3 +63,41 @@ TEST(Params, ADeviceRefusingAValueReadsLikeTheValidation) {
   // a default points at the device's line
   EXPECT_STREQ(p.invalid("count", "must be even").what(), "scene.yaml:7: device 'dev': parameter 'count': must be even");
 }
+
+// Issue 14: declared ranges instead of hand-written checks, the same for scenes and requests.
+TEST(Params, DeclaredRangesAreCheckedOnEveryNumberAndShown) {
+  const std::vector<ParamSpec> specs = {
+      ParamSpec{"speed", ParamType::Double, "0.2", "m/s"}.in(0, 5),
+      ParamSpec{"size", ParamType::Vec3, "[1, 1, 1]", "m"}.above_zero(100),
+      ParamSpec{"gains", ParamType::DoubleList, "[]", ""},
+      ParamSpec{"mode", ParamType::String, "a", ""}.one_of({"a", "b"}),
+      ParamSpec{"count", ParamType::Int, "1", ""}.at_least(1),
+  };
+  auto err = [&](const std::string& y) {
+    try {
+      Params::validate(specs, YAML::Load(y), kWhere, "dev");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(err("{speed: 7}"), "scene.yaml:1: device 'dev': parameter 'speed': must be in [0, 5], not 7");
+  EXPECT_EQ(err("{size: [1, 0, 1]}"), "scene.yaml:1: device 'dev': parameter 'size': each value must be positive and at most 100, not 0");
+  EXPECT_EQ(err("{gains: [1, 1e308]}"), "scene.yaml:1: device 'dev': parameter 'gains': each value must be in [-1e+09, 1e+09], not 1e+308");
+  EXPECT_EQ(err("{mode: c}"), "scene.yaml:1: device 'dev': parameter 'mode': must be one of a, b, not 'c'");
+  EXPECT_EQ(err("{count: 0}"), "scene.yaml:1: device 'dev': parameter 'count': must be >= 1, not 0");
+  EXPECT_NE(err("{speed: }").find("parameter 'speed': no value given (null): write one, or leave the key out for the default (0.2)"),
+            std::string::npos);
+  EXPECT_EQ(err("{speed: 5, size: [100, 1, 1], mode: b, count: 9}"), "");
+  EXPECT_EQ(specs[0].range_text(), "in [0, 5]");
+  EXPECT_EQ(specs[1].range_text(), "in (0, 100]");
+  EXPECT_EQ(specs[2].range_text(), "");
+  EXPECT_EQ(specs[3].range_text(), "one of a, b");
+  EXPECT_EQ(specs[4].range_text(), ">= 1");
+  // a runtime request is held to the same range
+  const Params p = Params::validate(specs, YAML::Load("{}"), kWhere, "dev");
+  EXPECT_EQ(p.check("speed", 2.0), "");
+  EXPECT_EQ(p.check("speed", 1e308), "speed: must be in [0, 5], not 1e+308");
+  EXPECT_EQ(p.check("speed", NAN), "speed: must be finite, not nan");
+  EXPECT_EQ(p.check("mode", std::string("z")), "mode: must be one of a, b, not 'z'");
+}

@@ -73,9 +73,10 @@ class Emulator {
   WorkpieceManager& workpieces() { return *workpieces_; }
   EventLog& events() { return events_; }
   const Scene& scene() const { return scene_; }
-  std::uint64_t frame() const { return frame_; }
+  // Safe to read from any thread (a control thread reports where the loop is).
+  std::uint64_t frame() const { return frame_.load(std::memory_order_relaxed); }
   // frame / rate rather than frame * period: 201 / 100 is 2.01, 201 * 0.01 is 2.0100000000000002.
-  double sim_time() const { return double(frame_) / scene_.settings.frame_rate; }
+  double sim_time() const { return double(frame()) / scene_.settings.frame_rate; }
   double frame_period() const { return scene_.settings.frame_period(); }
   FrameStats& stats() { return stats_; }
   void count_overrun() { ++stats_.overruns; }
@@ -110,7 +111,7 @@ class Emulator {
   std::unordered_map<EntityId, std::vector<DeviceState*>> contact_listeners_;
   std::vector<FrameHooks*> hooks_;
   std::vector<std::pair<DeviceState*, StepInfo>> due_;  // the devices that run in this frame
-  std::uint64_t frame_ = 0;
+  std::atomic<std::uint64_t> frame_{0};
   FrameStats stats_;
   bool shut_down_ = false;
 };

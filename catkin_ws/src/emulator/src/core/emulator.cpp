@@ -80,7 +80,7 @@ void Emulator::run_hook(DeviceState& d, const char* hook, F&& f) {
   if (d.is_faulted || !d.device) return;
   // Devices are timed on one frame in 16 (their busy time is that, scaled): two clock reads
   // per hook per frame are a measurable share of a frame with 10,000 devices.
-  const bool timed = (frame_ & 15) == 0;
+  const bool timed = (frame() & 15) == 0;
   const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
   try {
     f();
@@ -225,10 +225,10 @@ void Emulator::dispatch_contacts() {
 
 StepInfo Emulator::step() {
   const auto t0 = std::chrono::steady_clock::now();
-  ++frame_;
+  const std::uint64_t frame = ++frame_;
   const double t = sim_time();
   const double dt = frame_period();
-  events_.set_time(t, frame_);
+  events_.set_time(t, frame);
   // 1. deliver queued messages, calls and packets
   for (auto* h : hooks_) h->deliver();
   // Which devices run this frame, and the period each one sees.
@@ -241,7 +241,7 @@ StepInfo Emulator::step() {
       d->next_due += d->period;
       if (d->next_due <= t) d->next_due = t + d->period;
     }
-    StepInfo info{t, t - d->last_call, frame_};
+    StepInfo info{t, t - d->last_call, frame};
     if (d->period == 0) info.dt = dt;
     d->last_call = t;
     due.emplace_back(d.get(), info);
@@ -249,14 +249,14 @@ StepInfo Emulator::step() {
   // 2. pre_step
   for (auto& [d, info] : due) run_hook(*d, "pre_step", [dev = d, &i = info] { dev->device->pre_step(i); });
   // 3. physics
-  world_->step(scene_.settings.substeps, frame_);
+  world_->step(scene_.settings.substeps, frame);
   workpieces_->update(dt);  // settled bodies freeze and go back to the pool
   // 4. contact events
   dispatch_contacts();
   // 5. post_step
   for (auto& [d, info] : due) run_hook(*d, "post_step", [dev = d, &i = info] { dev->device->post_step(i); });
   // 6. publish
-  StepInfo info{t, dt, frame_};
+  StepInfo info{t, dt, frame};
   for (auto* h : hooks_) h->publish(info);
   events_.flush();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -264,8 +264,8 @@ StepInfo Emulator::step() {
   stats_.max_ms = std::max(stats_.max_ms, ms);
   stats_.sum_ms += ms;
   ++stats_.frames;
-  perf_.write(frame_, t, ms, stats_.overruns, world_->entity_count(), world_->moving_count(), devices_.size());
-  if (frame_ % 100 == 0) perf_.flush();
+  perf_.write(frame, t, ms, stats_.overruns, world_->entity_count(), world_->moving_count(), devices_.size());
+  if (frame % 100 == 0) perf_.flush();
   return info;
 }
 
@@ -281,7 +281,7 @@ void Emulator::shutdown() {
       }
     }
   if (world_) {
-    events_.write("emulator", "stop", JsonFields().add("frames", long(frame_)).add("overruns", long(stats_.overruns)));
+    events_.write("emulator", "stop", JsonFields().add("frames", long(frame())).add("overruns", long(stats_.overruns)));
   }
   events_.close();
   perf_.close();

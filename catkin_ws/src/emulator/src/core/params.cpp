@@ -188,10 +188,15 @@ Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& g
   for (const auto& s : specs) {
     // const lookups: yaml-cpp's mutable operator[] would add the key, and a missing key's node
     // is a zombie that cannot be assigned to.
-    const YAML::Node found = (given && given.IsMap()) ? given[s.name] : YAML::Node();
+    const YAML::Node found = (given && given.IsMap()) ? given[s.name] : YAML::Node(YAML::NodeType::Undefined);
     YAML::Node v;
     SourceLoc at = where;
-    if (found && !found.IsNull()) {
+    if (found && found.IsNull()) {
+      // `key:` with nothing after it is a value left out by mistake, not a wish for the default
+      const SourceLoc null_at = loc_of(found, where.file);
+      fail(null_at.line ? null_at : where, s.name, "no value given (null): write one, or leave the key out for the default" +
+                                                  (s.required() ? std::string() : " (" + s.default_yaml + ")"));
+    } else if (found) {
       v = found;
       at = loc_of(v, where.file);
     } else if (s.required()) {
