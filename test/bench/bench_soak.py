@@ -7,7 +7,7 @@
                 `--demo-sim-time S` of sim time (default 3600) on the shift order list.
 
 For each: resident memory (VmRSS of the emulator) and the frame time (mean of perf.csv's
-frame_wall_ms) over the first and the last tenth of the run, written to bench_out/soak.csv
+frame_wall_ms) over the second and the last tenth of the run (the first is the warm-up), written to bench_out/soak.csv
 with the growth in per cent (target: within 5 %). A benchmark, never a timed test.
 
   test/bench/bench_soak.py [--churn N] [--demo-sim-time S] [--skip-demo] [--smoke]
@@ -60,8 +60,9 @@ def frame_times(perf_csv):
 
 
 def tenths(values):
+    """Means of the second and the last tenth: the first is the warm-up (the plant filling)."""
     n = max(1, len(values) // 10)
-    return sum(values[:n]) / n, sum(values[-n:]) / n
+    return sum(values[n:2 * n]) / n, sum(values[-n:]) / n
 
 
 def summary(name, sim_s, wall_s, rss, frames):
@@ -74,15 +75,16 @@ def summary(name, sim_s, wall_s, rss, frames):
 
 def churn(n, out):
     scene = os.path.join(out, "churn.yaml")
-    # 1,000 a second for 1 s each: 1,000 alive, n made and removed in n/1000 s of sim time
+    # about 1,000 a second for 1 s each: 1,000 alive at a time. Kinematic bodies: the churn of
+    # entities (world, ray mirror, tf) is measured, not ODE's cost of piles of boxes
     with open(scene, "w") as f:
         f.write("scene: {name: churn, frame_rate: 100}\n"
                 "entities:\n  - {name: floor, shapes: [{box: [20, 20, 0.1]}], pose: {xyz: [0, 0, -0.05]}}\n"
                 "devices:\n" + "".join(
                     "  - {type: entity_spawner, name: s%d, pose: {xyz: [%d, %d, 0.3]}, params: {rate: 100, lifetime: 1.0, "
-                    "max_entities: 200, body: dynamic, size: [0.05, 0.05, 0.05]}}\n" % (k, k % 5 * 2 - 4, k // 5 * 2 - 1)
+                    "max_entities: 200, body: kinematic, size: [0.05, 0.05, 0.05]}}\n" % (k, k % 5 * 2 - 4, k // 5 * 2 - 1)
                     for k in range(10)))
-    sim = n / 1000.0
+    sim = n / 760.0  # a spawner at 100 Hz makes one in a frame at most: about 77 a second
     run_dir = os.path.join(out, "churn")
     t0 = time.time()
     p = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "free", "--duration", str(sim), "--out", run_dir],

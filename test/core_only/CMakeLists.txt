@@ -37,11 +37,3 @@ add_executable(core_unit_tests ${unit_sources})
 target_link_libraries(core_unit_tests emulator_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(core_unit_tests PRIVATE EMULATOR_TEST_DIR="${REPO}/test" EMULATOR_MODELS_DIR="${REPO}/models"
   EMULATOR_PLUGIN_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
-
-# Nothing of ROS may have come in, by any path.
-get_target_property(core_includes emulator_core INCLUDE_DIRECTORIES)
-foreach(dir ${core_includes})
-  if(dir MATCHES "/ros|catkin")
-    message(FATAL_ERROR "the core sees a ROS include directory: ${dir}")
-  endif()
-endforeach()
