@@ -8,10 +8,17 @@ namespace emu::robot {
 JointServo::JointServo(const ServoLimits& limits, double position)
     : limits_(limits), position_(position), target_(position), last_target_(position) {}
 
-bool JointServo::set_target(double target) {
+bool JointServo::set_target(double target, double period) {
   double t = target;
   if (limits_.limited) t = std::clamp(t, limits_.lower, limits_.upper);
   else t = std::clamp(t, -kUnlimitedBound, kUnlimitedBound);
+  if (period > 0) {
+    // a jump is no stream: its speed is capped by what the joint can do
+    stream_speed_ = std::min(std::abs(t - target_) / period, limits_.velocity);
+    stream_left_ = period;
+  } else {
+    stream_left_ = 0;
+  }
   target_ = t;
   return t == target;
 }
@@ -19,6 +26,7 @@ bool JointServo::set_target(double target) {
 void JointServo::hold() {
   target_ = last_target_ = position_;
   velocity_ = 0;
+  stream_left_ = 0;
 }
 
 double JointServo::braking_speed(double dt) const {
@@ -28,7 +36,7 @@ double JointServo::braking_speed(double dt) const {
   // overshoot and a moving target without lag. The braking speed is the fastest from which
   // stepping down by acceleration * dt each step still stops on the target:
   // v^2 / 2a + v dt / 2 <= |error|.
-  const double target_speed = std::abs(target_ - last_target_) / dt;
+  const double target_speed = stream_left_ > 0 ? stream_speed_ : std::abs(target_ - last_target_) / dt;
   const double a = limits_.acceleration;
   const double brake = target_speed + a * (std::sqrt(dt * dt / 4 + 2 * std::abs(error) / a) - dt / 2);
   return brake;
@@ -37,6 +45,7 @@ double JointServo::braking_speed(double dt) const {
 void JointServo::advance(double v, double dt) {
   const double error = target_ - position_;
   last_target_ = target_;
+  stream_left_ = std::max(0.0, stream_left_ - dt);
   v = std::clamp(v, velocity_ - limits_.acceleration * dt, velocity_ + limits_.acceleration * dt);
   v = std::clamp(v, -limits_.velocity, limits_.velocity);
   double p = position_ + v * dt;

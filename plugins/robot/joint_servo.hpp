@@ -19,7 +19,12 @@ class JointServo {
   // way: a target of 1e308 is clamped as one beyond a limit is, not followed into overflow.
   static constexpr double kUnlimitedBound = 1e4;
   // A new target; returns false when it was beyond the position limits and got clamped.
-  bool set_target(double target);
+  // `period`: the time this target is one step of a stream for (a control cycle), so the
+  // stream's own speed is known, (target - previous target) / period, and kept for that long
+  // however the frames fall: between two targets the servo moves on at the stream's speed
+  // instead of braking as if each target were a place to stop. 0: the target's move over the
+  // next step is its speed (a lone target, or a stream whose timing is not known).
+  bool set_target(double target, double period = 0);
   // Advances dt seconds. A streamed, feasible target is followed without lag (the target's own
   // speed since the last step is allowed for); a jump is braked for, so it stops on it.
   void step(double dt);
@@ -37,6 +42,8 @@ class JointServo {
  private:
   ServoLimits limits_;
   double position_ = 0, velocity_ = 0, target_ = 0, last_target_ = 0;
+  double stream_speed_ = 0;  // |the stream's speed| while stream_left_ > 0
+  double stream_left_ = 0;   // s for which stream_speed_ holds
 };
 
 }  // namespace emu::robot

@@ -35,7 +35,7 @@ LowLevelController::LowLevelController(const ArmModel& arm, double acceleration,
   }
 }
 
-LowLevelController::Verdict LowLevelController::command(const std::vector<double>& t, std::string& why) {
+LowLevelController::Verdict LowLevelController::command(const std::vector<double>& t, std::string& why, double period) {
   if (mode_ == Mode::ProtectiveStop) {
     why = "in a protective stop (" + stop_reason_ + "): call reset first";
     return Verdict::Rejected;
@@ -52,7 +52,7 @@ LowLevelController::Verdict LowLevelController::command(const std::vector<double
   bool clamped = false;
   std::string which;
   for (size_t i = 0; i < t.size(); ++i)
-    if (!servos_[i].set_target(t[i])) {
+    if (!servos_[i].set_target(t[i], period)) {
       clamped = true;
       if (which.empty()) which = names_[i];
     }

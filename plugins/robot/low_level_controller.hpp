@@ -21,7 +21,9 @@ class LowLevelController {
   enum class Verdict { Accepted, Clamped, Rejected };
   // Joint targets for the next frame. Rejected (with why) when the count is wrong, a value is
   // NaN or infinite, or the arm is in a protective stop; Clamped when beyond position limits.
-  Verdict command(const std::vector<double>& targets, std::string& why);
+  // `period`: the control cycle the targets are one step of (a streamed command), or 0 (a lone
+  // target); see JointServo::set_target.
+  Verdict command(const std::vector<double>& targets, std::string& why, double period = 0);
   // Advances dt seconds of sim time: the watchdog, then the servos. True when the protective
   // stop began in this step (its reason in stop_reason()).
   bool step(double dt);

@@ -118,7 +118,10 @@ class Robot final : public Device {
   // --- commands, from either interface -----------------------------------------------------
   bool apply(const std::vector<double>& targets, const std::string& via) {
     std::string why;
-    switch (controller_->command(targets, why)) {
+    // a UDP command is one control cycle of a stream (as a real arm's servo takes it); a ROS
+    // target comes at whatever rate its sender has
+    const double period = via == "udp" ? 1.0 / control_rate_ : 0.0;
+    switch (controller_->command(targets, why, period)) {
       case LowLevelController::Verdict::Accepted: ++commands_; return true;
       case LowLevelController::Verdict::Clamped: ++commands_; clamp_why_ = why; return true;
       case LowLevelController::Verdict::Rejected:

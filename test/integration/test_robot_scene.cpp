@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
+#include <cstdio>
+#include <random>
 
 #include "plant.hpp"
 #include "udp_protocol.hpp"
@@ -22,7 +25,7 @@ const std::vector<double> kHome = {0, -1.5708, 1.5708, -1.5708, -1.5708, 0};
 int base_port() { return 42000 + int(::getpid() % 5000) * 2; }
 
 // Two robots on loopback ports; `more_entities`: list items added to the scene's entities.
-std::string robot(const std::string& name, const std::string& xyz, int port) {
+std::string robot_entry(const std::string& name, const std::string& xyz, int port) {
   return "  - type: robot\n    name: " + name + "\n    pose: {xyz: " + xyz + ", rpy: [0, 0, 3.14159265]}\n" +
          "    params: {urdf: " EMULATOR_MODELS_DIR "/robots/arm5_finger_gripper.urdf, " +
          "initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0], udp_port: " + std::to_string(port) + "}\n";
@@ -31,7 +34,7 @@ std::string robot(const std::string& name, const std::string& xyz, int port) {
 std::string scene(int port_a, int port_b, const std::string& more_entities = "") {
   return "scene: {frame_rate: 125, substeps: 4}\nentities:\n"
          "  - {name: floor, shapes: [{box: [6, 6, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n" +
-         more_entities + "devices:\n" + robot("robot_a", "[0, 0, 0.5]", port_a) + robot("robot_b", "[0, 2, 0.5]", port_b);
+         more_entities + "devices:\n" + robot_entry("robot_a", "[0, 0, 0.5]", port_a) + robot_entry("robot_b", "[0, 2, 0.5]", port_b);
 }
 
 // A motion controller's end of the link: a real UDP socket on loopback.
@@ -208,4 +211,108 @@ TEST(RobotScene, BadParametersNameTheDeviceAndKey) {
   // a port in use is an error at start, naming it
   emu::testing::Plant first(scene(port, port + 1));
   expect_error("urdf: " EMULATOR_MODELS_DIR "/robots/arm5_finger_gripper.urdf, udp_port: " + std::to_string(port), "udp_port");
+}
+
+// Issue 15, item 3, as a property: over seeded random feasible streams (sums of sines that start
+// from rest, on several joints at once, within the URDF's speed and the arm's acceleration), at
+// frame rates above, at and below the 125 Hz command rate, the arm after each frame is within one
+// cycle's target step of the target that frame applied; a stream that stops ends on its last
+// target. A failure prints the seed.
+TEST(RobotScene, PropertyAFeasibleStreamIsTrackedWithinOneCycle) {
+  std::mt19937 rng(15);
+  const double cycle = 1 / 125.0;
+  for (int c = 0; c < 24; ++c) {
+    const unsigned seed = rng();
+    std::mt19937 r(seed);
+    const double frame_rate = std::vector<double>{100, 125, 250}[r() % 3];
+    const int port = base_port() + 2 + 2 * c;
+    emu::testing::Plant plant("scene: {frame_rate: " + std::to_string(frame_rate) + ", substeps: 2}\ndevices:\n" +
+                              robot_entry("robot_a", "[0, 0, 0.5]", port));
+    Client client(port);
+    // per joint: 1 - cos terms (from rest) with amplitude and frequency within the limits
+    struct Wave { double amp, w; };
+    std::vector<std::vector<Wave>> waves(6);
+    std::uniform_real_distribution<double> amp(0.02, 0.3), freq(0.1, 0.8);
+    for (auto& jw : waves)
+      for (int k = 0; k < 2; ++k) {
+        Wave wv{amp(r), 2 * M_PI * freq(r)};
+        // speed amp*w and acceleration amp*w^2 each at most a third of the limits (3.14, 15)
+        wv.amp = std::min({wv.amp, 1.0 / wv.w, 5.0 / (wv.w * wv.w)});
+        jw.push_back(wv);
+      }
+    // the stream runs for 3 s, then slows to a stop within the limits over 1 s (time warped:
+    // s' falls from 1 to 0), and then stands
+    auto warp = [](double t) { return t < 3 ? t : t < 4 ? 3 + (t - 3) - (t - 3) * (t - 3) / 2 : 3.5; };
+    auto target = [&](double t) {
+      std::vector<double> q = kHome;
+      const double s = warp(t);
+      for (size_t j = 0; j < 6; ++j)
+        for (const auto& wv : waves[j]) q[j] += wv.amp * (1 - std::cos(wv.w * s));
+      return q;
+    };
+    std::uint32_t seq = 0;
+    double worst = 0, allowed_at_worst = 0;
+    std::vector<double> max_past(6, 0.0);
+    std::vector<double> applied = kHome, before = kHome;
+    const int frames = int(4.2 * frame_rate);
+    for (int f = 1; f <= frames; ++f) {
+      const double t = f / frame_rate;
+      // the commands due by this frame's end, one per 125 Hz cycle (as a motion controller sends)
+      while ((seq + 1) * cycle <= t + 1e-9) {
+        ++seq;
+        before = applied;
+        applied = target(seq * cycle);
+        client.send(seq, applied);
+      }
+      plant.emu->step();
+      if (client.receive() == 0) continue;  // a frame that applied no target: nothing to answer
+      if (client.last.applied_seq != seq) continue;  // applied in a later frame (the control rate's tokens)
+      double step = 0, err = 0;
+      for (size_t j = 0; j < 6; ++j) {
+        step = std::max(step, std::abs(applied[j] - before[j]));
+        err = std::max(err, std::abs(client.last.position[j] - applied[j]));
+      }
+      if (err - step > worst - allowed_at_worst) worst = err, allowed_at_worst = step;
+      if (t > 4.05) {  // the stream has stopped: the arm stays on its last target
+        const std::vector<double> last = target(10);
+        for (size_t j = 0; j < 6; ++j) max_past[j] = std::max(max_past[j], std::abs(client.last.position[j] - last[j]));
+      }
+      ASSERT_LE(err, step + 1e-9) << "seed " << seed << ", frame rate " << frame_rate << ", frame " << f << ": "
+                                  << err << " rad off the applied target, one cycle's step is " << step;
+    }
+    // once the stream has stopped, the arm is on its last target and stays there (no overshoot)
+    for (size_t j = 0; j < 6; ++j)
+      ASSERT_LE(max_past[j], 1e-4) << "seed " << seed << ", joint " << j << ": off its last target after the stop";
+  }
+}
+
+// The stream of issue 15: a 0.4 rad, 0.5 Hz sine on joint 0 at 125 Hz. Its start from rest asks
+// for a speed jump no arm can take (1.26 rad/s at once), which costs a lag of about v^2 / 2a while
+// the joint accelerates; from then on it is tracked within one cycle's step, at every frame rate.
+// The numbers (p50, p99, max after the first half second) are what the robot README states.
+TEST(RobotScene, TheIssueSineIsTrackedAfterItsStart) {
+  for (double frame_rate : {100.0, 125.0, 250.0}) {
+    const int port = base_port() + 60 + int(frame_rate) % 7;
+    emu::testing::Plant plant("scene: {frame_rate: " + std::to_string(frame_rate) + ", substeps: 2}\ndevices:\n" +
+                              robot_entry("robot_a", "[0, 0, 0.5]", port));
+    Client client(port);
+    std::vector<double> errors;
+    std::uint32_t seq = 0;
+    std::vector<double> q = kHome;
+    for (int f = 1; f <= int(4 * frame_rate); ++f) {
+      const double t = f / frame_rate;
+      while ((seq + 1) / 125.0 <= t + 1e-9) {
+        ++seq;
+        q[0] = 0.4 * std::sin(2 * M_PI * 0.5 * seq / 125.0);
+        client.send(seq, q);
+      }
+      plant.emu->step();
+      if (client.receive() == 0 || client.last.applied_seq != seq) continue;
+      if (t > 0.5) errors.push_back(std::abs(client.last.position[0] - q[0]));
+    }
+    std::sort(errors.begin(), errors.end());
+    const double p50 = errors[errors.size() / 2], p99 = errors[errors.size() * 99 / 100], max = errors.back();
+    std::printf("frames at %.0f Hz: tracking error p50 %.5f, p99 %.5f, max %.5f rad\n", frame_rate, p50, p99, max);
+    EXPECT_LE(max, 0.4 * 2 * M_PI * 0.5 / 125 + 1e-9) << frame_rate;  // one cycle's step at the sine's peak speed
+  }
 }
