@@ -18,6 +18,11 @@ class PresenceSensor final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     filter_tag_ = p.get_string("filter_tag");
+    if (const auto eq = filter_tag_.find('='); eq != std::string::npos) {  // key=value: that value only
+      filter_value_ = filter_tag_.substr(eq + 1);
+      filter_tag_ = filter_tag_.substr(0, eq);
+      filter_by_value_ = true;
+    }
     for (const auto& n : p.get_strings("ignore")) ignore_.insert(n);
     EntitySpec s;
     s.name = ctx.name();
@@ -43,7 +48,10 @@ class PresenceSensor final : public Device {
     if (ignore_.count(e.other_name)) return;
     if (!filter_tag_.empty()) {
       const Entity* o = ctx_->world().get(e.other);
-      if (o && !o->spec.tags.count(filter_tag_)) return;
+      if (o) {
+        const auto tag = o->spec.tags.find(filter_tag_);
+        if (tag == o->spec.tags.end() || (filter_by_value_ && tag->second != filter_value_)) return;
+      }
       if (!o && !occupants_.count(e.other_name)) return;
     }
     if (e.kind == ContactEvent::Kind::Begin) occupants_.insert(e.other_name);
@@ -83,7 +91,8 @@ class PresenceSensor final : public Device {
 
   DeviceContext* ctx_ = nullptr;
   EntityId volume_ = kNoEntity;
-  std::string filter_tag_;
+  std::string filter_tag_, filter_value_;
+  bool filter_by_value_ = false;
   std::set<std::string> ignore_;
   std::set<std::string> occupants_;
   std::string last_other_;
@@ -98,7 +107,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
                 "box sensing volume; publishes /<name>/presence (std_msgs/Bool, latched) when occupancy changes",
                 {
                     emu::ParamSpec{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"}.above_zero(1e4),
-                    {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type); '' counts all"},
+                    {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type), or key=value (material=steel); '' counts all"},
                     {"ignore", ParamType::StringList, "[]", "entity names never counted (e.g. the structure the sensor is mounted on)"},
                 },
                 0, "", [] { return std::make_unique<PresenceSensor>(); }});

@@ -10,7 +10,7 @@ class CncMachine(Device):
     PARAMS = [
         Param("machining_time", float, 5.0, "s of sim time per workpiece", positive=True, max=1e6),
         Param("types", (str,), [], "workpiece types it can make ([] : any defined)"),
-        Param("clearance", float, 0.04, "m round the outlet that must be clear to drop (0: no check)", min=0, max=10),
+        Param("clearance", float, -1.0, "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
     ]
 
     def configure(self, ctx):
@@ -58,7 +58,7 @@ class CncMachine(Device):
             if self.remaining <= 0:
                 self.ctx.event("machined", type=self.order[0], order=self.order[1])
         if self.state in ("machining", "outlet_blocked") and self.remaining <= 0:
-            if self.site.outlet_blocked():
+            if self.site.outlet_blocked(self.order[0]) is not None:
                 if self.state != "outlet_blocked":
                     self.ctx.event("outlet_blocked", order=self.order[1])
                     self.set_state("outlet_blocked")

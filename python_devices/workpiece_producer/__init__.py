@@ -13,7 +13,7 @@ class WorkpieceProducer(Device):
         Param("type", str, "", "what rate mode makes ('' : rate mode off)"),
         Param("rate", float, 0.0, "workpieces per second of sim time; 0: only on order", min=0, max=1000),
         Param("types", (str,), [], "types it may make on order ([] : any defined)"),
-        Param("clearance", float, 0.0, "m round the outlet that must be clear before the next (0: no check)", min=0, max=10),
+        Param("clearance", float, -1.0, "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
         Param("max_alive", int, 0, "rate mode pauses while this many of its workpieces exist (0: no cap)", min=0, max=1000000),
     ]
 
@@ -54,14 +54,16 @@ class WorkpieceProducer(Device):
         self.mine = [w for w in self.mine if w in alive]
         if p["max_alive"] and len(self.mine) >= p["max_alive"]:
             return
-        if self.site.outlet_blocked():
-            return
+        if self.site.outlet_blocked(p["type"]) is not None:
+            return  # waits for the outlet to clear
         self.mine.append(self.site.make(p["type"]))
 
     def on_produce(self, req):
         try:
-            if self.site.outlet_blocked():
-                raise BadRequest("the outlet of %s is blocked" % self.ctx.name)
+            self.site.check_type(req.workpiece_type)
+            blocking = self.site.outlet_blocked(req.workpiece_type)
+            if blocking is not None:
+                raise BadRequest("outlet blocked: workpiece %d lies at the outlet of %s" % (blocking, self.ctx.name))
             wid = self.site.make(req.workpiece_type, req.order_id)
         except BadRequest as e:
             self.ctx.event("order_refused", type=req.workpiece_type, order=req.order_id, why=str(e))

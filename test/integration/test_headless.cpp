@@ -104,3 +104,29 @@ class Flaky(Device):
   }
   fs::remove_all(dir);
 }
+
+// Issue 15, item 6: material-selective sensing. Three boxes drop through three sensors: one counts
+// whatever carries a `material` tag, one only `material=steel`, one everything.
+TEST(Headless, FilterTagSensesByTagAndByValue) {
+  Plant p("entities:\n"
+          "  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
+          "  - {name: steel, body: dynamic, pose: {xyz: [0, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}], tags: {material: steel}}\n"
+          "  - {name: plastic, body: dynamic, pose: {xyz: [0.2, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}], tags: {material: plastic}}\n"
+          "  - {name: plain, body: dynamic, pose: {xyz: [0.4, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}]}\n"
+          "devices:\n"
+          "  - {type: presence_sensor, name: any_material, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1], filter_tag: material}}\n"
+          "  - {type: presence_sensor, name: steel_only, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1], filter_tag: material=steel}}\n"
+          "  - {type: presence_sensor, name: all, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1]}}\n");
+  p.run(1.0);
+  auto occupants = [&](const std::string& sensor) {
+    DiagnosticValues v;
+    for (const auto& d : p.emu->device_infos())
+      if (d.name == sensor)
+        for (const auto& [k, val] : d.values)
+          if (k == "occupants") return val;
+    return std::string("?");
+  };
+  EXPECT_EQ(occupants("any_material"), "plastic steel");
+  EXPECT_EQ(occupants("steel_only"), "steel");
+  EXPECT_EQ(occupants("all"), "plain plastic steel");
+}

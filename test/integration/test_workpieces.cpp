@@ -146,3 +146,46 @@ TEST(Workpieces, PoolGrowsOnDemandAndBadInputIsRefused) {
   c.run(0.5);
   EXPECT_LT(c.world().world_pose(c.workpieces().get(c.workpieces().ids()[0])->skin).p.z(), -0.5);
 }
+
+// Issue 15, item 4: a producer with its default clearance makes no workpiece inside another:
+// while the first lies at the outlet, rate mode waits; with clearance 0 asked for explicitly,
+// they are made where they are made.
+TEST(Workpieces, AProducerMakesNoneInsideAnotherByDefault) {
+  auto made = [](const std::string& clearance) {
+    Cell c(scene_file("entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
+                      "devices:\n  - {type: workpiece_producer, name: feed, pose: {xyz: [0, 0, 0.05]}, params: {type: plate, rate: 5" +
+                      clearance + "}}\n"));
+    c.run(3.0);  // 15 due; the first lands at once at the outlet and stays there
+    return c.workpieces().ids().size();
+  };
+  EXPECT_EQ(made(""), 1u);
+  EXPECT_EQ(made(", clearance: -1"), 1u);
+  EXPECT_GE(made(", clearance: 0"), 10u);  // asked for: one inside the other
+}
+
+// Issue 15, item 5: with max_bodies reached, a new workpiece waits for a body (a state and an
+// event), gets one as soon as one is freed, and none is lost: more workpieces than bodies at once.
+TEST(Workpieces, ALimitedBodyPoolMakesWorkpiecesWaitAndLosesNone) {
+  Cell c("include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\nscene: {max_bodies: 2}\n"
+         "entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n");
+  std::vector<std::uint32_t> ids;
+  for (int i = 0; i < 7; ++i) ids.push_back(c.workpieces().create("plate", Pose(Vec3(0.3 * i - 1, 0, 0.2), Quat::Identity()), "test"));
+  EXPECT_EQ(c.workpieces().bodies("plate"), 2u);  // no more than the limit
+  EXPECT_EQ(c.workpieces().count(State::Dynamic), 2u);
+  EXPECT_EQ(c.workpieces().count(State::Waiting), 5u);
+  size_t most_dynamic = 0;
+  for (int f = 0; f < 1000 && c.workpieces().count(State::Frozen) < 7; ++f) {
+    c.emu->step();
+    most_dynamic = std::max(most_dynamic, c.workpieces().count(State::Dynamic));
+    ASSERT_LE(c.workpieces().bodies("plate"), 2u) << f;
+  }
+  EXPECT_LE(most_dynamic, 2u);
+  EXPECT_EQ(c.workpieces().count(State::Frozen), 7u);  // every one got a body in turn, fell and settled
+  EXPECT_EQ(c.workpieces().ids().size(), 7u);
+  for (auto id : ids) {
+    const Vec3 p = c.world().world_pose(c.workpieces().get(id)->skin).p;
+    EXPECT_LT(p.z(), 0.1) << id;  // on the floor, not left hanging where it was made
+  }
+  const std::string log = c.events_text();
+  EXPECT_NE(log.find("\"event\":\"waiting\""), std::string::npos) << "the wait is an event";
+}

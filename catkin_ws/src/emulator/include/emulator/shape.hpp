@@ -39,6 +39,8 @@ struct Shape {
   static Shape from_mesh(std::shared_ptr<TriMesh> m, const Pose& offset = Pose());
 
   double volume() const;
+  // The radius of a sphere about the entity origin that holds the shape (its offset included).
+  double bounding_radius() const;
   const char* kind_name() const;
 };
 

@@ -4,11 +4,18 @@ from .device import BadRequest
 from .geometry import distance
 
 
+# The default clearance of a site: the outlet is taken while a workpiece lies where the new one
+# would be, judged by the bounding spheres of both bodies.
+AUTO = -1.0
+
+
 class Site:
     """Makes workpieces at a pose, checks types and whether the outlet is clear.
 
-    `types`: the types this site may make ([] : any the scene defines); `clearance`: metres
-    round the outlet that must be free of workpieces before the next one drops (0: no check).
+    `types`: the types this site may make ([] : any the scene defines); `clearance`: AUTO (-1,
+    the default) refuses to make a workpiece whose body would overlap one lying at the outlet
+    (their bounding spheres); a positive number is metres round the outlet that must be free
+    of workpiece origins; 0 checks nothing (workpieces may then be made inside one another).
     """
 
     def __init__(self, ctx, types=(), clearance=0.0):
@@ -29,14 +36,18 @@ class Site:
         if self.types and wtype not in self.types:
             raise BadRequest("%s makes %s, not %r" % (self.ctx.name, ", ".join(self.types), wtype))
 
-    def outlet_blocked(self):
-        if self.clearance <= 0:
-            return False
-        for wid in self.ctx.workpieces.ids():
-            entity = self.ctx.workpieces.info(wid)["entity"]
-            if distance(self.ctx.world.pose(entity)[0], self.xyz) < self.clearance:
-                return True
-        return False
+    def outlet_blocked(self, wtype=None):
+        """The workpiece that takes the outlet for a new one of `wtype`, or None."""
+        if self.clearance == 0:
+            return None
+        wp = self.ctx.workpieces
+        mine = wp.type_radius(wtype) if wtype in wp.types() else 0.0
+        for wid in wp.ids():
+            info = wp.info(wid)
+            reach = self.clearance if self.clearance > 0 else mine + wp.type_radius(info["type"])
+            if distance(self.ctx.world.pose(info["entity"])[0], self.xyz) < reach:
+                return wid
+        return None
 
     def make(self, wtype, order_id=""):
         self.check_type(wtype)

@@ -46,6 +46,20 @@ double Shape::volume() const {
   return 0;
 }
 
+double Shape::bounding_radius() const {
+  double own = 0;  // about the shape's own origin
+  switch (kind) {
+    case Kind::Box: own = size.norm() / 2; break;
+    case Kind::Sphere: own = radius; break;
+    case Kind::Cylinder: own = std::hypot(radius, length / 2); break;
+    case Kind::Capsule: own = radius + length / 2; break;
+    case Kind::Mesh:
+      for (size_t i = 0; i < mesh->vertex_count(); ++i) own = std::max(own, mesh->vertex(i).norm());
+      break;
+  }
+  return offset.p.norm() + own;
+}
+
 namespace {
 
 struct Builder {

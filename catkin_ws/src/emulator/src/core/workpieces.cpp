@@ -30,7 +30,8 @@ void WorkpieceManager::add_type(const WorkpieceType& t) {
   if (t.body.empty()) throw ConfigError("workpiece type '" + t.name + "' has no body shapes");
   types_[t.name] = t;
   Pool& pool = pools_[t.name];
-  for (int i = 0; i < t.pool; ++i) add_body(t);
+  // the pool made at start is within the scene's max_bodies too
+  for (int i = 0; i < std::min(t.pool, settings_.max_bodies); ++i) add_body(t);
   std::reverse(pool.free.begin(), pool.free.end());  // hand out body 1 first
 }
 
@@ -118,6 +119,9 @@ void WorkpieceManager::attach(Workpiece& w) {
   // (5)-(6) the pool allocates a free body of the right type (more are made while under the cap)
   if (pool.free.empty()) {
     if (int(pool.all.size()) >= settings_.max_bodies) {
+      // said once: update() tries again only when a body is free
+      events_.write("workpieces", "waiting", JsonFields().add("workpiece", long(w.id)).add("type", w.type)
+                                                 .add("why", "all " + std::to_string(settings_.max_bodies) + " bodies in use (max_bodies)"));
       set_state(w, State::Waiting);
       return;  // it waits where it is; update() tries again when a body comes back
     }
