@@ -161,6 +161,7 @@ Result Line::release_one(int si) {
   st.inserted = false;
   st.releasing = st.held;
   st.released_seen = false;
+  st.beam_returning = false;
   ++st.releases;
   st.changed = true;
   if (st.emit) st.emit("release_one", emu::JsonFields().add("trolley", trolleys_[st.held].name));
@@ -349,22 +350,39 @@ void Line::update_zones() {
   }
 }
 
+bool Line::rear_past(const Trolley& t, int seg, double at) const {
+  if (t.seg == seg) return t.s - length_ >= at - kTouch;
+  if (t.prev_seg == seg && t.s < length_) return net_.segment(seg).length() + t.s - length_ >= at - kTouch;
+  return true;  // on another segment altogether
+}
+
+bool Line::zone_behind_beam(const Stop& st) const {
+  // a sensor that ends before the held trolley's rear never sees it leave: the beam is the proof
+  const Zone& z = zones_[st.zone];
+  return z.seg == st.seg && z.to <= st.at - length_;
+}
+
 void Line::update_stops() {
   for (auto& st : stops_) {
     if (st.releasing >= 0) {
       const Trolley& t = trolleys_[st.releasing];
-      bool past;
+      // As in the paper (steps 11 to 16): the beam drops into the first gap behind the released
+      // trolley, as soon as its rear has passed, so the next is held there. The sensor only
+      // confirms the passage: waiting for it let a trolley that followed at once slip through.
+      if (!st.beam_returning && rear_past(t, st.seg, st.at)) {
+        st.beam_returning = true;
+        st.pending_insert = true;
+        st.changed = true;
+      }
+      bool past = st.beam_returning;
       if (st.zone >= 0) {
         const bool in = in_zone(zones_[st.zone], st.releasing);
         if (in) st.released_seen = true;
-        past = st.released_seen && !in;
-      } else {
-        past = !(t.seg == st.seg && t.s - length_ < st.at);
+        past = st.beam_returning && (st.released_seen || zone_behind_beam(st)) && !in;
       }
       if (past) {
         if (st.emit) st.emit("trolley_past", emu::JsonFields().add("trolley", t.name));
         st.releasing = -1;
-        st.pending_insert = true;
         st.changed = true;
       }
     }

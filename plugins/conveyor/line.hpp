@@ -39,6 +39,7 @@ struct Stop {
   int held = -1;                // trolley blocked by this beam
   int releasing = -1;           // trolley let through by release_one, until it is fully past
   bool released_seen = false;   // the zone has seen the released trolley
+  bool beam_returning = false;  // the released trolley's rear is past: the beam drops in behind it
   int zone = -1;                // the presence zone that says "fully past"
   unsigned releases = 0;
   bool changed = true;
@@ -116,6 +117,8 @@ class Line {
   void update_zones();
   void update_stops();
   bool in_zone(const Zone& z, int ti) const;
+  bool rear_past(const Trolley& t, int seg, double at) const;  // its whole volume beyond `at` on `seg`
+  bool zone_behind_beam(const Stop& st) const;  // its sensor lies wholly before the beam
 
   Network net_;
   double length_, pitch_;

@@ -81,10 +81,13 @@ TEST(PnfLine, TheSixteenStepsOfThePaper) {
   // (11)-(12) as the first moves away, the second resubscribes
   ASSERT_TRUE(r.run_until([&] { return r.t(1).subscribed; }));
   EXPECT_GT(r.t(0).s, 8.0);
-  // (13) the presence sensor sees the first trolley, then sees it fully past, (14) beam in
+  // (13) the first trolley has completely passed the stop, (14) the beam drops in behind it, into
+  // the first gap (the presence sensor confirms the passage when the trolley has left it too:
+  // waiting for the sensor let a trolley that followed closely slip through)
   ASSERT_TRUE(r.run_until([&] { return r.line->stop(r.stop).inserted; }));
-  EXPECT_GE(r.t(0).s - 0.5, 8.6);  // its rear is beyond the sensor
-  EXPECT_LT(r.t(1).s, 8.0);        // the second has not reached the beam yet
+  EXPECT_GE(r.t(0).s - 0.5, 8.0 - 1e-9);  // its rear is past the beam
+  EXPECT_LT(r.t(0).s - 0.5, 8.0 + 0.5 * 0.01 + 1e-9);  // in the frame it got there
+  EXPECT_LT(r.t(1).s, 8.0);                // the second has not reached the beam yet
   // (15)-(16) the second trolley reaches the beam and unsubscribes
   ASSERT_TRUE(r.run_until([&] { return !r.t(1).subscribed; }));
   EXPECT_DOUBLE_EQ(r.t(1).s, 8.0);
@@ -103,9 +106,9 @@ TEST(PnfLine, TheSixteenStepsOfThePaper) {
       "chain engaged trolley=\"t1\"",
       "chain resubscribed trolley=\"t2\"",
       "sensor presence value=true trolley=\"t1\"",
+      "stop beam_in",
       "sensor presence value=false trolley=\"t1\"",
       "stop trolley_past trolley=\"t1\"",
-      "stop beam_in",
       "chain engaged trolley=\"t2\"",
       "chain unsubscribed trolley=\"t2\" blocked_by=\"stop stop\"",
   };
