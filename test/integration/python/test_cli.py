@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from conftest import EMULATOR_BIN, MODELS
+from conftest import EMULATOR_BIN, MODELS, free_port
 
 EXAMPLE = os.path.join(MODELS, "example.yaml")
 
@@ -111,15 +111,6 @@ def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
         assert perf.endswith("\n")
         for row in perf.splitlines()[1:]:
             assert len(row.split(",")) == 7, row
-
-
-def free_port():
-    import socket
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def test_start_master_starts_one_on_loopback_and_stops_it(tmp_path):

@@ -8,17 +8,9 @@ import socket
 import subprocess
 import time
 
-from conftest import EMULATOR_BIN, MODELS
+from conftest import EMULATOR_BIN, MODELS, free_port
 
 EXAMPLE = os.path.join(MODELS, "example.yaml")
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def start_master(port, env):

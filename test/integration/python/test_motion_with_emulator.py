@@ -3,14 +3,13 @@ binary (no ROS, realtime) runs three arms whose low-level controllers listen on 
 the controller tracks lines on all three at 125 Hz of wall time, keeps commanding while idle,
 and aborts and holds when the arm's watchdog has stopped it."""
 import os
-import socket
 import subprocess
 import time
 
 import numpy as np
 import pytest
 
-from conftest import EMULATOR_BIN, MODELS
+from conftest import EMULATOR_BIN, MODELS, free_ports
 from motion_control import udp_robot as u
 from motion_control.controller import Arm, JointDataController, Motion
 from motion_control.kinematics import Chain
@@ -21,20 +20,10 @@ HOME = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
 PERIOD = 1 / 125.0
 
 
-def free_udp_ports(n):
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in socks]
-    for s in socks:
-        s.close()
-    return ports
-
-
 @pytest.fixture
 def cell(tmp_path):
     """An emulator with three arms, and the controller wired to them."""
-    ports = free_udp_ports(3)
+    ports = free_ports(3, udp=True)
     devices = "".join(
         "  - {type: robot, name: robot_%d, pose: {xyz: [0, %d, 0.5]}, params: {urdf: %s, initial: %s, udp_port: %d}}\n"
         % (k, 2 * k, URDF, HOME, ports[k]) for k in range(3))

@@ -10,25 +10,17 @@ import time
 
 import pytest
 
-from conftest import EMULATOR_BIN, MODELS
+from conftest import EMULATOR_BIN, MODELS, free_port
 from motion_control import udp_robot as u
 
 URDF = os.path.join(MODELS, "robots", "arm5_finger_gripper.urdf")
 SEED = int(os.environ.get("FUZZ_SEED", "14"))
 
 
-def free_udp_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 @pytest.fixture
 def arm(tmp_path):
     for _attempt in range(3):  # the port may be taken between here and the emulator's bind
-        port = free_udp_port()
+        port = free_port(udp=True)
         scene = tmp_path / "arm.yaml"
         scene.write_text("scene: {frame_rate: 125, substeps: 2}\ndevices:\n"
                          "  - {type: robot, name: arm, params: {urdf: %s, udp_port: %d, watchdog_timeout: 5}}\n" % (URDF, port))
