@@ -111,6 +111,9 @@ class CoreScenario(unittest.TestCase):
         self.assertIn("was not spawned by spawner", str(cm.exception))
         step = wait_service("/emulator/step", Step)
         self.assertFalse(step(frames=0).success)
+        r = step(frames=10)  # realtime and running: the loop runs its frames itself
+        self.assertFalse(r.success)
+        self.assertIn("only in step mode or while paused", r.message)
         self.assert_clock_advances()
         # the spawner is not faulted by bad requests, and still serves good ones
         r = self.spawn(spawn_request(name="after_errors", pose=Pose(position=self._point(-2, -2, 0.5))))

@@ -34,6 +34,17 @@ class StepMode(unittest.TestCase):
         self.assertEqual(r2.frame, r.frame + 1)
         self.assertTrue(self.clock.wait_for(lambda m: m and abs(m[-1].clock.to_sec() - r2.sim_time) < 1e-9))
 
+    def test_a_huge_request_is_refused_at_once_and_nothing_runs(self):
+        # issue 14: frames = 2^32 - 1 was accepted, never answered, and ran frames unpaced
+        before = self.step(frames=1).frame
+        t0 = time.time()
+        r = self.step(frames=4294967295)
+        self.assertLess(time.time() - t0, 5.0)
+        self.assertFalse(r.success)
+        self.assertIn("more than one hour of sim time (360000 frames", r.message)
+        self.assertEqual(r.frame, before)
+        self.assertEqual(self.step(frames=1).frame, before + 1)  # and it still steps
+
     def test_resume_is_refused_in_step_mode(self):
         r = self.resume()
         self.assertFalse(r.success)

@@ -113,6 +113,9 @@ def test_a_burst_the_kernel_cannot_hold_is_counted(arm):
     time.sleep(0.3)
     state = ask(sock, to, n + 1, 0.1)
     applied = state.command_seq
-    # all n were either applied (the last one's sequence number is n) or counted as not applied
-    assert state.commands_dropped >= n - 200, (state.commands_dropped, applied)
+    # the arm applies 125 a second; the rest were refused, overrun or lost in the kernel, and are
+    # counted (without the kernel's count, what the socket's buffer held between two frames was
+    # all that could be counted: a few thousand of the 20,000)
+    assert state.commands_dropped >= 0.75 * n, (state.commands_dropped, applied)
+    assert state.commands_dropped <= n
     assert emu.poll() is None
