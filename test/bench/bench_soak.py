@@ -7,7 +7,8 @@
                 `--demo-sim-time S` of sim time (default 3600) on the shift order list.
 
 For each: resident memory (VmRSS of the emulator) and the frame time (mean of perf.csv's
-frame_wall_ms) over the second and the last tenth of the run (the first is the warm-up), written to bench_out/soak.csv
+frame_wall_ms) over the second and the last tenth of the run (the first is the warm-up)
+(and the memory curve in bench_out/soak_rss_<run>.csv), written to bench_out/soak.csv
 with the growth in per cent (target: within 5 %). A benchmark, never a timed test.
 
   test/bench/bench_soak.py [--churn N] [--demo-sim-time S] [--skip-demo] [--smoke]
@@ -66,6 +67,8 @@ def tenths(values):
 
 
 def summary(name, sim_s, wall_s, rss, frames):
+    # the whole memory curve too, to tell a leak (a slope) from a warm-up (a step)
+    write_csv(os.path.join(OUT, "soak_rss_%s.csv" % name), [{"wall_s": round(t, 2), "rss_mb": round(mb, 2)} for t, mb in rss])
     mem0, mem1 = tenths([mb for _, mb in rss])
     f0, f1 = tenths(frames)
     return {"run": name, "sim_s": round(sim_s, 1), "wall_s": round(wall_s, 1), "frames": len(frames),
