@@ -6,6 +6,7 @@ import yaml
 from emulator import BadRequest, Device, Param
 
 SHAPE_SIZES = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}
+OVERLAP_TOLERANCE = 0.002  # m a dynamic spawn may reach into what is there already
 
 
 def _shape_entry(check, shape, size):
@@ -129,6 +130,13 @@ class EntitySpawner(Device):
             self.ctx.world.spawn(yaml.safe_dump(entry))
         except ValueError as e:
             raise BadRequest(str(e))
+        if body == "dynamic":
+            # a body made inside another would be flung out by the solver: refused instead
+            # (resting on a surface, or a hair into it, is fine)
+            overlap = self.ctx.world.deepest_overlap(name)
+            if overlap is not None and overlap[0] > OVERLAP_TOLERANCE:
+                self.ctx.world.remove(name)
+                raise BadRequest("%r would be made %.3f m inside %r: give a pose clear of it" % (name, overlap[0], overlap[1]))
         self.spawned[name] = self.now
         self.ctx.event("spawned", entity=name, shape=next(iter(shape)), body=body, xyz=list(xyz), frame=frame)
         self._publish_count()

@@ -101,6 +101,7 @@ class CoreScenario(unittest.TestCase):
             (spawn_request(pose=Pose(position=self._point(1e308, 0, 1))), "pose.xyz (m): must be in [-10000, 10000]"),
             (spawn_request(name="x" * 10000), "10000 characters: at most 128"),
             (spawn_request(name="a//b"), "is not a valid ROS name"),
+            (spawn_request(name="sunk", pose=Pose(position=self._point(2, 2, 0.0))), "would be made 0.100 m inside 'floor'"),
         ]
         for req, message in bad:
             with self.assertRaises(rospy.ServiceException) as cm:

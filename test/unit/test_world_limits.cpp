@@ -60,3 +60,21 @@ TEST(WorldLimits, OdeErrorsThrowInsteadOfAborting) {
   EXPECT_THROW(dBodySetMass(b, &m), PhysicsError);
   dWorldDestroy(world);
 }
+
+// Issue 14, item 1: a body made inside the floor is found (and refused by the spawner), one
+// resting on it is not.
+TEST(WorldLimits, DeepestOverlapFindsABodyInsideTheFloor) {
+  World w;
+  EntitySpec floor;
+  floor.name = "floor";
+  floor.shapes.push_back(Shape::box(Vec3(4, 4, 0.1), Pose(Vec3(0, 0, -0.05), Quat::Identity())));
+  w.add(floor);
+  EntityId sunk = w.add(body("sunk", Shape::box(Vec3(0.2, 0.2, 0.2)), 1, Pose(Vec3(0, 0, 0), Quat::Identity())));
+  const World::Overlap o = w.deepest_overlap(sunk);
+  EXPECT_NEAR(o.depth, 0.1, 1e-6);
+  EXPECT_EQ(o.other, w.id_of("floor"));
+  EntityId resting = w.add(body("resting", Shape::box(Vec3(0.2, 0.2, 0.2)), 1, Pose(Vec3(1, 0, 0.1), Quat::Identity())));
+  EXPECT_LT(w.deepest_overlap(resting).depth, 1e-6);
+  EntityId apart = w.add(body("apart", Shape::sphere(0.1), 1, Pose(Vec3(-1, 0, 1), Quat::Identity())));
+  EXPECT_EQ(w.deepest_overlap(apart).other, kNoEntity);
+}

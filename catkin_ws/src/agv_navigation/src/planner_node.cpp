@@ -16,6 +16,7 @@ namespace {
 
 agvnav::FloorGrid g_grid;
 bool g_have_map = false;
+bool g_have_regions = false;
 emulator_msgs::RegionArray g_regions;
 std::mutex g_mutex;
 
@@ -24,11 +25,13 @@ double yaw_of(const geometry_msgs::Quaternion& q) {
 }
 
 bool serve(emulator_msgs::PlanPath::Request& req, emulator_msgs::PlanPath::Response& res) {
-  // A request may come before the latched map has arrived (nodes start in any order): wait a little.
+  // A request may come before the latched map and regions have arrived (nodes start in any
+  // order, and the two topics connect one after the other): wait a little for what it needs.
+  const bool needs_regions = !req.goal_region.empty();
   for (int i = 0; i < 100; ++i) {
     {
       std::lock_guard<std::mutex> lk(g_mutex);
-      if (g_have_map) break;
+      if (g_have_map && (g_have_regions || !needs_regions)) break;
     }
     ros::WallDuration(0.1).sleep();
   }
@@ -129,6 +132,7 @@ void on_map(const nav_msgs::OccupancyGrid::ConstPtr& m) {
 void on_regions(const emulator_msgs::RegionArray::ConstPtr& m) {
   std::lock_guard<std::mutex> lk(g_mutex);
   g_regions = *m;
+  g_have_regions = true;
 }
 
 }  // namespace

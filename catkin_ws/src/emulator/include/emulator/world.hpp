@@ -79,6 +79,13 @@ class World : public RayView {
   bool is_active(EntityId id) const;
   // What its shapes touch right now, by a collision query (no physics step needed).
   std::vector<EntityId> touching_now(EntityId id) const;
+  // How deep its shapes reach into any other entity's right now (m, 0 if none: resting on a
+  // surface is 0), and which one: a body spawned inside the floor is found before ODE flings it.
+  struct Overlap {
+    double depth = 0;
+    EntityId other = kNoEntity;
+  };
+  Overlap deepest_overlap(EntityId id) const;
   // Called before an entity (and its subtree) is removed.
   void add_remove_listener(std::function<void(EntityId)> f) { remove_listeners_.push_back(std::move(f)); }
 

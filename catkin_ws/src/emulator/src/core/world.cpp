@@ -685,6 +685,40 @@ std::vector<EntityId> World::touching_now(EntityId id) const {
   return std::vector<EntityId>(q.found.begin(), q.found.end());
 }
 
+World::Overlap World::deepest_overlap(EntityId id) const {
+  struct Query {
+    EntityId self;
+    Overlap deepest;
+    static void cb(void* data, dGeomID a, dGeomID b) {
+      auto* q = static_cast<Query*>(data);
+      if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+        dSpaceCollide2(a, b, data, &Query::cb);
+        return;
+      }
+      auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
+      auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
+      if (ta->id == tb->id || (ta->cat & kCatSensor) || (tb->cat & kCatSensor)) return;
+      dContactGeom c[8];
+      const int n = dCollide(a, b, 8, c, sizeof(dContactGeom));
+      for (int i = 0; i < n; ++i)
+        if (c[i].depth > q->deepest.depth) q->deepest = {c[i].depth, ta->id == q->self ? tb->id : ta->id};
+    }
+  };
+  Query q{id, {}};
+  auto f = impl_->phys.find(id);
+  if (f == impl_->phys.end()) return {};
+  for (dGeomID g : f->second.geoms) {
+    const bool was = dGeomIsEnabled(g);
+    dGeomEnable(g);
+    for (dSpaceID s : {impl_->dynamic, impl_->kinematic, impl_->statics}) {
+      dSpaceClean(s);
+      dSpaceCollide2(g, reinterpret_cast<dGeomID>(s), &q, &Query::cb);
+    }
+    if (!was) dGeomDisable(g);
+  }
+  return q.deepest;
+}
+
 bool World::is_awake(EntityId id) const {
   auto f = impl_->phys.find(id);
   return f != impl_->phys.end() && f->second.body && dBodyIsEnabled(f->second.body);

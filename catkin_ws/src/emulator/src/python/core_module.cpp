@@ -160,6 +160,11 @@ PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
         }
       }, "Create an entity from a scene-style entry (YAML text); returns its name.")
       .def("remove", [](PyWorld& pw, const std::string& n) { pw.w->remove(pw.need(n)); })
+      .def("deepest_overlap", [](const PyWorld& pw, const std::string& n) -> py::object {
+        const World::Overlap o = pw.w->deepest_overlap(pw.need(n));
+        if (o.other == kNoEntity) return py::none();
+        return py::make_tuple(o.depth, pw.w->get(o.other)->name());
+      }, "(depth in m, other entity) of the deepest overlap of its shapes now, or None.")
       .def("overlaps", [](const PyWorld& pw, const std::string& n) {
         std::vector<std::string> names;
         for (EntityId id : pw.w->overlaps(pw.need(n)))
