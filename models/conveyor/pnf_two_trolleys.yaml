@@ -20,8 +20,8 @@ devices:
       trolley_length: 0.5
       track:
         corner_radius: 0.5
-        segments:             # a 10 x 4 m loop at 3 m; s = 0 is the middle of the first leg
-          - {name: loop, closed: true, points: [[0, 0, 3], [10, 0, 3], [10, 4, 3], [0, 4, 3]]}
+        segments:             # a 10 x 4 m loop at 3 m; s = 0 at its first point, in the middle of a leg
+          - {name: loop, closed: true, points: [[5, 0, 3], [10, 0, 3], [10, 4, 3], [0, 4, 3], [0, 0, 3]]}
       trolleys:
         - {name: t1, at: 6.0}
         - {name: t2, at: 4.5}

@@ -201,10 +201,11 @@ devices:
       - name: loop
         closed: true
         points:
-        - [4.6, -3.5, 1.6]
+        - [4.6, 0.0, 1.6]
         - [4.6, 3.5, 1.6]
         - [7.5, 3.5, 1.6]
         - [7.5, -3.5, 1.6]
+        - [4.6, -3.5, 1.6]
     trolleys:
     - {name: trolley_0, at: 0.6}
     - {name: trolley_1, at: 17.542}

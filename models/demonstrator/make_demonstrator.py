@@ -139,13 +139,13 @@ def build():
                         "params": {"max_speed": [1.0, 0.5, 1.0], "max_accel": [0.5, 0.5, 1.0], "cmd_timeout": 0.5,
                                    "color": "orange"}})
     # --- the PnF conveyor: a loop at the far right, its first leg past the unloading robots ----
-    loop = [[TRACK_X, -3.5, TRACK_Z], [TRACK_X, 3.5, TRACK_Z], [7.5, 3.5, TRACK_Z], [7.5, -3.5, TRACK_Z]]
-    # The track's arc length s starts in the middle of its first leg (y = 0 here) and runs in
-    # the direction of its points (+y on the first leg); corners are rounded, each taking
-    # 2r of straight and giving a quarter circle.
+    # The track's arc length s starts at its first point, written in the middle of the first leg
+    # (y = 0) so that s is exact there, and runs in the direction of the points (+y on the first
+    # leg); the four corners are rounded, each taking 2r of straight and giving a quarter circle.
+    loop = [[TRACK_X, 0.0, TRACK_Z], [TRACK_X, 3.5, TRACK_Z], [7.5, 3.5, TRACK_Z], [7.5, -3.5, TRACK_Z], [TRACK_X, -3.5, TRACK_Z]]
     radius = 0.5
-    length = 2 * ((loop[1][1] - loop[0][1]) + (loop[2][0] - loop[1][0])) - 4 * (2 * radius - math.pi * radius / 2)
-    first_leg_s = lambda y: round((y - (loop[0][1] + loop[1][1]) / 2) % length, 4)
+    length = 2 * ((loop[2][1] - loop[3][1]) + (loop[2][0] - loop[1][0])) - 4 * (2 * radius - math.pi * radius / 2)
+    first_leg_s = lambda y: round((y - loop[0][1]) % length, 4)
     trolley_length, hook_along = 0.5, -0.06
     # one a little before each loading stop, the rest queued before the first (upstream) one
     upstream = first_leg_s(min(y for _, y in UNLOADERS))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pnf {
 namespace {
@@ -35,6 +36,28 @@ void round_corner(const Vec3& a, const Vec3& b, const Vec3& c, double r, std::ve
   }
 }
 
+// The closed polyline `ring` (its last point joins its first) as a path from the point on it
+// nearest `origin` once round to that point again.
+std::vector<Vec3> start_nearest(const std::vector<Vec3>& ring, const Vec3& origin) {
+  const size_t m = ring.size();
+  size_t best_edge = 0;
+  Vec3 best = ring[0];
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < m; ++k) {
+    const Vec3 &a = ring[k], &b = ring[(k + 1) % m];
+    const Vec3 ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double f = len2 > 0 ? std::clamp((origin - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec3 p = a + f * ab;
+    const double d = (p - origin).norm();
+    if (d < best_d - 1e-12) best_d = d, best = p, best_edge = k;
+  }
+  std::vector<Vec3> path{best};
+  for (size_t j = 1; j <= m; ++j) path.push_back(ring[(best_edge + j) % m]);
+  path.push_back(best);
+  return path;
+}
+
 }  // namespace
 
 Segment::Segment(std::string name, std::vector<Vec3> points, bool closed, double r) : name_(std::move(name)), closed_(closed) {
@@ -46,11 +69,12 @@ Segment::Segment(std::string name, std::vector<Vec3> points, bool closed, double
   if (closed && (points.front() - points.back()).norm() < 1e-6) points.pop_back();  // written closed already
   const size_t n = points.size();
   if (closed) {
-    // start in the middle of the first leg so that every corner, the joint included, is rounded
-    const Vec3 start = (points[0] + points[1]) / 2;
-    pts_.push_back(start);
-    for (size_t i = 1; i <= n; ++i) round_corner(points[i - 1], points[i % n], points[(i + 1) % n], r, pts_);
-    pts_.push_back(start);
+    // Rounded from the middle of the first leg so that every corner, the joint included, is an
+    // arc; then turned so that s = 0 is where the path comes nearest the first point (the point
+    // itself, or the middle of its rounded corner): a user places stops from the first point.
+    std::vector<Vec3> ring{(points[0] + points[1]) / 2};
+    for (size_t i = 1; i <= n; ++i) round_corner(points[i - 1], points[i % n], points[(i + 1) % n], r, ring);
+    pts_ = start_nearest(ring, points[0]);
   } else {
     pts_.push_back(points.front());
     for (size_t i = 1; i + 1 < n; ++i) round_corner(points[i - 1], points[i], points[i + 1], r, pts_);

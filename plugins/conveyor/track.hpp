@@ -15,7 +15,8 @@ using emu::Vec3;
 class Segment {
  public:
   // `corner_radius` rounds every interior corner (and, when closed, the joint) with a tangent arc
-  // of enough points that the chord error stays under 1 mm.
+  // of enough points that the chord error stays under 1 mm. Arc length s starts at the first
+  // point; on a closed loop where the path comes nearest it (the middle of its corner if rounded).
   Segment(std::string name, std::vector<Vec3> points, bool closed, double corner_radius);
   const std::string& name() const { return name_; }
   double length() const { return cum_.back(); }

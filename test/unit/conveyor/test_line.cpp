@@ -27,7 +27,7 @@ struct Rig {
   // A loop of 28 m (rounded corners), the chain at 0.5 m/s, dogs every 2 m, trolleys 0.5 m long.
   explicit Rig(std::vector<double> fronts, double stop_at = 8.0) {
     Network net;
-    int loop = net.add(Segment("loop", {Vec3(0, 0, 3), Vec3(10, 0, 3), Vec3(10, 4, 3), Vec3(0, 4, 3)}, true, 0.5));
+    int loop = net.add(Segment("loop", {Vec3(5, 0, 3), Vec3(10, 0, 3), Vec3(10, 4, 3), Vec3(0, 4, 3), Vec3(0, 0, 3)}, true, 0.5));
     net.connect(loop, loop);
     line = std::make_unique<Line>(std::move(net), 0.5, 2.0);
     line->set_speed(0.5);

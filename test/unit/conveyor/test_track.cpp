@@ -32,11 +32,33 @@ TEST(Track, ClosedLoopWrapsAround) {
   const double corner = 4 * (2 * 0.5) - 4 * (M_PI / 2 * 0.5);  // what rounding takes off the perimeter
   EXPECT_NEAR(loop.length(), 28 - corner, 0.004);
   EXPECT_NEAR((loop.start() - loop.end()).norm(), 0, 1e-12);  // ends where it starts
-  EXPECT_NEAR((loop.start() - Vec3(5, 0, 0)).norm(), 0, 1e-12);  // in the middle of the first leg
   Network net;
   int i = net.add(loop);
   net.connect(i, i);
   EXPECT_NO_THROW(net.validate());
+}
+
+// Issue 15, item 2: s = 0 at the first point a user wrote, not in the middle of the first leg.
+TEST(Track, ClosedLoopStartsAtItsFirstPoint) {
+  // sharp corners: the first point itself, and s runs along the first leg
+  Segment sharp("loop", {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(10, 4, 0), Vec3(0, 4, 0)}, true, 0);
+  EXPECT_NEAR((sharp.start() - Vec3(0, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((sharp.position(3) - Vec3(3, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(sharp.length(), 28, 1e-12);
+  // a rounded first corner: the middle of its arc, and d m along the first leg is s = d - r (1 - pi/4)
+  const double r = 0.5;
+  Segment round("loop", {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(10, 4, 0), Vec3(0, 4, 0)}, true, r);
+  const double arc_middle = r - r / std::sqrt(2.0);  // its distance from each leg
+  EXPECT_NEAR((round.start() - Vec3(arc_middle, arc_middle, 0)).norm(), 0, 0.002);
+  for (double d : {0.5, 3.0, 9.0}) EXPECT_NEAR((round.position(d - r * (1 - M_PI / 4)) - Vec3(d, 0, 0)).norm(), 0, 0.002) << d;
+  EXPECT_NEAR((round.start() - round.end()).norm(), 0, 1e-12);
+  // a first point in the middle of a leg: exactly there, the loop's shape unchanged
+  Segment mid("loop", {Vec3(5, 0, 0), Vec3(10, 0, 0), Vec3(10, 4, 0), Vec3(0, 4, 0), Vec3(0, 0, 0)}, true, r);
+  EXPECT_NEAR((mid.start() - Vec3(5, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(mid.length(), round.length(), 1e-9);
+  EXPECT_NEAR((mid.position(2) - Vec3(7, 0, 0)).norm(), 0, 1e-12);
+  // the direction of the points is kept: s grows towards the second point
+  EXPECT_GT(round.tangent(1.0).x(), 0.99);
 }
 
 TEST(Track, SwitchesAndErrors) {
