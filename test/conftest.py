@@ -12,6 +12,7 @@ sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "emulator", "python"))
 sys.path.insert(0, os.path.join(ROOT, "python_devices"))
 # the external motion control, from its source folder (a build also puts it on the path)
 sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src"))
+sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "agv_navigation", "src"))
 
 
 def free_ports(n, udp=False):

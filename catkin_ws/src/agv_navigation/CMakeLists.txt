@@ -7,6 +7,7 @@ endif()
 find_package(catkin REQUIRED COMPONENTS roscpp rospy nav_msgs geometry_msgs emulator_msgs)
 find_package(ompl REQUIRED)
 find_package(Eigen3 REQUIRED)
+catkin_python_setup()  # agv_navigation.steering
 catkin_package(CATKIN_DEPENDS roscpp rospy nav_msgs geometry_msgs emulator_msgs)
 include_directories(src ${catkin_INCLUDE_DIRS} ${OMPL_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
 

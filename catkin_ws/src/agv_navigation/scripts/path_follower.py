@@ -5,9 +5,11 @@ interfaces only (/<agv>/pose in, /<agv>/cmd_vel out), like the AGV controller of
   rosrun agv_navigation path_follower.py _agv:=agv_1 [_length:=0.9 _width:=0.6 _speed:=0.6]
 
 Serves ~go (emulator_msgs/GoTo): plans with /planner/plan from where the AGV is to a region (or
-a pose), follows the path (pure pursuit on position, the path's heading for yaw: an omni
-drive), then docks on the goal within `~tolerance`, and replies when the AGV reports itself
-docked there (or why it could not).
+a pose), follows the path and docks on the goal within `~tolerance` and `~yaw_tolerance`, and
+replies when the AGV reports itself docked there (or why it could not). The steering is
+agv_navigation.steering's, for the AGV's `~drive`: omni (pure pursuit on position, the path's
+heading for yaw) or differential (a Reeds-Shepp path, leg by leg between its cusps, by pure
+pursuit on curvature; a dock that turns on the spot).
 
 With ~traffic, the path is planned clear of the AGVs that stand still (/traffic_manager/parked)
 and reserved before the AGV moves; a reservation not granted within ~reserve_timeout s (another
@@ -23,17 +25,11 @@ from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequ
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
 from std_msgs.msg import Bool, String
 
+from agv_navigation.steering import trip, wrap
+
 
 def yaw_of(q):
     return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-
-
-def wrap(a):
-    return math.atan2(math.sin(a), math.cos(a))
-
-
-def clamp(v, m):
-    return max(-m, min(m, v))
 
 
 class Follower:
@@ -46,6 +42,14 @@ class Follower:
         self.tolerance = rospy.get_param("~tolerance", 0.01)
         self.yaw_tolerance = rospy.get_param("~yaw_tolerance", 0.01)
         self.rate_hz = rospy.get_param("~rate", 20.0)
+        # the AGV's drive, as its device is configured: omni (vx, vy, wz) or differential (no vy),
+        # and the yaw rate, acceleration and yaw acceleration it can follow
+        self.drive_kind = rospy.get_param("~drive", "omni")
+        if self.drive_kind not in ("omni", "differential"):
+            raise ValueError("~drive must be omni or differential, not %r" % (self.drive_kind,))
+        self.max_wz = rospy.get_param("~max_wz", 1.0)
+        self.max_accel = rospy.get_param("~max_accel", 0.5)
+        self.max_alpha = rospy.get_param("~max_alpha", 1.0)
         self.pose = None
         self.docked = ""
         self.bumper = False
@@ -98,7 +102,7 @@ class Follower:
     def plan_from_here(self, req, obstacles):
         x, y, yaw = self.wait_for_pose()
         pr = PlanPathRequest(start=Pose2D(x, y, yaw), goal=req.goal, goal_region=req.region, length=self.length,
-                             width=self.width, differential=False, time_limit=2.0, obstacles=obstacles)
+                             width=self.width, differential=self.drive_kind == "differential", time_limit=2.0, obstacles=obstacles)
         return self.plan(pr)
 
     def go(self, req):
@@ -151,49 +155,26 @@ class Follower:
     def drive(self, req, plan):
         path = [(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation)) for p in plan.path.poses]
         goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
-        progress = 0
+        steer = trip(self.drive_kind, path, goal, self.speed, self.lookahead, self.tolerance,
+                     max_wz=self.max_wz, max_accel=self.max_accel, max_alpha=self.max_alpha)
+        # time to drive the path at a fifth of the speed, turns on the spot and the dock
         deadline = rospy.get_time() + 30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)
-        # follow
-        while not rospy.is_shutdown():
-            if self.bumper:
-                return False, "the bumper was pressed"
-            if rospy.get_time() > deadline:
-                return False, "timed out following the path"
-            x, y, yaw = self.pose
-            while progress + 1 < len(path) and math.hypot(path[progress + 1][0] - x, path[progress + 1][1] - y) <= \
-                    math.hypot(path[progress][0] - x, path[progress][1] - y):
-                progress += 1
-            if math.hypot(goal[0] - x, goal[1] - y) < 0.15:
-                break
-            target = progress
-            while target + 1 < len(path) and math.hypot(path[target][0] - x, path[target][1] - y) < self.lookahead:
-                target += 1
-            tx, ty, tyaw = path[target]
-            dx, dy = tx - x, ty - y
-            d = math.hypot(dx, dy) or 1e-9
-            v = min(self.speed, 1.5 * math.hypot(goal[0] - x, goal[1] - y) + 0.1)
-            c, s = math.cos(yaw), math.sin(yaw)
-            vx, vy = (c * dx + s * dy) / d * v, (-s * dx + c * dy) / d * v  # in the AGV frame
-            self.send(vx, vy, clamp(1.5 * wrap(tyaw - yaw), 1.0))
-            self.tick()
-        # dock: close the remaining error in position and yaw
         settled = 0
         while not rospy.is_shutdown():
             if self.bumper:
-                return False, "the bumper was pressed while docking"
+                return False, "the bumper was pressed" + (" while docking" if steer.docking else "")
             if rospy.get_time() > deadline:
-                return False, "timed out docking"
+                return False, "timed out " + ("docking" if steer.docking else "following the path")
             x, y, yaw = self.pose
-            ex, ey, eyaw = goal[0] - x, goal[1] - y, wrap(goal[2] - yaw)
-            if math.hypot(ex, ey) < self.tolerance and abs(eyaw) < self.yaw_tolerance:
+            if steer.docking and math.hypot(goal[0] - x, goal[1] - y) < self.tolerance and \
+                    abs(wrap(goal[2] - yaw)) < self.yaw_tolerance:
                 self.send(0, 0, 0)
                 settled += 1
                 if settled > self.rate_hz * 0.5:
                     break
             else:
                 settled = 0
-                c, s = math.cos(yaw), math.sin(yaw)
-                self.send(clamp(1.2 * (c * ex + s * ey), 0.2), clamp(1.2 * (-s * ex + c * ey), 0.2), clamp(1.5 * eyaw, 0.5))
+                self.send(*steer.command(self.pose))
             self.tick()
         # the AGV itself says where it is docked
         end = rospy.get_time() + 3
