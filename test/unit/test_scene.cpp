@@ -169,9 +169,9 @@ TEST(SceneErrors, HugeAndDegenerateNumbersAreRefused) {
       {"regions:\n  - {name: r, size: [-1, 1, 1]}\n", "size: must be in [0, 20000], not -1"},
       {"regions:\n  - {name: r, size: [0, 1, 1]}\n", "size: each side must be positive"},
       {"regions:\n  - {name: r, size: [1e308, 1, 1]}\n", "size: must be in [0, 20000]"},
-      {"scene: {seed: 1e308}\n", "scene.seed: must be in"},
-      {"scene: {max_bodies: 1e308}\n", "scene.max_bodies: must be in"},
-      {"scene: {frame_rate: 1e308}\n", "scene.frame_rate: must be in"},
+      {"scene: {seed: 1e308}\n", "scene.seed: expected a whole number 0..9007199254740992, not 1e+308"},
+      {"scene: {max_bodies: 1e308}\n", "scene.max_bodies: expected a whole number 1..1000000"},
+      {"scene: {frame_rate: 1e308}\n", "scene.frame_rate: must be at most 10000"},
       {"entities:\n  - {name: a//b}\n", "entity name 'a//b' is not a valid ROS name"},
       {"scene: {frame_rate: 20000}\n", "scene.frame_rate: must be at most 10000"},
       {"scene: {max_bodies: 2.5}\n", "scene.max_bodies: expected a whole number 1..1000000"},
@@ -183,6 +183,13 @@ TEST(SceneErrors, HugeAndDegenerateNumbersAreRefused) {
   }
   EXPECT_NE(error_of("entities:\n  - {name: " + std::string(10000, 'a') + "}\n").find("10000 characters: at most 128"),
             std::string::npos);
+}
+
+// Whole numbers keep their own range, not the default bound of numbers (1e9): a ten-digit seed
+// had been refused.
+TEST(SceneErrors, ALargeSeedIsASeed) {
+  TempDir t;
+  EXPECT_EQ(load_scene(t.write("scene.yaml", "scene: {seed: 3645640000}\n")).settings.seed, 3645640000ul);
 }
 
 TEST(SceneErrors, AnEmptySceneIsAWarning) {

@@ -5,6 +5,7 @@
 // frozen skin is a static child of its support, with the collision shapes, so it rides along,
 // never creeps, costs nothing per frame, and other workpieces can land on it.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <set>
@@ -27,6 +28,13 @@ struct WorkpieceType {
   // false: never frozen for being still (parts that live in bulk and keep moving, such as the
   // O-rings on a vibrating feeder); still frozen when released in collision or onto a gripper.
   bool settle = true;
+  // The radius of a sphere about the workpiece's origin that holds its body (what a producer's
+  // outlet check keeps apart).
+  double body_radius() const {
+    double r = 0;
+    for (const auto& s : body) r = std::max(r, s.bounding_radius());
+    return r;
+  }
 };
 
 struct WorkpieceSettings {

@@ -1,6 +1,7 @@
 #include "emulator/scene.hpp"
 
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -55,7 +56,7 @@ double get_double(const YAML::Node& n, const SourceLoc& at, const std::string& w
 }
 
 double get_positive(const YAML::Node& n, const SourceLoc& at, const std::string& what, double hi = kDefaultParamBound) {
-  double v = get_double(n, at, what);
+  const double v = get_double(n, at, what, -std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   if (v <= 0) fail(loc_of(n, at.file), what + ": must be positive, not " + num(v));
   if (v > hi) fail(loc_of(n, at.file), what + ": must be at most " + num(hi) + ", not " + num(v));
   return v;
@@ -68,7 +69,8 @@ double get_size(const YAML::Node& n, const SourceLoc& at, const std::string& wha
 
 // A whole number in [lo, hi] (written as an integer or a float with no fraction).
 long get_whole(const YAML::Node& n, const SourceLoc& at, const std::string& what, long lo, long hi) {
-  const double v = get_double(n, at, what);
+  // its own range, not the default bound of numbers (a seed may be larger)
+  const double v = get_double(n, at, what, -std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   if (v != std::floor(v) || v < double(lo) || v > double(hi))
     fail(loc_of(n, at.file), what + ": expected a whole number " + std::to_string(lo) + ".." + std::to_string(hi) + ", not " + num(v));
   return long(v);

@@ -219,9 +219,7 @@ PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
       .def("type_radius", [](const PyWorkpieces& p, const std::string& type) {
         const WorkpieceType* t = p.m->type(type);
         if (!t) throw py::value_error("no workpiece type '" + type + "'");
-        double r = 0;
-        for (const auto& s : t->body) r = std::max(r, s.bounding_radius());
-        return r;
+        return t->body_radius();
       }, "Radius of a sphere about the workpiece's origin that holds its body.")
       .def("create", [](PyWorkpieces& p, const std::string& type, py::handle xyz, py::object quat) {
         Pose pose(vec3_of(xyz, "xyz"), quat.is_none() ? Quat::Identity() : quat_of(quat));
