@@ -1,5 +1,6 @@
 // The power-and-free conveyor's device types: pnf_chain (track, chain drive and its trolleys),
-// pnf_stop, pnf_presence_sensor and pnf_diverter. They share one Line per chain; the chain runs
+// pnf_stop, pnf_presence_sensor and pnf_diverter. They share the chain's Line: each names its
+// chain (a parameter that names a device, so the chain is configured first); the chain runs
 // first in each frame (priority -10), so stops and sensors see where the trolleys went.
 #include <emulator_msgs/PnfStopState.h>
 #include <emulator_msgs/SetRoute.h>
@@ -15,6 +16,7 @@
 #include <memory>
 
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/scene.hpp"
 #include "emulator/world.hpp"
 #include "line.hpp"
@@ -27,21 +29,6 @@ using emu::DeviceContext;
 using emu::EntitySpec;
 using emu::JsonFields;
 using emu::StepInfo;
-
-// The lines of the chains configured in each world, for the stops, sensors and diverters.
-std::map<std::pair<const emu::World*, std::string>, Line*>& lines() {
-  static std::map<std::pair<const emu::World*, std::string>, Line*> m;
-  return m;
-}
-
-Line& line_of(DeviceContext& ctx) {
-  const std::string chain = ctx.params().get_string("chain");
-  auto f = lines().find({&ctx.world(), chain});
-  if (f == lines().end())
-    throw ctx.params().error("chain", "no pnf_chain named '" + chain +
-                      "' in this scene");
-  return *f->second;
-}
 
 int segment_of(DeviceContext& ctx, const Line& line) {
   const std::string name = ctx.params().get_string("segment");
@@ -82,8 +69,7 @@ class Chain final : public emu::Device {
     if (!r.ok) throw p.error("speed", r.message);
     line_->set_trolley_events(events_of(ctx));
     add_trolleys();
-    lines()[{&ctx.world(), ctx.name()}] = line_.get();
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       speed_pub_ = nh->advertise<std_msgs::Float64>("speed", 1, true);
       speed_sub_ = nh->subscribe<std_msgs::Float64>("set_speed", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_speed(m->data); });
       publish_speed();
@@ -101,7 +87,7 @@ class Chain final : public emu::Device {
     }
   }
 
-  void shutdown() override { lines().erase({&ctx_->world(), ctx_->name()}); }
+  Line& line() { return *line_; }
 
   void diagnostics(emu::DiagnosticValues& out) const override {
     size_t blocked = 0;
@@ -261,6 +247,13 @@ class Chain final : public emu::Device {
 };
 
 // ---------------------------------------------------------------------------------------------
+// The line of the chain a stop, sensor or diverter names (configured before it).
+Line& line_of(DeviceContext& ctx) {
+  Chain* chain = ctx.find_device<Chain>(ctx.params().get_string("chain"));
+  if (!chain) throw ctx.params().error("chain", "the pnf_chain '" + ctx.params().get_string("chain") + "' failed to configure");
+  return chain->line();
+}
+
 class StopDevice final : public emu::Device {
  public:
   void configure(DeviceContext& ctx) override {
@@ -282,7 +275,7 @@ class StopDevice final : public emu::Device {
     beam_in_pose_ = at;
     beam_out_pose_ = emu::Pose(at.p + emu::Vec3(0, 0, 0.25), at.q);
     beam_ = ctx.world().add(b);
-    // sensors configure before stops (priority), so the one named here exists already
+    // the sensor is configured before the stop: its parameter names it
     const std::string sensor = ctx.params().get_string("sensor");
     if (!sensor.empty()) {
       const int z = line_->find_zone(sensor);
@@ -292,7 +285,7 @@ class StopDevice final : public emu::Device {
       line_->link_zone(stop_, z);
     }
     if (ctx.params().get_bool("start_blocked")) line_->block(stop_, true);
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       state_pub_ = nh->advertise<emulator_msgs::PnfStopState>("state", 1, true);
       services_.push_back(nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
           "block", [this](std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
@@ -359,7 +352,7 @@ class PresenceDevice final : public emu::Device {
     f.name = ctx.name();
     f.pose = line_->network().segment(seg).pose(ctx.params().get_double("at"));
     ctx.world().add(f);
-    if (ros::NodeHandle* nh = ctx.ros()) pub_ = nh->advertise<std_msgs::Bool>("presence", 1, true);
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) pub_ = nh->advertise<std_msgs::Bool>("presence", 1, true);
   }
   void post_step(const StepInfo&) override {
     Zone& z = line_->zone(zone_);
@@ -396,7 +389,7 @@ class DiverterDevice final : public emu::Device {
       Result r = line_->set_route(div_, route);
       if (!r.ok) throw ctx.params().error("route", r.message);
     }
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       pub_ = nh->advertise<std_msgs::String>("route", 1, true);
       srv_ = nh->advertiseService<emulator_msgs::SetRoute::Request, emulator_msgs::SetRoute::Response>(
           "set_route", [this](emulator_msgs::SetRoute::Request& q, emulator_msgs::SetRoute::Response& r) {
@@ -429,46 +422,57 @@ class DiverterDevice final : public emu::Device {
 using emu::ParamType;
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"pnf_chain",
-                "power-and-free chain drive: the track, its trolleys and carriers; /<name>/set_speed (std_msgs/Float64)",
-                {
-                    {"track", ParamType::Yaml, "", "{corner_radius, segments: [{name, points, closed | next: [..]}]}"},
-                    emu::ParamSpec{"speed", ParamType::Double, "0.2", "chain speed (m/s)"}.in(0, 10),
-                    emu::ParamSpec{"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"}.in(0, 1000),
-                    emu::ParamSpec{"trolley_length", ParamType::Double, "0.5", "length of a trolley's collision volume along the track (m)"}.in(0.01, 100),
-                    {"trolleys", ParamType::Yaml, "[]", "list of {name, segment, at}: the front of each trolley"},
-                    {"fleet", ParamType::Yaml, "{}", "{count, spacing, segment, first}: many trolleys named trolley_N"},
-                    {"carrier", ParamType::Yaml, "[]", "shapes of the carrier under each trolley (scene shape entries)"},
-                    emu::ParamSpec{"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"}.in(-100, 100),
-                    {"hooks", ParamType::Yaml, "[]", "list of [x, y, z]: hook frames in the carrier frame"},
-                    emu::ParamSpec{"hook_pin_length", ParamType::Double, "0", "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"}.in(0, 10),
-                },
-                -10, "", [] { return std::make_unique<pnf::Chain>(); }});
-  registry.add({"pnf_stop",
-                "power-and-free stop: /<name>/block (SetBool), /<name>/release_one (Trigger), /<name>/state (latched)",
-                {
-                    {"chain", ParamType::String, "", "the pnf_chain it stands on"},
-                    {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-                    emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
-                    {"sensor", ParamType::String, "''", "pnf_presence_sensor that tells when a released trolley is fully past"},
-                    {"start_blocked", ParamType::Bool, "false", "beam in at start"},
-                },
-                0, "", [] { return std::make_unique<pnf::StopDevice>(); }});
-  registry.add({"pnf_presence_sensor",
-                "presence of a trolley on a stretch of track: /<name>/presence (std_msgs/Bool, latched, on change)",
-                {
-                    {"chain", ParamType::String, "", "the pnf_chain it watches"},
-                    {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-                    emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
-                    emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(emu::SceneLimits::coordinate),
-                },
-                -5, "", [] { return std::make_unique<pnf::PresenceDevice>(); }});
-  registry.add({"pnf_diverter",
-                "track switch: /<name>/set_route (emulator_msgs/SetRoute) picks the successor segment; /<name>/route latched",
-                {
-                    {"chain", ParamType::String, "", "the pnf_chain it belongs to"},
-                    {"segment", ParamType::String, "", "the segment with two successors"},
-                    {"route", ParamType::String, "''", "successor at start ('' : the first listed)"},
-                },
-                -5, "", [] { return std::make_unique<pnf::DiverterDevice>(); }});
+  {
+    auto t = emu::DeviceType::of<pnf::Chain>("pnf_chain");
+    t.doc = "power-and-free chain drive: the track, its trolleys and carriers; /<name>/set_speed (std_msgs/Float64)";
+    t.priority = -10;
+    t.params = {
+        {"track", ParamType::Yaml, "", "{corner_radius, segments: [{name, points, closed | next: [..]}]}"},
+        emu::ParamSpec{"speed", ParamType::Double, "0.2", "chain speed (m/s)"}.in(0, 10),
+        emu::ParamSpec{"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"}.in(0, 1000),
+        emu::ParamSpec{"trolley_length", ParamType::Double, "0.5", "length of a trolley's collision volume along the track (m)"}.in(0.01, 100),
+        {"trolleys", ParamType::Yaml, "[]", "list of {name, segment, at}: the front of each trolley"},
+        {"fleet", ParamType::Yaml, "{}", "{count, spacing, segment, first}: many trolleys named trolley_N"},
+        {"carrier", ParamType::Yaml, "[]", "shapes of the carrier under each trolley (scene shape entries)"},
+        emu::ParamSpec{"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"}.in(-100, 100),
+        {"hooks", ParamType::Yaml, "[]", "list of [x, y, z]: hook frames in the carrier frame"},
+        emu::ParamSpec{"hook_pin_length", ParamType::Double, "0", "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"}.in(0, 10),
+    };
+    registry.add(std::move(t));
+  }
+  {
+    auto t = emu::DeviceType::of<pnf::StopDevice>("pnf_stop");
+    t.doc = "power-and-free stop: /<name>/block (SetBool), /<name>/release_one (Trigger), /<name>/state (latched)";
+    t.params = {
+        emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it stands on"}.names_device("pnf_chain"),
+        {"segment", ParamType::String, "''", "track segment ('' : the first)"},
+        emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
+        emu::ParamSpec{"sensor", ParamType::String, "''", "pnf_presence_sensor that tells when a released trolley is fully past"}.names_device("pnf_presence_sensor"),
+        {"start_blocked", ParamType::Bool, "false", "beam in at start"},
+    };
+    registry.add(std::move(t));
+  }
+  {
+    auto t = emu::DeviceType::of<pnf::PresenceDevice>("pnf_presence_sensor");
+    t.doc = "presence of a trolley on a stretch of track: /<name>/presence (std_msgs/Bool, latched, on change)";
+    t.priority = -5;
+    t.params = {
+        emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it watches"}.names_device("pnf_chain"),
+        {"segment", ParamType::String, "''", "track segment ('' : the first)"},
+        emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
+        emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(emu::SceneLimits::coordinate),
+    };
+    registry.add(std::move(t));
+  }
+  {
+    auto t = emu::DeviceType::of<pnf::DiverterDevice>("pnf_diverter");
+    t.doc = "track switch: /<name>/set_route (emulator_msgs/SetRoute) picks the successor segment; /<name>/route latched";
+    t.priority = -5;
+    t.params = {
+        emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it belongs to"}.names_device("pnf_chain"),
+        {"segment", ParamType::String, "", "the segment with two successors"},
+        {"route", ParamType::String, "''", "successor at start ('' : the first listed)"},
+    };
+    registry.add(std::move(t));
+  }
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/world.hpp"
 #include "vibration.hpp"
 
@@ -46,7 +47,7 @@ class Feeder final : public Device {
     plate.tags["color"] = "steel";
     plate_ = w.add(plate);
     if (p.get_bool("walls")) add_walls(p, length, width);
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       enabled_pub_ = nh->advertise<std_msgs::Bool>("enabled", 1, true);
       amplitude_pub_ = nh->advertise<std_msgs::Float64>("amplitude", 1, true);
       enable_srv_ = nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
@@ -175,7 +176,7 @@ class Barrier final : public Device {
     s.shapes.push_back(Shape::box(size, Pose(Vec3(0, 0, size.z() / 2), Quat::Identity())));
     s.tags["color"] = "red";
     id_ = ctx.world().add(s);
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       pub_ = nh->advertise<std_msgs::Bool>("inserted", 1, true);
       srv_ = nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
           "insert", [this](std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
@@ -235,36 +236,40 @@ class Barrier final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"feeder",
-                "vibrating feeder: a friction plate between inclined low-friction sides, toggling between two close poses; "
-                "/<name>/enable (SetBool), /<name>/set_amplitude (Float64)",
-                {
-                    emu::ParamSpec{"length", ParamType::Double, "1.2", "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"}.above_zero(100),
-                    emu::ParamSpec{"width", ParamType::Double, "0.2", "m"}.above_zero(100),
-                    emu::ParamSpec{"thickness", ParamType::Double, "0.01", "m"}.above_zero(10),
-                    emu::ParamSpec{"friction", ParamType::Double, "0.8", "of the plate"}.in(0, 100),
-                    emu::ParamSpec{"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"}.in(-89, 89),
-                    emu::ParamSpec{"side_length", ParamType::Double, "0.06", "m along the slope"}.above_zero(100),
-                    emu::ParamSpec{"side_friction", ParamType::Double, "0.1", "of the side plates and walls"}.in(0, 100),
-                    emu::ParamSpec{"wall_height", ParamType::Double, "0.06", "m, the end walls"}.above_zero(100),
-                    {"end_wall", ParamType::Bool, "false", "close the far end too (otherwise parts fall off it)"},
-                    {"walls", ParamType::Bool, "true", "false: the plate alone (the scene gives the walls)"},
-                    emu::ParamSpec{"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]", "vibration direction in the plate's frame (25 degrees up the feed)"}.in(-1e3, 1e3),
-                    emu::ParamSpec{"amplitude", ParamType::Double, "0.001", "m between the two poses"}.in(0, 1),
-                    emu::ParamSpec{"frequency", ParamType::Double, "0", "Hz of a full period (0: half the frame rate, toggling every frame)"}.in(0, 10000),
-                    emu::ParamSpec{"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"}.one_of({"triangle", "sine"}),
-                    {"enabled", ParamType::Bool, "true", "vibrating at start"},
-                    emu::ParamSpec{"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"}.in(0, 1e6),
-                },
-                0, "", [] { return std::make_unique<Feeder>(); }});
-  registry.add({"feeder_barrier",
-                "a thin plate that slides down into a feeder's flow on /<name>/insert (SetBool); /<name>/inserted (Bool)",
-                {
-                    emu::ParamSpec{"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"}.above_zero(100),
-                    emu::ParamSpec{"travel", ParamType::Double, "0.06", "m it rises when out"}.above_zero(100),
-                    emu::ParamSpec{"speed", ParamType::Double, "0.2", "m/s sliding"}.above_zero(100),
-                    emu::ParamSpec{"friction", ParamType::Double, "0.1", ""}.in(0, 100),
-                    {"inserted", ParamType::Bool, "false", "in at start"},
-                },
-                0, "", [] { return std::make_unique<Barrier>(); }});
+  {
+    auto t = emu::DeviceType::of<Feeder>("feeder");
+    t.doc = "vibrating feeder: a friction plate between inclined low-friction sides, toggling between two close poses; "
+            "/<name>/enable (SetBool), /<name>/set_amplitude (Float64)";
+    t.params = {
+        emu::ParamSpec{"length", ParamType::Double, "1.2", "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"}.above_zero(100),
+        emu::ParamSpec{"width", ParamType::Double, "0.2", "m"}.above_zero(100),
+        emu::ParamSpec{"thickness", ParamType::Double, "0.01", "m"}.above_zero(10),
+        emu::ParamSpec{"friction", ParamType::Double, "0.8", "of the plate"}.in(0, 100),
+        emu::ParamSpec{"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"}.in(-89, 89),
+        emu::ParamSpec{"side_length", ParamType::Double, "0.06", "m along the slope"}.above_zero(100),
+        emu::ParamSpec{"side_friction", ParamType::Double, "0.1", "of the side plates and walls"}.in(0, 100),
+        emu::ParamSpec{"wall_height", ParamType::Double, "0.06", "m, the end walls"}.above_zero(100),
+        {"end_wall", ParamType::Bool, "false", "close the far end too (otherwise parts fall off it)"},
+        {"walls", ParamType::Bool, "true", "false: the plate alone (the scene gives the walls)"},
+        emu::ParamSpec{"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]", "vibration direction in the plate's frame (25 degrees up the feed)"}.in(-1e3, 1e3),
+        emu::ParamSpec{"amplitude", ParamType::Double, "0.001", "m between the two poses"}.in(0, 1),
+        emu::ParamSpec{"frequency", ParamType::Double, "0", "Hz of a full period (0: half the frame rate, toggling every frame)"}.in(0, 10000),
+        emu::ParamSpec{"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"}.one_of({"triangle", "sine"}),
+        {"enabled", ParamType::Bool, "true", "vibrating at start"},
+        emu::ParamSpec{"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"}.in(0, 1e6),
+    };
+    registry.add(std::move(t));
+  }
+  {
+    auto t = emu::DeviceType::of<Barrier>("feeder_barrier");
+    t.doc = "a thin plate that slides down into a feeder's flow on /<name>/insert (SetBool); /<name>/inserted (Bool)";
+    t.params = {
+        emu::ParamSpec{"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"}.above_zero(100),
+        emu::ParamSpec{"travel", ParamType::Double, "0.06", "m it rises when out"}.above_zero(100),
+        emu::ParamSpec{"speed", ParamType::Double, "0.2", "m/s sliding"}.above_zero(100),
+        emu::ParamSpec{"friction", ParamType::Double, "0.1", ""}.in(0, 100),
+        {"inserted", ParamType::Bool, "false", "in at start"},
+    };
+    registry.add(std::move(t));
+  }
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/ros_conversions.hpp"
 #include "emulator/world.hpp"
 
@@ -85,7 +86,7 @@ class FloorMap final : public Device {
       m.size.z = r.size.z();
       ra.regions.push_back(m);
     }
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       map_pub_ = nh->advertise<nav_msgs::OccupancyGrid>("/floor_map", 1, true);
       regions_pub_ = nh->advertise<emulator_msgs::RegionArray>("/floor_regions", 1, true);
       map_pub_.publish(g);
@@ -100,12 +101,12 @@ class FloorMap final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"floor_map",
-                "the plant's map server: /floor_map (OccupancyGrid of static obstacles at AGV height) and /floor_regions, latched",
-                {
-                    emu::ParamSpec{"resolution", ParamType::Double, "0.05", "m per cell"}.above_zero(100),
-                    emu::ParamSpec{"bounds", ParamType::DoubleList, "[-10, -10, 10, 10]", "[xmin, ymin, xmax, ymax] of the map (m)"}.in(-1e4, 1e4),
-                    emu::ParamSpec{"band", ParamType::DoubleList, "[0.02, 2.0]", "[zmin, zmax]: what lies in this height band is an obstacle"}.in(-1e4, 1e4),
-                },
-                0, "", [] { return std::make_unique<FloorMap>(); }});
+  auto t = emu::DeviceType::of<FloorMap>("floor_map");
+  t.doc = "the plant's map server: /floor_map (OccupancyGrid of static obstacles at AGV height) and /floor_regions, latched";
+  t.params = {
+      emu::ParamSpec{"resolution", ParamType::Double, "0.05", "m per cell"}.above_zero(100),
+      emu::ParamSpec{"bounds", ParamType::DoubleList, "[-10, -10, 10, 10]", "[xmin, ymin, xmax, ymax] of the map (m)"}.in(-1e4, 1e4),
+      emu::ParamSpec{"band", ParamType::DoubleList, "[0.02, 2.0]", "[zmin, zmax]: what lies in this height band is an obstacle"}.in(-1e4, 1e4),
+  };
+  registry.add(std::move(t));
 }

@@ -17,6 +17,7 @@
 
 #include "camera.hpp"
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/world.hpp"
 #include "image.hpp"
 #include "renderer.hpp"
@@ -63,7 +64,7 @@ class PlantCamera final : public Device {
     if (ec) throw p.invalid("out_dir", "cannot create '" + out_dir_ + "': " + ec.message());
     // Device names may hold slashes; a file name may not.
     for (char c : ctx.name()) file_stem_ += (c == '/' ? '_' : c);
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       snapshot_srv_ = nh->advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
           "snapshot", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) {
             snapshot_ = true;  // calls are delivered at frame start: this frame's post_step renders
@@ -147,24 +148,25 @@ class PlantCamera final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"plant_camera",
-                "renders the plant with the ray mirror every `interval` s to <out_dir>/<name>_<frame>.ppm; /<name>/snapshot (Trigger)",
-                {
-                    emu::ParamSpec{"eye", ParamType::Vec3, "", "where the camera stands (world, m)"}.in(-1e4, 1e4),
-                    emu::ParamSpec{"target", ParamType::Vec3, "", "the point it looks at (world, m)"}.in(-1e4, 1e4),
-                    emu::ParamSpec{"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"}.in(-1e3, 1e3),
-                    emu::ParamSpec{"projection", ParamType::String, "perspective", "perspective or orthographic"}.one_of({"perspective", "orthographic"}),
-                    emu::ParamSpec{"fov_deg", ParamType::Double, "45", "vertical field of view (perspective, degrees)"}.in(1, 170),
-                    emu::ParamSpec{"ortho_width", ParamType::Double, "10", "m across the picture (orthographic)"}.above_zero(1e4),
-                    emu::ParamSpec{"width", ParamType::Int, "800", "pixels"}.in(1, 8192),
-                    emu::ParamSpec{"height", ParamType::Int, "500", "pixels"}.in(1, 8192),
-                    emu::ParamSpec{"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"}.above_zero(1e6),
-                    {"out_dir", ParamType::String, "''", "folder for the pictures (created; '': <--out folder>/pictures)"},
-                    emu::ParamSpec{"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"}.above_zero(1e5),
-                    emu::ParamSpec{"sun", ParamType::Vec3, "[-0.45, -0.3, 1]", "direction towards the sun (world)"}.in(-1e3, 1e3),
-                    emu::ParamSpec{"ambient", ParamType::Double, "0.35", "share of light in the shade (0 to 1)"}.in(0, 1),
-                    emu::ParamSpec{"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"}.in(1, 4),
-                },
-                // Late in each phase: the picture shows the frame as the other devices left it.
-                100, "", [] { return std::make_unique<PlantCamera>(); }});
+  auto t = emu::DeviceType::of<PlantCamera>("plant_camera");
+  t.doc = "renders the plant with the ray mirror every `interval` s to <out_dir>/<name>_<frame>.ppm; /<name>/snapshot (Trigger)";
+  t.priority = // Late in each phase: the picture shows the frame as the other devices left it.
+              100;
+  t.params = {
+      emu::ParamSpec{"eye", ParamType::Vec3, "", "where the camera stands (world, m)"}.in(-1e4, 1e4),
+      emu::ParamSpec{"target", ParamType::Vec3, "", "the point it looks at (world, m)"}.in(-1e4, 1e4),
+      emu::ParamSpec{"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"}.in(-1e3, 1e3),
+      emu::ParamSpec{"projection", ParamType::String, "perspective", "perspective or orthographic"}.one_of({"perspective", "orthographic"}),
+      emu::ParamSpec{"fov_deg", ParamType::Double, "45", "vertical field of view (perspective, degrees)"}.in(1, 170),
+      emu::ParamSpec{"ortho_width", ParamType::Double, "10", "m across the picture (orthographic)"}.above_zero(1e4),
+      emu::ParamSpec{"width", ParamType::Int, "800", "pixels"}.in(1, 8192),
+      emu::ParamSpec{"height", ParamType::Int, "500", "pixels"}.in(1, 8192),
+      emu::ParamSpec{"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"}.above_zero(1e6),
+      {"out_dir", ParamType::String, "''", "folder for the pictures (created; '': <--out folder>/pictures)"},
+      emu::ParamSpec{"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"}.above_zero(1e5),
+      emu::ParamSpec{"sun", ParamType::Vec3, "[-0.45, -0.3, 1]", "direction towards the sun (world)"}.in(-1e3, 1e3),
+      emu::ParamSpec{"ambient", ParamType::Double, "0.35", "share of light in the shade (0 to 1)"}.in(0, 1),
+      emu::ParamSpec{"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"}.in(1, 4),
+  };
+  registry.add(std::move(t));
 }

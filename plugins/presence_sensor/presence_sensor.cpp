@@ -6,6 +6,7 @@
 #include <set>
 
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/world.hpp"
 
 namespace {
@@ -38,7 +39,7 @@ class PresenceSensor final : public Device {
     s.tags["device"] = ctx.name();
     volume_ = w.add(s);
     ctx.listen_contacts(volume_);
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       pub_ = nh->advertise<std_msgs::Bool>("presence", 1, /*latch=*/true);
       publish();
     }
@@ -103,12 +104,12 @@ class PresenceSensor final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"presence_sensor",
-                "box sensing volume; publishes /<name>/presence (std_msgs/Bool, latched) when occupancy changes",
-                {
-                    emu::ParamSpec{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"}.above_zero(1e4),
-                    {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type), or key=value (material=steel); '' counts all"},
-                    {"ignore", ParamType::StringList, "[]", "entity names never counted (e.g. the structure the sensor is mounted on)"},
-                },
-                0, "", [] { return std::make_unique<PresenceSensor>(); }});
+  auto t = emu::DeviceType::of<PresenceSensor>("presence_sensor");
+  t.doc = "box sensing volume; publishes /<name>/presence (std_msgs/Bool, latched) when occupancy changes";
+  t.params = {
+      emu::ParamSpec{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"}.above_zero(1e4),
+      {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type), or key=value (material=steel); '' counts all"},
+      {"ignore", ParamType::StringList, "[]", "entity names never counted (e.g. the structure the sensor is mounted on)"},
+  };
+  registry.add(std::move(t));
 }

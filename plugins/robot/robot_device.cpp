@@ -18,6 +18,7 @@
 
 #include "arm_model.hpp"
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 #include "low_level_controller.hpp"
@@ -64,7 +65,7 @@ class Robot final : public Device {
         throw p.invalid("udp_port", e.what());
       }
     }
-    if (ros::NodeHandle* nh = ctx.ros()) advertise(*nh);
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) advertise(*nh);
     place_links(true);
   }
 
@@ -447,21 +448,21 @@ class Robot final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"robot",
-                "an arm from URDF with its low-level controller: UDP and /<name>/joint_command in, "
-                "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}",
-                {
-                    {"urdf", ParamType::String, "", "the arm's URDF file (relative to the scene file)"},
-                    {"tool_link", ParamType::String, "tcp", "link that grasps (its frame is the tool frame)"},
-                    emu::ParamSpec{"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"}.above_zero(10),
-                    emu::ParamSpec{"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"}.in(-10, 10),
-                    emu::ParamSpec{"initial", ParamType::DoubleList, "[]", "joint positions at start ([]: all 0)"}.in(-1e3, 1e3),
-                    emu::ParamSpec{"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"}.above_zero(1e4),
-                    emu::ParamSpec{"watchdog_timeout", ParamType::Double, "0.05", "s of sim time without a command before a protective stop"}.above_zero(3600),
-                    {"ignore_collisions", ParamType::StringList, "[]", "entities the links may touch without a collision event"},
-                    emu::ParamSpec{"control_rate", ParamType::Double, "125", "control cycles per second: each takes one queued UDP command"}.above_zero(10000),
-                    emu::ParamSpec{"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"}.in(0, 65535),
-                    {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
-                },
-                0, "", [] { return std::make_unique<Robot>(); }});
+  auto t = emu::DeviceType::of<Robot>("robot");
+  t.doc = "an arm from URDF with its low-level controller: UDP and /<name>/joint_command in, "
+          "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}";
+  t.params = {
+      {"urdf", ParamType::String, "", "the arm's URDF file (relative to the scene file)"},
+      {"tool_link", ParamType::String, "tcp", "link that grasps (its frame is the tool frame)"},
+      emu::ParamSpec{"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"}.above_zero(10),
+      emu::ParamSpec{"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"}.in(-10, 10),
+      emu::ParamSpec{"initial", ParamType::DoubleList, "[]", "joint positions at start ([]: all 0)"}.in(-1e3, 1e3),
+      emu::ParamSpec{"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"}.above_zero(1e4),
+      emu::ParamSpec{"watchdog_timeout", ParamType::Double, "0.05", "s of sim time without a command before a protective stop"}.above_zero(3600),
+      {"ignore_collisions", ParamType::StringList, "[]", "entities the links may touch without a collision event"},
+      emu::ParamSpec{"control_rate", ParamType::Double, "125", "control cycles per second: each takes one queued UDP command"}.above_zero(10000),
+      emu::ParamSpec{"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"}.in(0, 65535),
+      {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
+  };
+  registry.add(std::move(t));
 }

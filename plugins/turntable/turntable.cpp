@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/world.hpp"
 
 namespace {
@@ -49,7 +50,7 @@ class Turntable final : public Device {
       boxes_[side] = box.name;
       w.add(box);
     }
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       pub_ = nh->advertise<emulator_msgs::TurntableState>("state", 1, true);
       srv_ = nh->advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
           "rotate", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) {
@@ -121,15 +122,15 @@ class Turntable final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"turntable",
-                "table with two opposing boxes; /<name>/rotate (Trigger: 180 degrees, refused while turning), /<name>/state",
-                {
-                    emu::ParamSpec{"speed", ParamType::Double, "1.0", "rad/s while turning"}.above_zero(100),
-                    emu::ParamSpec{"radius", ParamType::Double, "0.35", "m from the axis to each box's centre (box A at +x: the CNC side)"}.above_zero(100),
-                    emu::ParamSpec{"box_size", ParamType::Vec3, "[0.3, 0.3, 0.15]", "inside of a box (m)"}.above_zero(100),
-                    emu::ParamSpec{"wall", ParamType::Double, "0.01", "wall thickness (m)"}.above_zero(10),
-                    emu::ParamSpec{"table_radius", ParamType::Double, "0.6", "m"}.above_zero(100),
-                    emu::ParamSpec{"friction", ParamType::Double, "0.7", "of the boxes"}.in(0, 100),
-                },
-                0, "", [] { return std::make_unique<Turntable>(); }});
+  auto t = emu::DeviceType::of<Turntable>("turntable");
+  t.doc = "table with two opposing boxes; /<name>/rotate (Trigger: 180 degrees, refused while turning), /<name>/state";
+  t.params = {
+      emu::ParamSpec{"speed", ParamType::Double, "1.0", "rad/s while turning"}.above_zero(100),
+      emu::ParamSpec{"radius", ParamType::Double, "0.35", "m from the axis to each box's centre (box A at +x: the CNC side)"}.above_zero(100),
+      emu::ParamSpec{"box_size", ParamType::Vec3, "[0.3, 0.3, 0.15]", "inside of a box (m)"}.above_zero(100),
+      emu::ParamSpec{"wall", ParamType::Double, "0.01", "wall thickness (m)"}.above_zero(10),
+      emu::ParamSpec{"table_radius", ParamType::Double, "0.6", "m"}.above_zero(100),
+      emu::ParamSpec{"friction", ParamType::Double, "0.7", "of the boxes"}.in(0, 100),
+  };
+  registry.add(std::move(t));
 }

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 #include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 
@@ -24,7 +25,7 @@ class Consumer final : public Device {
     s.sensor = true;
     s.shapes.push_back(Shape::box(size));
     ctx.listen_contacts(ctx.world().add(s));
-    if (ros::NodeHandle* nh = ctx.ros()) {
+    if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       pub_ = nh->advertise<std_msgs::UInt32>("consumed", 1, true);
       publish();
     }
@@ -63,7 +64,8 @@ class Consumer final : public Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(registry) {
-  registry.add({"workpiece_consumer", "volume that destroys the workpieces entering it; /<name>/consumed (UInt32, latched)",
-                {emu::ParamSpec{"size", ParamType::Vec3, "[0.5, 0.5, 0.2]", "extents of the box volume (m)"}.above_zero(1e4)},
-                0, "", [] { return std::make_unique<Consumer>(); }});
+  auto t = emu::DeviceType::of<Consumer>("workpiece_consumer");
+  t.doc = "volume that destroys the workpieces entering it; /<name>/consumed (UInt32, latched)";
+  t.params = {emu::ParamSpec{"size", ParamType::Vec3, "[0.5, 0.5, 0.2]", "extents of the box volume (m)"}.above_zero(1e4)};
+  registry.add(std::move(t));
 }

@@ -54,9 +54,9 @@ TEST(ConveyorScene, ErrorsNameTheLineDeviceAndKey) {
   std::string loop = head + "          - {name: loop, closed: true, points: [[0, 0, 0], [4, 0, 0], [4, 2, 0]]}\n";
   EXPECT_NE(configure_error(loop + "      trolleys: [{name: a, at: 2.0}, {name: b, at: 1.8}]\n").find("overlaps trolley 'a'"), std::string::npos);
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnc, at: 1}}\n"),
-            "s.yaml:8: device 's1': no pnf_chain named 'pnc' in this scene");
+            "s.yaml:8: device 's1': parameter 'chain': no pnf_chain named 'pnc' in this scene");
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnf, at: 1, sensor: nope}}\n"),
-            "s.yaml:8: device 's1': no pnf_presence_sensor 'nope' on chain 'pnf'");
+            "s.yaml:8: device 's1': parameter 'sensor': no pnf_presence_sensor named 'nope' in this scene");
   EXPECT_NE(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnf, at: 99}}\n").find("is off segment 'loop'"),
             std::string::npos);
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_diverter, name: d, params: {chain: pnf, segment: loop}}\n"),

@@ -50,12 +50,36 @@ class Faulty : public Device {
   }
 };
 
+// Names a recorder (`leader`) and a peer (`peer`), and looks for what it is told to (`look_for`).
+class Follower : public Device {
+ public:
+  void configure(DeviceContext& ctx) override {
+    const std::string leader = ctx.params().get_string("leader");
+    if (!leader.empty()) g_log.push_back("configure " + ctx.name() + (ctx.find_device<Recorder>(leader) ? " after " : " without ") + leader);
+    const std::string other = ctx.params().get_string("look_for");
+    if (!other.empty()) ctx.find_device<Device>(other);
+  }
+};
+
+template <class T>
+DeviceType type_of(const std::string& name, std::vector<ParamSpec> params = {}, int priority = 0) {
+  auto t = DeviceType::of<T>(name);
+  t.doc = "a test device";
+  t.params = std::move(params);
+  t.priority = priority;
+  return t;
+}
+
 DeviceRegistry make_registry() {
   DeviceRegistry r;
   std::vector<ParamSpec> p = {{"sense", ParamType::Bool, "false", "make a sensing volume"}};
-  r.add({"recorder", "records its hooks", p, 0, "test", [] { return std::make_unique<Recorder>(); }});
-  r.add({"early_recorder", "records, first", p, -5, "test", [] { return std::make_unique<Recorder>(); }});
-  r.add({"faulty", "throws in frame 2", {}, 0, "test", [] { return std::make_unique<Faulty>(); }});
+  r.add(type_of<Recorder>("recorder", p));
+  r.add(type_of<Recorder>("early_recorder", p, -5));
+  r.add(type_of<Faulty>("faulty"));
+  r.add(type_of<Follower>("follower", {ParamSpec{"leader", ParamType::String, "''", "a recorder"}.names_device("recorder"),
+                                       ParamSpec{"peer", ParamType::String, "''", "another follower"}.names_device("follower"),
+                                       {"look_for", ParamType::String, "''", "a device it does not name"}},
+                                -10));
   return r;
 }
 
@@ -170,4 +194,35 @@ TEST(Frame, KeepGoingRunsTheRest) {
   g_log.clear();
   emu.step();
   EXPECT_EQ(g_log.size(), 2u);
+}
+
+// A device that names another (ParamSpec::names_device) is configured after it, whatever the
+// priorities and the scene's order say, and finds it; a name that is not there, of the wrong
+// type, or a cycle is an error naming the parameter.
+TEST(Frame, NamedDevicesAreConfiguredFirst) {
+  g_log.clear();
+  DeviceRegistry reg = make_registry();
+  Emulator emu(scene_of("devices:\n  - {type: follower, name: f, params: {leader: a}}\n  - {type: recorder, name: a}\n"
+                        "  - {type: follower, name: g}\n"),
+               reg, EmulatorOptions());
+  emu.configure();
+  EXPECT_EQ(g_log, (std::vector<std::string>{"configure a", "configure f after a"}));  // g names none
+  auto error_of = [&](const std::string& devices) {
+    Emulator e(scene_of("devices:\n" + devices), reg, EmulatorOptions());
+    try {
+      e.configure();
+    } catch (const ConfigError& x) {
+      return std::string(x.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("  - {type: follower, name: f, params: {leader: zz}}\n").find(":2: device 'f': parameter 'leader': no recorder named 'zz' in this scene"),
+            std::string::npos);
+  EXPECT_NE(error_of("  - {type: follower, name: f, params: {leader: g}}\n  - {type: faulty, name: g}\n").find("no recorder named 'g'"),
+            std::string::npos);
+  const std::string cycle = error_of("  - {type: follower, name: f, params: {peer: g}}\n  - {type: follower, name: g, params: {peer: f}}\n");
+  EXPECT_NE(cycle.find("devices name each other in a cycle: f -> g -> f"), std::string::npos) << cycle;
+  EXPECT_NE(error_of("  - {type: follower, name: f, params: {look_for: a}}\n  - {type: recorder, name: a}\n")
+                .find("looked for device 'a', which none of its parameters names"),
+            std::string::npos);
 }

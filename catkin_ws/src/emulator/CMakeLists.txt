@@ -23,9 +23,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
 catkin_python_setup()
-catkin_package(INCLUDE_DIRS include LIBRARIES emulator_core CATKIN_DEPENDS roscpp emulator_msgs)
+catkin_package(INCLUDE_DIRS include include_ros LIBRARIES emulator_core CATKIN_DEPENDS roscpp emulator_msgs)
 
 set(EMULATOR_PLUGIN_DIR "${CATKIN_DEVEL_PREFIX}/lib/emulator/plugins")
+set(EMULATOR_ROS_INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include_ros")  # the ROS side of the device contract
 set(EMULATOR_PYTHON_DIRS "${EMULATOR_REPO_ROOT}/python_devices")
 set(EMULATOR_PYTHON_PACKAGE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/python")
 
@@ -50,9 +51,9 @@ target_compile_definitions(emulator_python PRIVATE
   PYBIND11_DETAILED_ERROR_MESSAGES)
 
 # --- the ROS node -------------------------------------------------------------------------------
-include_directories(include ${catkin_INCLUDE_DIRS})
+include_directories(include include_ros ${catkin_INCLUDE_DIRS})
 add_library(emulator_ros SHARED src/ros/ros_bridge.cpp src/ros/master.cpp src/ros/master_watch.cpp src/ros/device_callbacks.cpp)
-target_include_directories(emulator_ros PUBLIC src/ros)
+target_include_directories(emulator_ros PUBLIC include_ros src/ros)
 target_link_libraries(emulator_ros PUBLIC emulator_core ${catkin_LIBRARIES})
 add_dependencies(emulator_ros ${catkin_EXPORTED_TARGETS})
 add_executable(emulator_node src/ros/main.cpp src/ros/cli.cpp)
@@ -65,6 +66,7 @@ function(emulator_plugin)
   cmake_parse_arguments(P "" "NAME" "SOURCES;LINK" ${ARGN})
   add_library(${P_NAME} MODULE ${P_SOURCES})
   target_link_libraries(${P_NAME} ${P_LINK} emulator_core ${catkin_LIBRARIES})
+  target_include_directories(${P_NAME} PRIVATE "${EMULATOR_ROS_INCLUDE_DIR}" ${catkin_INCLUDE_DIRS})
   add_dependencies(${P_NAME} ${catkin_EXPORTED_TARGETS})
   set_target_properties(${P_NAME} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${EMULATOR_PLUGIN_DIR}")
 endfunction()

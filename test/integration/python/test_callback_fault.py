@@ -17,12 +17,13 @@ PLUGIN = r'''
 #include <ros/ros.h>
 #include <stdexcept>
 #include "emulator/device.hpp"
+#include "emulator/ros.hpp"
 
 namespace {
 class Touchy final : public emu::Device {
  public:
   void configure(emu::DeviceContext& ctx) override {
-    if (ros::NodeHandle* nh = ctx.ros())
+    if (ros::NodeHandle* nh = emu::ros_node(ctx))
       sub_ = nh->subscribe<std_msgs::Float64>("poke", 10, [this](const std_msgs::Float64::ConstPtr& m) {
         ++pokes_;
         if (m->data < 0) throw std::runtime_error("cannot take a negative poke");
@@ -34,7 +35,9 @@ class Touchy final : public emu::Device {
 }  // namespace
 
 EMULATOR_REGISTER_DEVICES(reg) {
-  reg.add({"touchy", "throws in its ROS callback on a negative poke", {}, 0, "", [] { return std::make_unique<Touchy>(); }});
+  auto t = emu::DeviceType::of<Touchy>("touchy");
+  t.doc = "throws in its ROS callback on a negative poke";
+  reg.add(std::move(t));
 }
 '''
 
@@ -44,7 +47,7 @@ def plugin_dir(tmp_path_factory):
     d = tmp_path_factory.mktemp("touchy")
     (d / "touchy.cpp").write_text(PLUGIN)
     include = os.path.join(ROOT, "catkin_ws", "src", "emulator", "include")
-    r = subprocess.run(["g++", "-std=c++17", "-shared", "-fPIC", "-O0", "-I", include, "-I", "/usr/include/eigen3",
+    r = subprocess.run(["g++", "-std=c++17", "-shared", "-fPIC", "-O0", "-I", include, "-I", include + "_ros", "-I", "/usr/include/eigen3",
                         str(d / "touchy.cpp"), "-o", str(d / "libtouchy.so")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     return str(d)

@@ -7,15 +7,12 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <typeinfo>
 #include <vector>
 
 #include "emulator/entity.hpp"
 #include "emulator/event_log.hpp"
 #include "emulator/params.hpp"
-
-namespace ros {
-class NodeHandle;
-}
 
 namespace emu {
 
@@ -44,9 +41,21 @@ class DeviceContext {
   virtual void event_json(const std::string& what, const std::string& fields_json) = 0;  // fields as a JSON object
   virtual std::mt19937_64& rng() = 0;               // seeded from --seed and the device name
   virtual void listen_contacts(EntityId id) = 0;    // deliver its contact begin/end to on_contact
-  // The device's node handle (namespace /<name>, callbacks delivered at frame start on the sim
-  // thread), or nullptr when the emulator runs without ROS (unit and integration tests).
-  virtual ros::NodeHandle* ros() = 0;
+  // What a part outside the core gives this device, found by its type: the ROS bridge gives a
+  // node handle (use emu::ros_node from "emulator/ros.hpp"). nullptr when no part gives one
+  // (without ROS: unit and integration tests, --no-ros). The core holds these without knowing them.
+  template <class T>
+  T* facility() {
+    return static_cast<T*>(find_facility(typeid(T)));
+  }
+  virtual void* find_facility(const std::type_info& type) = 0;
+  // Another device of the scene, configured before this one because one of this device's
+  // parameters names it (ParamSpec::names_device); nullptr if there is none of that name and type.
+  template <class T>
+  T* find_device(const std::string& name) {
+    return dynamic_cast<T*>(find_device_any(name));
+  }
+  virtual class Device* find_device_any(const std::string& name) = 0;
   // Marks the device faulted (it is called no more) and logs why. For hosts of devices, such as
   // the Python host, whose faults arise outside the hooks.
   virtual void fault(const std::string& hook, const std::string& why) = 0;
@@ -68,13 +77,26 @@ class Device {
   virtual void diagnostics(DiagnosticValues&) const {}
 };
 
+// A device type, registered by named fields:
+//   auto t = emu::DeviceType::of<MySensor>("my_sensor");
+//   t.doc = "one line";
+//   t.params = {{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents (m)"}};
+//   registry.add(std::move(t));
 struct DeviceType {
   std::string name;                 // the `type:` of a scene device
   std::string doc;                  // one line
   std::vector<ParamSpec> params;
   int priority = 0;                 // lower runs first in each phase; ties in scene order
-  std::string origin;               // the plugin file or Python module that provides it
+  std::string origin;               // set by the loader: the plugin file or Python module that provides it
   std::function<std::unique_ptr<Device>()> create;
+
+  template <class T>
+  static DeviceType of(std::string name) {
+    DeviceType t;
+    t.name = std::move(name);
+    t.create = [] { return std::make_unique<T>(); };
+    return t;
+  }
 };
 
 class DeviceRegistry {
@@ -95,7 +117,7 @@ class DeviceRegistry {
 
 // A plugin library defines exactly one registration function with this macro:
 //   EMULATOR_REGISTER_DEVICES(registry) { registry.add({...}); }
-#define EMULATOR_PLUGIN_ABI 1
+#define EMULATOR_PLUGIN_ABI 2  // 2: DeviceContext::facility and find_device (no ros())
 #define EMULATOR_REGISTER_DEVICES(reg)                                           \
   extern "C" int emulator_plugin_abi() { return EMULATOR_PLUGIN_ABI; }           \
   extern "C" void emulator_register_devices(::emu::DeviceRegistry& reg)

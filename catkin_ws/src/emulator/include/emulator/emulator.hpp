@@ -25,9 +25,11 @@ class FrameHooks {
   virtual ~FrameHooks() = default;
   virtual void deliver() {}                       // phase 1: queued messages and calls
   virtual void publish(const StepInfo&) {}        // phase 6
-  // The device's ROS node handle; its callbacks must run as the device's hooks do: a callback
-  // that throws faults the device (through `device.fault`), and a faulted device gets none.
-  virtual ros::NodeHandle* device_node(DeviceContext& /*device*/) { return nullptr; }
+  // A facility of `type` for the device (DeviceContext::facility), or nullptr if this part gives
+  // none of that type; asked once per device and type, and owned by the part. The ROS bridge
+  // gives a ROS node handle whose callbacks run as the device's hooks do: a callback that throws
+  // faults the device (through `device.fault`), and a faulted device gets none.
+  virtual void* facility(DeviceContext& /*device*/, const std::type_info& /*type*/) { return nullptr; }
 };
 
 struct DeviceState;  // one configured device, with its bookkeeping
@@ -99,6 +101,11 @@ class Emulator {
   void run_hook(DeviceState& d, const char* hook, F&& f);  // a template: no std::function to allocate per call
   void dispatch_contacts();
   void mark_faulted(DeviceState& d, const std::string& hook, const std::string& why);
+  // configure(), in its steps
+  std::unique_ptr<DeviceState> make_device(const DeviceSpec& spec, unsigned long seed, std::vector<std::string>& errors);
+  void link_needs(std::vector<std::string>& errors);
+  void configure_device(DeviceState& d, std::vector<std::string>& errors);
+  void throw_if_errors(const std::vector<std::string>& errors) const;
 
   Scene scene_;
   const DeviceRegistry& registry_;

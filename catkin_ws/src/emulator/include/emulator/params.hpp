@@ -31,6 +31,9 @@ struct ParamSpec {
   double max = kDefaultParamBound;
   bool positive = false;
   std::vector<std::string> choices;
+  // A String whose value names another device of the scene, of this type: that device is
+  // configured first and can be found with DeviceContext::find_device ("" leaves it out).
+  std::string device_type;
   bool required() const { return default_yaml.empty(); }
 
   // Declared at registration, e.g. {"speed", ParamType::Double, "0.2", "m/s"}.in(0, 5).
@@ -38,6 +41,7 @@ struct ParamSpec {
   ParamSpec& at_least(double lo) { min = lo; return *this; }
   ParamSpec& above_zero(double hi = kDefaultParamBound) { positive = true; min = 0; max = hi; return *this; }
   ParamSpec& one_of(std::vector<std::string> allowed) { choices = std::move(allowed); return *this; }
+  ParamSpec& names_device(std::string type) { device_type = std::move(type); return *this; }
   // "in [0, 5]", "> 0", "one of a, b": what --list-devices shows and errors quote. "" for none.
   std::string range_text() const;
   // Why `v` is out of the declared range, or "" when it is in.

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
+#include <map>
+#include <set>
+#include <typeindex>
 
 namespace emu {
 
@@ -43,7 +47,8 @@ struct DeviceState final : DeviceContext {
   Params params_;
   Pose world_pose;
   std::mt19937_64 rng_;
-  ros::NodeHandle* node = nullptr;
+  std::map<std::type_index, void*> facilities;    // asked of the hooks once per type
+  std::map<std::string, DeviceState*> needs;      // the devices its parameters name
   bool is_faulted = false;
   std::string fault_reason;
   std::uint64_t calls = 0;
@@ -70,7 +75,18 @@ struct DeviceState final : DeviceContext {
     auto& v = emu->contact_listeners_[id];
     if (std::find(v.begin(), v.end(), this) == v.end()) v.push_back(this);
   }
-  ros::NodeHandle* ros() override { return node; }
+  void* find_facility(const std::type_info& type) override {
+    auto [it, fresh] = facilities.try_emplace(std::type_index(type), nullptr);
+    for (size_t i = 0; fresh && !it->second && i < emu->hooks_.size(); ++i) it->second = emu->hooks_[i]->facility(*this, type);
+    return it->second;
+  }
+  Device* find_device_any(const std::string& name) override {
+    auto f = needs.find(name);
+    if (f == needs.end())
+      throw std::logic_error("device '" + spec.name + "' looked for device '" + name +
+                             "', which none of its parameters names (declare it with ParamSpec::names_device)");
+    return f->second->is_faulted ? nullptr : f->second->device.get();
+  }
   void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
   bool faulted() const override { return is_faulted; }
 };
@@ -134,69 +150,128 @@ void Emulator::configure() {
 
   // Create every device first, so all errors are reported together.
   std::vector<std::string> errors;
-  for (const auto& spec : scene_.devices) {
-    auto d = std::make_unique<DeviceState>();
-    d->emu = this;
-    d->spec = spec;
-    d->type = registry_.find(spec.type);
-    if (!d->type) {
-      std::string msg = spec.where.str() + ": device '" + spec.name + "': unknown device type '" + spec.type + "'";
-      for (const auto& [origin, why] : registry_.failures()) msg += "\n  (a plugin failed to load: " + origin + ": " + why + ")";
-      msg += "\n  run with --list-devices to see the types that are available";
-      errors.push_back(msg);
-      continue;
-    }
-    try {
-      d->params_ = Params::validate(d->type->params, spec.params, spec.where, spec.name);
-    } catch (const ConfigError& e) {
-      errors.push_back(e.what());
-      continue;
-    }
-    d->world_pose = spec.pose;
-    if (!spec.parent.empty()) d->world_pose = world_->world_pose(world_->id_of(spec.parent)) * spec.pose;
-    d->rng_.seed(seed ^ stable_hash(spec.name));
-    d->period = spec.rate > 0 ? 1.0 / spec.rate : 0;
-    d->next_due = d->period;  // first call one period in, so every call sees the same dt
-    devices_.push_back(std::move(d));
-  }
-  if (!errors.empty() && !options_.keep_going) {
-    std::string all;
-    for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
-    throw ConfigError(all);
-  }
+  for (const auto& spec : scene_.devices)
+    if (auto d = make_device(spec, seed, errors)) devices_.push_back(std::move(d));
+  throw_if_errors(errors);
   std::stable_sort(devices_.begin(), devices_.end(),
                    [](const auto& a, const auto& b) { return a->type->priority < b->type->priority; });
-  for (auto& d : devices_) {
+  link_needs(errors);
+  throw_if_errors(errors);
+  // configured in call order, except that a device another names comes before it
+  std::set<DeviceState*> done;
+  std::function<void(DeviceState&)> configure_with_needs = [&](DeviceState& d) {
+    if (!done.insert(&d).second) return;
+    for (auto& [name, other] : d.needs) configure_with_needs(*other);
     check_interrupted();
-    for (auto* h : hooks_)
-      if (!d->node) d->node = h->device_node(*d);
-    try {
-      d->device = d->type->create();
-      d->device->configure(*d);
-      events_.write(d->spec.name, "configured", JsonFields().add("type", d->spec.type));
-    } catch (const ConfigError& e) {
-      // a device's own configuration error names its file and line already
-      errors.push_back(e.what());
-      d->is_faulted = true;
-      d->fault_reason = e.what();
-      events_.write(d->spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", std::string(e.what())));
-    } catch (const std::exception& e) {
-      std::string msg = d->spec.where.str() + ": device '" + d->spec.name + "' (" + d->spec.type + "): configure failed: " + e.what();
-      errors.push_back(msg);
-      d->is_faulted = true;
-      d->fault_reason = e.what();
-      events_.write(d->spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", std::string(e.what())));
-    }
-  }
-  if (!errors.empty() && !options_.keep_going) {
-    std::string all;
-    for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
-    events_.flush();
-    throw ConfigError(all);
-  }
+    configure_device(d, errors);
+  };
+  for (auto& d : devices_) configure_with_needs(*d);
   events_.flush();
+  throw_if_errors(errors);
 }
 
+void Emulator::throw_if_errors(const std::vector<std::string>& errors) const {
+  if (errors.empty() || options_.keep_going) return;
+  std::string all;
+  for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
+  throw ConfigError(all);
+}
+
+std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsigned long seed, std::vector<std::string>& errors) {
+  auto d = std::make_unique<DeviceState>();
+  d->emu = this;
+  d->spec = spec;
+  d->type = registry_.find(spec.type);
+  if (!d->type) {
+    std::string msg = spec.where.str() + ": device '" + spec.name + "': unknown device type '" + spec.type + "'";
+    for (const auto& [origin, why] : registry_.failures()) msg += "\n  (a plugin failed to load: " + origin + ": " + why + ")";
+    msg += "\n  run with --list-devices to see the types that are available";
+    errors.push_back(msg);
+    return nullptr;
+  }
+  try {
+    d->params_ = Params::validate(d->type->params, spec.params, spec.where, spec.name);
+  } catch (const ConfigError& e) {
+    errors.push_back(e.what());
+    return nullptr;
+  }
+  d->world_pose = spec.pose;
+  if (!spec.parent.empty()) d->world_pose = world_->world_pose(world_->id_of(spec.parent)) * spec.pose;
+  d->rng_.seed(seed ^ stable_hash(spec.name));
+  d->period = spec.rate > 0 ? 1.0 / spec.rate : 0;
+  d->next_due = d->period;  // first call one period in, so every call sees the same dt
+  return d;
+}
+
+// The devices each device's parameters name (ParamSpec::device_type): they must exist, be of
+// the declared type, and not need it back.
+void Emulator::link_needs(std::vector<std::string>& errors) {
+  std::map<std::string, DeviceState*> by_name;
+  for (auto& d : devices_) by_name[d->spec.name] = d.get();
+  for (auto& d : devices_)
+    for (const auto& spec : d->type->params) {
+      if (spec.device_type.empty()) continue;
+      const std::string name = d->params_.get_string(spec.name);
+      if (name.empty()) continue;
+      auto f = by_name.find(name);
+      if (f == by_name.end() || f->second->type->name != spec.device_type) {
+        const std::string why = "no " + spec.device_type + " named '" + name + "' in this scene";
+        errors.push_back(d->params_.invalid(spec.name, why).what());
+        d->is_faulted = true;
+        d->fault_reason = why;
+        continue;
+      }
+      d->needs[name] = f->second;
+    }
+  // a cycle would leave no order: name it
+  std::map<DeviceState*, int> mark;  // 1 on the path, 2 done
+  std::function<bool(DeviceState*, std::string&)> cyclic = [&](DeviceState* d, std::string& path) {
+    if (mark[d] == 2) return false;
+    if (mark[d] == 1) return path += d->spec.name, true;
+    mark[d] = 1;
+    for (auto& [name, other] : d->needs) {
+      std::string here = path + d->spec.name + " -> ";
+      if (cyclic(other, here)) return path = here, true;
+    }
+    mark[d] = 2;
+    return false;
+  };
+  for (auto& d : devices_) {
+    std::string path;
+    if (cyclic(d.get(), path)) {
+      errors.push_back(d->spec.where.str() + ": device '" + d->spec.name + "': devices name each other in a cycle: " + path);
+      return;
+    }
+  }
+}
+
+void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors) {
+  if (d.is_faulted) return;  // named a device that is not there
+  for (auto& [name, other] : d.needs)
+    if (other->is_faulted) {
+      const std::string why = "needs '" + name + "', which failed to configure";
+      errors.push_back(d.spec.where.str() + ": device '" + d.spec.name + "': " + why);
+      d.is_faulted = true;
+      d.fault_reason = why;
+      events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
+      return;
+    }
+  auto fail = [&](const std::string& msg, const std::string& why) {
+    errors.push_back(msg);
+    d.is_faulted = true;
+    d.fault_reason = why;
+    events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
+  };
+  try {
+    d.device = d.type->create();
+    d.device->configure(d);
+    events_.write(d.spec.name, "configured", JsonFields().add("type", d.spec.type));
+  } catch (const ConfigError& e) {
+    fail(e.what(), e.what());  // a device's own configuration error names its file and line already
+  } catch (const std::exception& e) {
+    fail(d.spec.where.str() + ": device '" + d.spec.name + "' (" + d.spec.type + "): configure failed: " + e.what(), e.what());
+  }
+}
 
 void Emulator::mark_faulted(DeviceState& d, const std::string& hook, const std::string& why) {
   if (d.is_faulted) return;

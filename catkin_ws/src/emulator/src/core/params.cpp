@@ -43,6 +43,7 @@ std::string ParamSpec::range_text() const {
     for (size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + (choices[i].empty() ? "''" : choices[i]);
     return s;
   }
+  if (!device_type.empty()) return "names a " + device_type;
   if (!is_numeric(type)) return "";
   const bool lo = min > -kDefaultParamBound, hi = max < kDefaultParamBound;
   if (positive) return hi ? "in (0, " + num(max) + "]" : "> 0";

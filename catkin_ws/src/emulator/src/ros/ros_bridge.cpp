@@ -135,6 +135,10 @@ void RosBridge::attach_lockstep(Lockstep& lockstep) {
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 }
 
+void* RosBridge::facility(DeviceContext& device, const std::type_info& type) {
+  return type == typeid(ros::NodeHandle) ? device_node(device) : nullptr;
+}
+
 ros::NodeHandle* RosBridge::device_node(DeviceContext& device) {
   auto nh = std::make_unique<ros::NodeHandle>("/" + device.name());
   device_callbacks_.push_back(std::make_unique<DeviceCallbacks>(device_queue_, device));

@@ -27,12 +27,13 @@ class RosBridge final : public FrameHooks {
   // Free mode: acks on /lockstep (emulator_msgs/LockstepAck) feed `lockstep`, on the control
   // thread, so they arrive while the sim thread waits for them.
   void attach_lockstep(Lockstep& lockstep);
-  ros::NodeHandle* device_node(DeviceContext& device) override;
+  void* facility(DeviceContext& device, const std::type_info& type) override;  // a ros::NodeHandle
   void deliver() override;
   void publish(const StepInfo& info) override;
   void idle(double max_wait_s);  // while paused: keep serving device calls
 
  private:
+  ros::NodeHandle* device_node(DeviceContext& device);
   void publish_tf(const StepInfo& info);
   void publish_tf_static();
   void publish_markers();
