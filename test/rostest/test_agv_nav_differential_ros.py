@@ -13,8 +13,9 @@ def yaw_of(q):
 
 
 class AgvNavigationDifferential(AgvNavigation):
-    def test_3_never_sideways(self):
-        # between two poses a differential AGV moves along its heading (or turns on the spot)
+    def test_1_plan_follow_dock(self):
+        AgvNavigation.test_1_plan_follow_dock(self)
+        # and never sideways: between two poses it moves along its heading (or turns on the spot)
         poses = [(m.pose.position.x, m.pose.position.y) + (yaw_of(m.pose.orientation),) for m in self.pose.msgs]
         self.assertGreater(len(poses), 100)
         for (x0, y0, a0), (x1, y1, a1) in zip(poses, poses[1:]):

@@ -37,8 +37,6 @@ class PnfScenario(unittest.TestCase):
         r = self.step(frames=frames)
         self.assertTrue(r.success, r.message)
         self.__class__.frame = r.frame
-        # the events of those frames have been published before the reply; wait until seen
-        self.events.wait_for(lambda m: any(e.frame >= r.frame for e in m) or True, timeout=0.2)
         return r
 
     def trolley_events(self, kind):
@@ -75,8 +73,12 @@ class PnfScenario(unittest.TestCase):
     def wait_state(self, pred, what):
         self.assertTrue(self.state.wait_for(lambda m: m and pred(m[-1]), timeout=10), what + ": " + str(self.last_state()))
 
-    # -- the scenario ----------------------------------------------------------------------
-    def test_1_sixteen_steps(self):
+    # -- the scenario: one run from the scene's start, in this order ----------------------
+    def test_sixteen_steps_then_bad_commands(self):
+        self.sixteen_steps()
+        self.bad_commands()
+
+    def sixteen_steps(self):
         self.advance(1)
         self.wait_state(lambda s: not s.beam_in and not s.holding, "initially out and empty")
         # (1) production control orders the stop into blocking; (2) the beam goes in
@@ -119,17 +121,14 @@ class PnfScenario(unittest.TestCase):
         self.assertIn("pnf/t1", moved)
         self.assertNotIn("pnf/t2", moved)
 
-    def test_2_bad_commands(self):
+    def bad_commands(self):
         r = self.release_empty()
         self.assertFalse(r.success)
         self.assertIn("beam is out", r.message)
         self.speed.publish(Float64(data=math.nan))
         self.speed.publish(Float64(data=-1.0))
-        for _ in range(40):
-            self.advance(1)
-            bad = [e for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]
-            if len(bad) >= 2:
-                break
+        self.step_until(lambda: len([e for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]) >= 2,
+                        "two bad_command events", max_frames=200, chunk=1)
         bad = [json.loads(e.fields_json)["error"] for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]
         self.assertTrue(bad, "no bad_command event for a NaN speed")
         self.assertIn("speed: must be finite, not nan", bad[0])
