@@ -267,7 +267,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"}.above_zero(100),
         emu::ParamSpec{"travel", ParamType::Double, "0.06", "m it rises when out"}.above_zero(100),
         emu::ParamSpec{"speed", ParamType::Double, "0.2", "m/s sliding"}.above_zero(100),
-        emu::ParamSpec{"friction", ParamType::Double, "0.1", ""}.in(0, 100),
+        emu::ParamSpec{"friction", ParamType::Double, "0.1", "of the barrier (low: parts slide along it)"}.in(0, 100),
         {"inserted", ParamType::Bool, "false", "in at start"},
     };
     registry.add(std::move(t));

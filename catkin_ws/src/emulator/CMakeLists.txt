@@ -56,7 +56,7 @@ add_library(emulator_ros SHARED src/ros/ros_bridge.cpp src/ros/master.cpp src/ro
 target_include_directories(emulator_ros PUBLIC include_ros src/ros)
 target_link_libraries(emulator_ros PUBLIC emulator_core ${catkin_LIBRARIES})
 add_dependencies(emulator_ros ${catkin_EXPORTED_TARGETS})
-add_executable(emulator_node src/ros/main.cpp src/ros/cli.cpp)
+add_executable(emulator_node src/ros/main.cpp src/ros/cli.cpp src/ros/device_list.cpp)
 set_target_properties(emulator_node PROPERTIES OUTPUT_NAME emulator)
 target_link_libraries(emulator_node emulator_ros emulator_python)
 

@@ -29,6 +29,7 @@ options:
   --no-ros                   run without ROS at all (no master needed; free or realtime only)
   --keep-going               a device that fails to configure is faulted instead of fatal
   --list-devices             list every loadable device type with its parameters, then exit
+  --markdown                 with --list-devices: as the tables of the device READMEs
   --help                     this text
 
 Exit codes: 0 done, 1 no ROS master (or runtime failure), 2 bad command line or scene.
@@ -54,6 +55,7 @@ CliOptions parse_cli(int argc, char** argv) {
     };
     if (a == "--help" || a == "-h") o.help = true;
     else if (a == "--list-devices") o.list_devices = true;
+    else if (a == "--markdown") o.markdown = true;
     else if (a == "--start-master") o.start_master = true;
     else if (a == "--no-ros") o.no_ros = true;
     else if (a == "--keep-going") o.keep_going = true;

@@ -22,6 +22,7 @@ struct CliOptions {
   bool no_ros = false;
   bool keep_going = false;
   bool list_devices = false;
+  bool markdown = false;     // --list-devices as the READMEs' tables
   bool help = false;
   std::vector<std::string> python_paths;
 };

@@ -9,6 +9,7 @@
 #include <ros/ros.h>
 
 #include "cli.hpp"
+#include "device_list.hpp"
 #include "emulator/emulator.hpp"
 #include "emulator/pacer.hpp"
 #include "emulator/plugin_loader.hpp"
@@ -43,25 +44,6 @@ void install_signals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-}
-
-void list_devices(const emu::DeviceRegistry& reg) {
-  std::printf("Device types (%zu):\n", reg.all().size());
-  for (const auto* t : reg.all()) {
-    std::printf("\n%s  -  %s\n  from %s%s\n", t->name.c_str(), t->doc.c_str(), t->origin.c_str(),
-                t->priority ? (" (priority " + std::to_string(t->priority) + ")").c_str() : "");
-    for (const auto& p : t->params) {
-      const std::string range = p.range_text();
-      std::printf("    %-22s %-15s %-18s %s%s\n", p.name.c_str(), emu::param_type_name(p.type),
-                  p.required() ? "(required)" : ("= " + p.default_yaml).c_str(), p.doc.c_str(),
-                  range.empty() ? "" : (" [" + range + "]").c_str());
-    }
-    if (t->params.empty()) std::printf("    (no parameters)\n");
-  }
-  if (!reg.failures().empty()) {
-    std::printf("\nPlugins that failed to load (%zu):\n", reg.failures().size());
-    for (const auto& [origin, why] : reg.failures()) std::printf("  %s: %s\n", origin.c_str(), why.c_str());
-  }
 }
 
 }  // namespace
@@ -100,7 +82,7 @@ int main(int argc, char** argv) {
   pypaths.insert(pypaths.end(), scene.python_paths.begin(), scene.python_paths.end());
   python.register_types(registry, emu::PythonHost::device_dirs(pypaths));
   if (opt.list_devices) {
-    list_devices(registry);
+    std::fputs((opt.markdown ? emu::device_list_markdown(registry) : emu::device_list_text(registry)).c_str(), stdout);
     return 0;
   }
 
