@@ -23,7 +23,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
 catkin_python_setup()
-catkin_package(INCLUDE_DIRS include include_ros LIBRARIES emulator_core CATKIN_DEPENDS roscpp emulator_msgs)
+# What a device plugin of another package needs: the contract's headers (the core's and the ROS
+# side's), the core library, Eigen (poses), and emulator_plugin() (cmake/emulator-extras.cmake).
+catkin_package(INCLUDE_DIRS include include_ros LIBRARIES emulator_core CATKIN_DEPENDS roscpp emulator_msgs
+  DEPENDS EIGEN3 CFG_EXTRAS emulator-extras.cmake)
 
 set(EMULATOR_PLUGIN_DIR "${CATKIN_DEVEL_PREFIX}/lib/emulator/plugins")
 set(EMULATOR_ROS_INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include_ros")  # the ROS side of the device contract

@@ -11,14 +11,26 @@ namespace fs = std::filesystem;
 
 namespace emu {
 
-std::vector<std::string> native_plugin_dirs() {
+std::vector<std::string> path_list(const char* variable) {
   std::vector<std::string> dirs;
-  if (const char* env = std::getenv("EMULATOR_PLUGIN_PATH")) {
+  if (const char* env = std::getenv(variable)) {
     std::stringstream ss(env);
     std::string d;
     while (std::getline(ss, d, ':'))
       if (!d.empty()) dirs.push_back(d);
   }
+  return dirs;
+}
+
+std::vector<std::string> workspace_dirs(const std::string& below) {
+  std::vector<std::string> dirs;
+  for (const auto& prefix : path_list("CMAKE_PREFIX_PATH")) dirs.push_back(prefix + "/" + below);
+  return dirs;
+}
+
+std::vector<std::string> native_plugin_dirs() {
+  std::vector<std::string> dirs = path_list("EMULATOR_PLUGIN_PATH");
+  for (const auto& d : workspace_dirs("lib/emulator_plugins")) dirs.push_back(d);
 #ifdef EMULATOR_PLUGIN_DIR
   dirs.push_back(EMULATOR_PLUGIN_DIR);
 #endif

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core_module.hpp"
+#include "emulator/plugin_loader.hpp"
 
 namespace py = pybind11;
 
@@ -125,12 +126,8 @@ PythonHost& PythonHost::instance() {
 
 std::vector<std::string> PythonHost::device_dirs(const std::vector<std::string>& extra) {
   std::vector<std::string> dirs = extra;
-  if (const char* env = std::getenv("EMULATOR_PYTHON_PATH")) {
-    std::stringstream ss(env);
-    std::string d;
-    while (std::getline(ss, d, ':'))
-      if (!d.empty()) dirs.push_back(d);
-  }
+  for (const auto& d : path_list("EMULATOR_PYTHON_PATH")) dirs.push_back(d);
+  for (const auto& d : workspace_dirs("share/emulator_python_devices")) dirs.push_back(d);
   dirs.push_back(EMULATOR_PYTHON_DIRS);
   return dirs;
 }
