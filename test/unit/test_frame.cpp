@@ -1,4 +1,4 @@
-// The frame of DESIGN.md: phase order, device order (priority, then scene order), per-device
+// The frame (docs/architecture.md): phase order, device order (priority, then scene order), per-device
 // rates, contact delivery, faults that stay with their device, and configure errors.
 #include <gtest/gtest.h>
 

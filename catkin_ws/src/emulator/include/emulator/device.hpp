@@ -1,4 +1,4 @@
-// The device contract (see DESIGN.md, "The frame"): every hook is optional but configure.
+// The device contract (see docs/architecture.md, "The device contract"): every hook is optional but configure.
 // Native plugins implement Device and register their types with EMULATOR_REGISTER_DEVICES.
 #pragma once
 #include <cstdint>

@@ -1,4 +1,4 @@
-// The emulator core: a world, its devices and the frame of DESIGN.md, with no ROS in it.
+// The emulator core: a world, its devices and the frame of docs/architecture.md, with no ROS in it.
 // The ROS bridge and the Python host plug into the frame through FrameHooks.
 #pragma once
 #include <atomic>
