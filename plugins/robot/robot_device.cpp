@@ -36,8 +36,6 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// A configuration error that names the parameter as well as the scene line and device.
-
 class Robot final : public Device {
  public:
   void configure(DeviceContext& ctx) override {

@@ -35,8 +35,8 @@ class PnfController:
             self.release[s] = rospy.ServiceProxy("/%s/release_one" % s, Trigger)
             self.empty_pub[s] = rospy.Publisher("~%s/empty_carrier" % s, String, queue_size=1, latch=True)
             rospy.Service("~%s/send_on" % s, SendOn, lambda req, s=s: self.send_on(s, req.trolley))
-            # a predecessor killed while it held the stop (letting a carrier go) would keep it held
-            # for good: an empty carrier there would never be worked on (seen in the rostest)
+            # a predecessor killed while it held a stop (letting a carrier go) keeps it held for
+            # good otherwise, and an empty carrier there is never worked on
             self.res.release(s)
 
     def save(self):
@@ -63,8 +63,8 @@ class PnfController:
 
     def let_go(self, stop, trolley):
         """Called holding the stop (its reservation): the state the stop publishes shows the
-        release before this returns, so whoever reserves the stop next sees a fresh state
-        (an unloader that saw the old one hung a workpiece on the carrier behind)."""
+        release before this returns, so whoever reserves the stop next sees a fresh state (with
+        the old one, an unloader takes the carrier behind for the one it saw)."""
         added = self.flow.leaving(stop, trolley)
         self.save()
         try:

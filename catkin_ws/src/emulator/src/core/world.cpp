@@ -211,7 +211,8 @@ struct World::Impl {
     if (n <= 0) return;
     if (record) touching.insert(pair_key(ta->id, tb->id));
     if (!physical) return;
-    // and wakes what it touches, which ODE cannot do without a body.
+    // A moving kinematic entity wakes the sleeping bodies it touches, which ODE cannot do for a
+    // geom without a body.
     if (ba && !awake_a && moving_b) dBodyEnable(ba);
     if (bb && !awake_b && moving_a) dBodyEnable(bb);
     for (int i = 0; i < n; ++i) {

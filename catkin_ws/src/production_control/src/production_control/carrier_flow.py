@@ -5,9 +5,8 @@ decisions are tested without a master (test/unit/python/test_carrier_flow.py).
 The stops are in series on the track, in flow order. A stop's look (its PnfStopState, or
 anything with `holding`, `held_trolley`, `releasing`, `insert_pending`) comes from the device.
 The trolleys on their way are kept by name, not counted: a trolley seen at a stop (held there,
-or let go from there) is on its way to nowhere but the stop after it. A count of arrivals, each
-inferred from a new trolley seen held, once starved the downstream stop for good: a trolley held
-and let go between two looks was never seen arriving.
+or let go from there) is on its way to nowhere but the stop after it. Arrivals cannot be counted
+from looks, since a trolley may be held and let go between two of them.
 """
 import threading
 
