@@ -305,11 +305,19 @@ class StopDevice final : public emu::Device {
     }
   }
 
+  // The beam's geometry follows the stop at the start of a frame (post_step only reads the
+  // world); the chain has moved the line by then (priority -10).
+  void pre_step(const StepInfo&) override {
+    const bool in = line_->stop(stop_).inserted;
+    if (in == beam_shown_in_) return;
+    beam_shown_in_ = in;
+    ctx_->world().set_local_pose(beam_, in ? beam_in_pose_ : beam_out_pose_);
+  }
+
   void post_step(const StepInfo&) override {
     Stop& st = line_->stop(stop_);
     if (!st.changed) return;
     st.changed = false;
-    ctx_->world().set_local_pose(beam_, st.inserted ? beam_in_pose_ : beam_out_pose_);
     if (!state_pub_) return;
     emulator_msgs::PnfStopState m;
     m.beam_in = st.inserted;
@@ -333,6 +341,7 @@ class StopDevice final : public emu::Device {
   int stop_ = -1;
   emu::EntityId beam_ = emu::kNoEntity;
   emu::Pose beam_in_pose_, beam_out_pose_;
+  bool beam_shown_in_ = true;  // it is made at its inserted pose
   ros::Publisher state_pub_;
   std::vector<ros::ServiceServer> services_;
 };

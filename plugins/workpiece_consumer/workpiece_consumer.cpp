@@ -34,7 +34,8 @@ class Consumer final : public Device {
     if (e.kind != ContactEvent::Kind::Begin) return;
     if (std::uint32_t id = ctx_->workpieces().of_entity(e.other)) due_.insert(id);
   }
-  void post_step(const StepInfo&) override {
+  // what entered last frame goes at the start of this one (post_step reads, never changes)
+  void pre_step(const StepInfo&) override {
     for (std::uint32_t id : due_) {
       const auto* w = ctx_->workpieces().get(id);
       if (!w) continue;

@@ -61,6 +61,20 @@ class Follower : public Device {
   }
 };
 
+// Tries to change the world where it may only read it.
+class Meddler : public Device {
+ public:
+  void configure(DeviceContext& ctx) override { ctx_ = &ctx; }
+  void pre_step(const StepInfo& i) override { spawn("pre_" + std::to_string(i.frame)); }
+  void post_step(const StepInfo& i) override { spawn("post_" + std::to_string(i.frame)); }
+  void spawn(const std::string& name) {
+    EntitySpec s;
+    s.name = name;
+    ctx_->world().add(s);
+  }
+  DeviceContext* ctx_ = nullptr;
+};
+
 template <class T>
 DeviceType type_of(const std::string& name, std::vector<ParamSpec> params = {}, int priority = 0) {
   auto t = DeviceType::of<T>(name);
@@ -76,6 +90,7 @@ DeviceRegistry make_registry() {
   r.add(type_of<Recorder>("recorder", p));
   r.add(type_of<Recorder>("early_recorder", p, -5));
   r.add(type_of<Faulty>("faulty"));
+  r.add(type_of<Meddler>("meddler"));
   r.add(type_of<Follower>("follower", {ParamSpec{"leader", ParamType::String, "''", "a recorder"}.names_device("recorder"),
                                        ParamSpec{"peer", ParamType::String, "''", "another follower"}.names_device("follower"),
                                        {"look_for", ParamType::String, "''", "a device it does not name"}},
@@ -225,4 +240,25 @@ TEST(Frame, NamedDevicesAreConfiguredFirst) {
   EXPECT_NE(error_of("  - {type: follower, name: f, params: {look_for: a}}\n  - {type: recorder, name: a}\n")
                 .find("looked for device 'a', which none of its parameters names"),
             std::string::npos);
+}
+
+// post_step reads the settled world (as Gazebo's PostUpdate does): a device that changes it
+// there is faulted, and what it did in pre_step stands.
+TEST(Frame, ThePostStepWorldIsReadOnly) {
+  DeviceRegistry reg = make_registry();
+  Emulator emu(scene_of("devices:\n  - {type: meddler, name: m}\n  - {type: recorder, name: r}\n"), reg, EmulatorOptions());
+  emu.configure();
+  emu.step();
+  emu.step();
+  auto infos = emu.device_infos();
+  EXPECT_TRUE(infos[0].faulted);
+  EXPECT_EQ(infos[0].fault, "post_step: cannot add an entity in post_step: the world is read-only there");
+  EXPECT_FALSE(infos[1].faulted);
+  EXPECT_NE(emu.world().id_of("pre_1"), kNoEntity);
+  EXPECT_EQ(emu.world().id_of("post_1"), kNoEntity);
+  EXPECT_EQ(emu.world().id_of("pre_2"), kNoEntity);  // faulted: called no more
+  // and the world is writable again after the phase
+  EntitySpec s;
+  s.name = "later";
+  EXPECT_NE(emu.world().add(s), kNoEntity);
 }

@@ -18,7 +18,7 @@ Pose at(double x, double y, double z) { return Pose(Vec3(x, y, z), Quat::Identit
 }  // namespace
 
 TEST(Rays, HitBoxSphereCylinderAtKnownDistances) {
-  World w;
+  SteppedWorld w;
   EntityId b = w.add(shape_entity("box", Shape::box(Vec3(2, 2, 2)), at(10, 0, 0)));
   EntityId s = w.add(shape_entity("ball", Shape::sphere(0.5), at(0, 10, 0)));
   EntityId c = w.add(shape_entity("post", Shape::cylinder(0.5, 4), at(0, -10, 0)));
@@ -41,7 +41,7 @@ TEST(Rays, HitBoxSphereCylinderAtKnownDistances) {
 }
 
 TEST(Rays, RotatedAndMovedEntitiesAndIgnore) {
-  World w;
+  SteppedWorld w;
   // a plate rotated 90 degrees about y stands up as a wall at x = 3
   EntityId wall = w.add(shape_entity("wall", Shape::box(Vec3(4, 4, 0.2)), Pose::from_xyz_rpy(Vec3(3, 0, 0), Vec3(0, M_PI / 2, 0))));
   EntityId cart = w.add(shape_entity("cart", Shape::box(Vec3(0.2, 0.2, 0.2)), at(1, 0, 0), BodyType::Kinematic));
@@ -63,7 +63,7 @@ TEST(Rays, RotatedAndMovedEntitiesAndIgnore) {
 }
 
 TEST(Rays, BatchMatchesSingleAndSkipsSensors) {
-  World w;
+  SteppedWorld w;
   w.add(shape_entity("floor", Shape::box(Vec3(10, 10, 0.1)), at(0, 0, -0.05)));
   EntitySpec sensor = shape_entity("gate", Shape::box(Vec3(1, 1, 1)), at(0, 0, 1));
   sensor.sensor = true;

@@ -19,14 +19,14 @@ EntitySpec box(const std::string& name, BodyType body, const Vec3& size, const P
 
 Pose at(double x, double y, double z) { return Pose(Vec3(x, y, z), Quat::Identity()); }
 
-void run(World& w, int frames, std::uint64_t& frame) {
+void run(SteppedWorld& w, int frames, std::uint64_t& frame) {
   for (int i = 0; i < frames; ++i) w.step(5, ++frame);
 }
 
 }  // namespace
 
 TEST(World, ParentingComposesPosesAndChildrenFollow) {
-  World w;
+  SteppedWorld w;
   EntityId carrier = w.add(box("carrier", BodyType::Kinematic, Vec3(1, 1, 0.1), Pose::from_xyz_rpy(Vec3(1, 0, 0), Vec3(0, 0, M_PI / 2))));
   EntityId hook = w.add(box("hook", BodyType::Static, Vec3(0.1, 0.1, 0.1), at(0.5, 0, 0), "carrier"));
   EXPECT_NEAR((w.world_pose(hook).p - Vec3(1, 0.5, 0)).norm(), 0, 1e-12);
@@ -49,7 +49,7 @@ TEST(World, ParentingComposesPosesAndChildrenFollow) {
 }
 
 TEST(World, BadSpecsAreRefusedByName) {
-  World w;
+  SteppedWorld w;
   w.add(box("a", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0)));
   EXPECT_THROW(w.add(box("a", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0))), std::invalid_argument);
   EXPECT_THROW(w.add(box("b", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0), "nobody")), std::invalid_argument);
@@ -58,7 +58,7 @@ TEST(World, BadSpecsAreRefusedByName) {
 }
 
 TEST(World, DynamicBoxFallsAndRestsOnTheFloor) {
-  World w;
+  SteppedWorld w;
   w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
   EntitySpec s = box("crate", BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(0, 0, 1.0));
   s.mass = 2;
@@ -74,7 +74,7 @@ TEST(World, DynamicBoxFallsAndRestsOnTheFloor) {
 
 TEST(World, CompoundCentreOfMassIsHandled) {
   // A dumbbell whose shapes are off the entity origin: the entity pose must not jump at creation.
-  World w(PhysicsSettings{Vec3::Zero()});
+  SteppedWorld w(PhysicsSettings{Vec3::Zero()});
   EntitySpec s;
   s.name = "dumbbell";
   s.body = BodyType::Dynamic;
@@ -87,7 +87,7 @@ TEST(World, CompoundCentreOfMassIsHandled) {
 }
 
 TEST(World, SensorReportsBeginAndEndWithoutPushing) {
-  World w;
+  SteppedWorld w;
   w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
   EntitySpec sensor = box("gate", BodyType::Static, Vec3(1, 1, 0.2), at(0, 0, 0.5));
   sensor.sensor = true;
@@ -113,7 +113,7 @@ TEST(World, SensorReportsBeginAndEndWithoutPushing) {
 }
 
 TEST(World, RemovedEntityEndsItsContacts) {
-  World w;
+  SteppedWorld w;
   EntitySpec sensor = box("zone", BodyType::Static, Vec3(1, 1, 1), at(0, 0, 0));
   sensor.sensor = true;
   EntityId zone = w.add(sensor);
@@ -134,7 +134,7 @@ TEST(World, RemovedEntityEndsItsContacts) {
 }
 
 TEST(World, KinematicPushesDynamic) {
-  World w;
+  SteppedWorld w;
   w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
   EntityId pusher = w.add(box("pusher", BodyType::Kinematic, Vec3(0.1, 1, 0.3), at(-0.5, 0, 0.15)));
   EntityId crate = w.add(box("crate", BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(0, 0, 0.1)));
@@ -149,7 +149,7 @@ TEST(World, KinematicPushesDynamic) {
 }
 
 TEST(World, KinematicVelocityMovesItAndCarriesWhatRestsOnIt) {
-  World w;
+  SteppedWorld w;
   EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 1, 0.1), at(0, 0, 0.5)));
   EntityId crate = w.add(box("crate", BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(0, 0, 0.65)));
   std::uint64_t frame = 0;
@@ -171,7 +171,7 @@ TEST(World, KinematicVelocityLiftsWhatRestsOnIt) {
   // The normal part of a kinematic surface's velocity: a rising plate carries its load up at its
   // own speed (not by penetrating it once a frame), whichever way round ODE hands the pair over.
   for (int crates : {3, 1}) {
-    World w;
+    SteppedWorld w;
     EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
     for (int k = 0; k < 3 - crates + 1; ++k)
       w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
@@ -193,7 +193,7 @@ TEST(World, SurfaceMotionHoldsWhicheverSpaceIsLarger) {
   // ODE hands the pair over in an order that depends on which broad-phase space is larger:
   // the drag must be right both ways.
   for (int crates : {3, 1}) {
-    World w;
+    SteppedWorld w;
     EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
     for (int k = 0; k < 3 - crates + 1; ++k)
       w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));

@@ -32,7 +32,7 @@ std::string refusal(World& w, const EntitySpec& e) {
 }  // namespace
 
 TEST(WorldLimits, WhatOdeWouldAssertOnIsRefusedByName) {
-  World w;
+  SteppedWorld w;
   Pose q_huge;
   q_huge.q.coeffs() << 1e308, 0, 0, 1;  // what /spawner/spawn once passed on
   EXPECT_NE(refusal(w, body("q", Shape::box(Vec3(0.1, 0.1, 0.1)), 1, q_huge)).find("entity 'q': orientation"), std::string::npos);
@@ -51,7 +51,7 @@ TEST(WorldLimits, WhatOdeWouldAssertOnIsRefusedByName) {
 }
 
 TEST(WorldLimits, OdeErrorsThrowInsteadOfAborting) {
-  World w;  // installs the handlers
+  SteppedWorld w;  // installs the handlers
   dMass m;
   dMassSetSphere(&m, 1, 0.1);
   m.c[0] = 1;  // ODE insists the centre of mass is at the body origin
@@ -64,7 +64,7 @@ TEST(WorldLimits, OdeErrorsThrowInsteadOfAborting) {
 // Issue 14, item 1: a body made inside the floor is found (and refused by the spawner), one
 // resting on it is not.
 TEST(WorldLimits, DeepestOverlapFindsABodyInsideTheFloor) {
-  World w;
+  SteppedWorld w;
   EntitySpec floor;
   floor.name = "floor";
   floor.shapes.push_back(Shape::box(Vec3(4, 4, 0.1), Pose(Vec3(0, 0, -0.05), Quat::Identity())));

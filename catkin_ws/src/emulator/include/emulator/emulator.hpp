@@ -110,7 +110,7 @@ class Emulator {
   Scene scene_;
   const DeviceRegistry& registry_;
   EmulatorOptions options_;
-  std::unique_ptr<World> world_;
+  std::unique_ptr<SteppedWorld> world_;
   std::unique_ptr<WorkpieceManager> workpieces_;
   EventLog events_;
   PerfLog perf_;

@@ -53,6 +53,8 @@ struct EntitySpec {
   std::map<std::string, std::string> tags;  // e.g. workpiece_type, material, color
 };
 
+class World;
+
 struct Entity {
   EntityId id = kNoEntity;
   EntitySpec spec;
@@ -62,11 +64,14 @@ struct Entity {
   Pose world;                // cached world pose
   std::uint64_t moved_frame = 0;  // last frame its local pose changed
   bool static_chain = true;  // static, and every ancestor static: never moves
+  const std::string& name() const { return spec.name; }
+
+ private:
+  friend class World;
   // The world's own bookkeeping, cached here so that moving an entity needs no lookups.
   void* physics = nullptr;   // its ODE side
   bool in_rays = false;      // it has a ray-mirror instance
   bool rays_stale = false;   // moved since the mirror last heard
-  const std::string& name() const { return spec.name; }
 };
 
 struct ContactEvent {

@@ -89,18 +89,7 @@ class World : public RayView {
   // Called before an entity (and its subtree) is removed.
   void add_remove_listener(std::function<void(EntityId)> f) { remove_listeners_.push_back(std::move(f)); }
 
-  // Physics: collision detection and `substeps` ODE steps; marks what moved with `frame`.
-  void step(int substeps, std::uint64_t frame);
   const PhysicsSettings& settings() const { return settings_; }
-
-  // Contact begin/end since the last call, for pairs involving a sensor or an entity that asked
-  // for contact events. Sorted, so delivery order does not depend on hashing.
-  struct PairEvent {
-    bool begin;
-    EntityId a, b;
-    std::string a_name, b_name;  // kept, since an end may outlive the entity (it was removed)
-  };
-  std::vector<PairEvent> take_pair_events();
   std::vector<EntityId> overlaps(EntityId id) const;  // what touches or lies in it now (sorted)
   void set_contact_events(EntityId id, bool on);
 
@@ -121,8 +110,27 @@ class World : public RayView {
 
   std::uint64_t structure_version() const { return structure_version_; }  // bumps on add/remove
 
+ protected:
+  // What only the one who steps the world does (SteppedWorld: the emulator, the tests): not
+  // reachable from a device, which gets a World&.
+  // Physics: collision detection and `substeps` ODE steps; marks what moved with `frame`.
+  void step(int substeps, std::uint64_t frame);
+  // Contact begin/end since the last call, for pairs involving a sensor or an entity that asked
+  // for contact events. Sorted, so delivery order does not depend on hashing.
+  struct PairEvent {
+    bool begin;
+    EntityId a, b;
+    std::string a_name, b_name;  // kept, since an end may outlive the entity (it was removed)
+  };
+  std::vector<PairEvent> take_pair_events();
+  // While read-only (the devices' post_step: they read the settled world), whatever would change
+  // the world throws std::logic_error naming `phase`, which faults the device that tried.
+  void set_read_only(const char* phase) { read_only_ = phase; }
+
  private:
   struct Impl;
+  void writable(const char* what) const;  // throws while read-only
+  const char* read_only_ = nullptr;
   void update_subtree(Entity& e, bool self_moved);
   void create_physics(Entity& e);
   void place_in_physics(Entity& e);
@@ -144,6 +152,16 @@ class World : public RayView {
   EntityId next_id_ = 1;
   std::uint64_t frame_ = 0;
   std::uint64_t structure_version_ = 0;
+};
+
+// The world as the one who steps it holds it.
+class SteppedWorld final : public World {
+ public:
+  using World::World;
+  using World::PairEvent;
+  using World::set_read_only;
+  using World::step;
+  using World::take_pair_events;
 };
 
 }  // namespace emu

@@ -122,7 +122,7 @@ void Emulator::configure() {
       throw ConfigError(options_.out_dir + "/perf.csv: cannot open for writing");
   }
   const unsigned long seed = options_.seed_given ? options_.seed : scene_.settings.seed;
-  world_ = std::make_unique<World>(scene_.settings.physics);
+  world_ = std::make_unique<SteppedWorld>(scene_.settings.physics);
   auto check_interrupted = [this] {
     if (options_.interrupted && options_.interrupted()) throw Interrupted("stopped while configuring");
   };
@@ -328,8 +328,10 @@ StepInfo Emulator::step() {
   workpieces_->update(dt);  // settled bodies freeze and go back to the pool
   // 4. contact events
   dispatch_contacts();
-  // 5. post_step
+  // 5. post_step: devices read the settled world, and change nothing in it
+  world_->set_read_only("post_step");
   for (auto& [d, info] : due) run_hook(*d, "post_step", [dev = d, &i = info] { dev->device->post_step(i); });
+  world_->set_read_only(nullptr);
   // 6. publish
   StepInfo info{t, dt, frame};
   for (auto* h : hooks_) h->publish(info);

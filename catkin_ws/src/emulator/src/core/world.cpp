@@ -330,7 +330,12 @@ void World::for_each(const std::function<void(const Entity&)>& f) const {
   for (EntityId id : order_) f(*entities_.at(id));
 }
 
+void World::writable(const char* what) const {
+  if (read_only_) throw std::logic_error(std::string("cannot ") + what + " in " + read_only_ + ": the world is read-only there");
+}
+
 EntityId World::add(const EntitySpec& spec_in) {
+  writable("add an entity");
   EntitySpec spec = spec_in;
   const std::string what = "entity '" + spec.name + "'";
   if (auto bad = check_entity_spec(spec); !bad.empty()) throw std::invalid_argument(what + ": " + bad);
@@ -485,6 +490,7 @@ void World::create_physics(Entity& ent) {
 }
 
 void World::remove(EntityId id) {
+  writable("remove an entity");
   for (auto& f : remove_listeners_) f(id);
   if (!entities_.count(id)) return;  // a listener removed it already
   Entity& e = mut(id);
@@ -558,6 +564,7 @@ void World::update_subtree(Entity& e, bool self_moved) {
 }
 
 void World::set_local_pose(EntityId id, const Pose& local) {
+  writable("move an entity");
   Entity& e = mut(id);
   if (!local.finite()) throw std::invalid_argument("entity '" + e.name() + "': pose is not finite");
   if (local.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
@@ -584,6 +591,7 @@ const Pose& World::world_pose(EntityId id) const {
 }
 
 void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
+  writable("set a velocity");
   Entity& e = mut(id);
   if (!lin.allFinite() || !ang.allFinite()) throw std::invalid_argument("entity '" + e.name() + "': velocity is not finite");
   if (lin.norm() > SceneLimits::max_speed || ang.norm() > SceneLimits::max_spin)
@@ -621,6 +629,7 @@ Vec3 World::angular_velocity(EntityId id) const {
 }
 
 void World::set_active(EntityId id, bool active) {
+  writable("take a body in or out of service");
   Entity& e = mut(id);
   auto& ph = impl_->phys[id];
   if (!ph.body) throw std::invalid_argument("entity '" + e.name() + "' is not a dynamic body");
@@ -819,6 +828,7 @@ std::vector<EntityId> World::overlaps(EntityId id) const {
 }
 
 void World::set_contact_events(EntityId id, bool on) {
+  writable("ask for contact events");
   Entity& e = mut(id);
   if (e.spec.contact_events == on) return;
   e.spec.contact_events = on;
@@ -862,6 +872,7 @@ std::shared_ptr<const RayView> World::freeze_rays() const {
 }
 
 void World::add_region(const Region& r) {
+  writable("add a region");
   if (region(r.name)) throw std::invalid_argument("region '" + r.name + "': the name is taken");
   regions_.push_back(r);
 }
