@@ -18,7 +18,6 @@ loopback port and its own ROS_HOME.
 import argparse
 import json
 import os
-import signal
 import subprocess
 import tempfile
 import time
@@ -26,7 +25,7 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from benchlib import ROOT, free_port, percentile, write_csv
+from benchlib import ROOT, free_port, percentile, stop_group, write_csv
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -103,12 +102,7 @@ def run(mode, orders, max_sim_time, workdir):
             time.sleep(0.5)
     finally:
         # a plant left running would hold the robots' UDP ports and the CPU for the next run
-        if launch.poll() is None:
-            os.killpg(launch.pid, signal.SIGINT)
-            try:
-                launch.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(launch.pid, signal.SIGKILL)
+        stop_group(launch, timeout=30)
     result = {}
     try:
         result = json.load(open(os.path.join(out, "run_end.json")))

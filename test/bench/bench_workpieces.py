@@ -8,15 +8,12 @@ Writes workpieces.csv, workpieces.png, vision.csv and prints a summary. Measures
 nothing. The vision part starts its own ROS master on a free loopback port.
 """
 import argparse
-import csv
 import os
-import signal
 import socket
 import statistics
 import subprocess
 import sys
 import tempfile
-import time
 
 import matplotlib
 
@@ -24,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import yaml  # noqa: E402
 
-from benchlib import write_csv  # noqa: E402
+from benchlib import stop_group, write_csv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator")
@@ -78,8 +75,7 @@ def vision_latency(quick):
             lat = [float(x) for x in lines[-1].split()[1:]]
             comp = [l for l in client.stdout.splitlines() if l.startswith("COMPUTE ")][-1].split()[1:]
         finally:
-            os.killpg(emu.pid, signal.SIGINT)
-            emu.wait(timeout=30)
+            stop_group(emu, timeout=30)
     lat.sort()
     return lat, float(comp[0]), float(comp[1])
 

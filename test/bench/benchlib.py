@@ -2,7 +2,7 @@
 amortized-cost plot the paper draws for its experiments."""
 import csv
 import os
-import socket
+import sys
 
 import matplotlib
 
@@ -12,27 +12,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEVEL_BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib")
 
+sys.path.insert(0, os.path.join(ROOT, "test"))
+from procs import free_port, free_ports, stop_group  # noqa: E402,F401 (shared with the tests)
+
 
 def write_csv(path, rows):
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-
-
-def free_ports(n, udp=False):
-    """n loopback ports free at the time of asking (TCP, or UDP), all held until all are known."""
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM if udp else socket.SOCK_STREAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in socks]
-    for s in socks:
-        s.close()
-    return ports
-
-
-def free_port():
-    return free_ports(1)[0]
 
 
 def percentile(values, q):

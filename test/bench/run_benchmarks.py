@@ -13,9 +13,7 @@ Writes to DIR (default bench_out/):
 Needs a build (scripts/build). The tf benchmark starts its own ROS master on loopback.
 """
 import argparse
-import csv
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -25,7 +23,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from benchlib import free_port, write_csv  # noqa: E402
+from benchlib import free_port, stop_group, write_csv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator")
@@ -108,13 +106,11 @@ def bench_tf(out, quick):
                     r = run([os.path.join(BIN, "bench_tf"), str(k), str(frames)], env=env)
                 finally:
                     if listener:
-                        os.killpg(listener.pid, signal.SIGINT)
-                        listener.wait(timeout=20)
+                        stop_group(listener)
                 rows.append({"kinematic": k, "tf_subscriber": int(sub), "frames": frames, "us_per_frame": float(r[3])})
                 print("tf every frame: %5d movers, subscriber %s: %9.2f us" % (k, sub, float(r[3])), flush=True)
     finally:
-        os.killpg(master.pid, signal.SIGINT)
-        master.wait(timeout=20)
+        stop_group(master)
     write_csv(os.path.join(out, "tf.csv"), rows)
     fig, ax = plt.subplots(figsize=(6, 4))
     for sub, style in ((0, "o-"), (1, "s--")):

@@ -15,7 +15,7 @@ import pytest
 
 import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from conftest import ROOT  # noqa: E402
+from conftest import ROOT, stop_group as stop  # noqa: E402
 
 sys.path.insert(0, os.path.join(ROOT, "test", "rostest"))
 from demonstrator_checks import problems, read_events  # noqa: E402
@@ -71,16 +71,6 @@ def start(ns, host, cmd, log):
     env["ROS_HOME"] = os.path.join(os.path.dirname(log), "ros_home_" + host)
     return subprocess.Popen(["ip", "netns", "exec", ns[host]] + cmd, env=env, stdout=open(log, "w"),
                             stderr=subprocess.STDOUT, start_new_session=True)
-
-
-def stop(p):
-    if p.poll() is None:
-        os.killpg(p.pid, signal.SIGINT)
-        try:
-            p.wait(20)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
 
 
 def test_the_demonstrator_runs_with_its_controllers_on_another_host(two_hosts, tmp_path):

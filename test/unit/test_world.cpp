@@ -167,16 +167,26 @@ TEST(World, KinematicVelocityMovesItAndCarriesWhatRestsOnIt) {
   EXPECT_NEAR((w.world_pose(plate).q * Vec3::UnitX() - Vec3::UnitY()).norm(), 0, 1e-6);
 }
 
+namespace {
+// A kinematic plate with `crates` crates settled on it, and other kinematic boxes so that the
+// kinematic space is larger or smaller than the dynamic one (ODE's pair order depends on it).
+EntityId plate_with_crates(SteppedWorld& w, int crates, std::vector<EntityId>& ids) {
+  const EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
+  for (int k = 0; k < 3 - crates + 1; ++k)
+    w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
+  for (int i = 0; i < crates; ++i)
+    ids.push_back(w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
+  return plate;
+}
+}  // namespace
+
 TEST(World, KinematicVelocityLiftsWhatRestsOnIt) {
   // The normal part of a kinematic surface's velocity: a rising plate carries its load up at its
   // own speed (not by penetrating it once a frame), whichever way round ODE hands the pair over.
   for (int crates : {3, 1}) {
     SteppedWorld w;
-    EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
-    for (int k = 0; k < 3 - crates + 1; ++k)
-      w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
     std::vector<EntityId> ids;
-    for (int i = 0; i < crates; ++i) ids.push_back(w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
+    const EntityId plate = plate_with_crates(w, crates, ids);
     std::uint64_t frame = 0;
     run(w, 30, frame);
     const double gap0 = w.world_pose(ids[0]).p.z() - w.world_pose(plate).p.z();
@@ -194,11 +204,8 @@ TEST(World, SurfaceMotionHoldsWhicheverSpaceIsLarger) {
   // the drag must be right both ways.
   for (int crates : {3, 1}) {
     SteppedWorld w;
-    EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
-    for (int k = 0; k < 3 - crates + 1; ++k)
-      w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
     std::vector<EntityId> ids;
-    for (int i = 0; i < crates; ++i) ids.push_back(w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
+    const EntityId plate = plate_with_crates(w, crates, ids);
     std::uint64_t frame = 0;
     run(w, 30, frame);
     std::vector<double> x0;

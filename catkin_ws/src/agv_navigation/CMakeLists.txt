@@ -19,6 +19,7 @@ set_target_properties(agv_planning PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_executable(planner src/planner_node.cpp)
 target_link_libraries(planner agv_planning ${catkin_LIBRARIES})
 add_dependencies(planner ${catkin_EXPORTED_TARGETS})
+install(TARGETS planner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 catkin_install_python(PROGRAMS scripts/path_follower.py scripts/traffic_manager.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -72,6 +72,7 @@ function(emulator_plugin)
   target_include_directories(${P_NAME} PRIVATE "${EMULATOR_ROS_INCLUDE_DIR}" ${catkin_INCLUDE_DIRS})
   add_dependencies(${P_NAME} ${catkin_EXPORTED_TARGETS})
   set_target_properties(${P_NAME} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${EMULATOR_PLUGIN_DIR}")
+  install(TARGETS ${P_NAME} LIBRARY DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}/plugins)  # beside the node
 endfunction()
 # emulator_plugin_logic(NAME n SOURCES ...): the ROS-free part of a plugin, for its unit tests.
 function(emulator_plugin_logic)
@@ -87,6 +88,18 @@ foreach(plugin_cmake ${EMULATOR_PLUGIN_FOLDERS})
   get_filename_component(plugin_name "${plugin_dir}" NAME)
   add_subdirectory("${plugin_dir}" "${CMAKE_CURRENT_BINARY_DIR}/plugins/${plugin_name}")
 endforeach()
+
+# --- the install space: `catkin_make install`, then source install/setup.bash ------------------
+# The node finds its plugins beside itself (lib/emulator/plugins, as in the devel space), the
+# Python devices in share/emulator_python_devices of the workspaces on CMAKE_PREFIX_PATH, and
+# the `emulator` Python package through catkin_python_setup.
+install(TARGETS emulator_core emulator_python emulator_ros
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS emulator_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/emulator include_ros/emulator DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(DIRECTORY "${EMULATOR_REPO_ROOT}/python_devices/" DESTINATION share/emulator_python_devices
+  PATTERN "__pycache__" EXCLUDE)
+install(DIRECTORY "${EMULATOR_REPO_ROOT}/models" DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # --- tests and benchmarks (test/ at the repository root) ---------------------------------------
 add_subdirectory("${EMULATOR_REPO_ROOT}/test" "${CMAKE_CURRENT_BINARY_DIR}/test")

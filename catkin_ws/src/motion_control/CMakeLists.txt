@@ -9,3 +9,5 @@ add_action_files(FILES Move.action PickPlace.action)
 generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS rospy actionlib_msgs geometry_msgs message_runtime)
+
+catkin_install_python(PROGRAMS scripts/motion_controller.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -6,3 +6,6 @@ add_message_files(FILES Load.msg OrderStatus.msg)
 add_service_files(FILES NextJob.srv JobDone.srv Fetch.srv Deliver.srv Reserve.srv Release.srv SendOn.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 catkin_package(CATKIN_DEPENDS message_runtime rospy std_msgs geometry_msgs)
+
+catkin_install_python(PROGRAMS scripts/cell_controller.py scripts/dispatcher.py scripts/loader_controller.py scripts/order_manager.py scripts/pnf_controller.py scripts/reservations.py scripts/run_monitor.py scripts/unloader_controller.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -18,7 +18,6 @@ import numpy as np
 import rospy
 import actionlib
 import tf2_ros
-from geometry_msgs.msg import Pose
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -26,35 +25,11 @@ from std_srvs.srv import Trigger
 from motion_control.msg import (MoveAction, MoveFeedback, MoveResult, PickPlaceAction, PickPlaceFeedback,
                                 PickPlaceResult)
 from motion_control.controller import Arm, Busy, JointDataController, Motion
-from motion_control.interpolator import matrix_to_quaternion, quaternion_to_matrix
 from motion_control.kinematics import Chain
 from motion_control.planning import Unreachable, joint_move, linear_move, pose_ik
+from motion_control.pose_msgs import matrix_to_pose, pose_to_matrix, transform_to_matrix
 from motion_control.udp_robot import UdpRobot
 from emulator_msgs.lockstep import LockstepClient, due, sleep_until
-
-
-def pose_to_matrix(p):
-    q = np.array([p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w])
-    t = np.eye(4)
-    t[:3, :3] = quaternion_to_matrix(q)[0]
-    t[:3, 3] = [p.position.x, p.position.y, p.position.z]
-    return t
-
-
-def matrix_to_pose(t):
-    p = Pose()
-    p.position.x, p.position.y, p.position.z = t[:3, 3]
-    p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = matrix_to_quaternion(t[:3, :3])[0]
-    return p
-
-
-def transform_to_matrix(tf):
-    t = np.eye(4)
-    r = tf.transform.rotation
-    t[:3, :3] = quaternion_to_matrix([r.x, r.y, r.z, r.w])[0]
-    v = tf.transform.translation
-    t[:3, 3] = [v.x, v.y, v.z]
-    return t
 
 
 class Limits:

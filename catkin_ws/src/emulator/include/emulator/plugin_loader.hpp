@@ -14,7 +14,7 @@ std::vector<std::string> path_list(const char* variable);
 // chains (devel and install spaces), where packages of one's own put device types.
 std::vector<std::string> workspace_dirs(const std::string& below);
 // Directories of EMULATOR_PLUGIN_PATH, then lib/emulator_plugins of every workspace, then the
-// package's own.
+// node's own (plugins/ beside the running executable, else the build's).
 std::vector<std::string> native_plugin_dirs();
 // Loads every lib*.so in `dirs`; one that fails records a failure in the registry and the rest load.
 void load_native_plugins(DeviceRegistry& registry, const std::vector<std::string>& dirs);

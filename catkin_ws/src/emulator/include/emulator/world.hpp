@@ -137,6 +137,8 @@ class World : public RayView {
   Entity& mut(EntityId id);
   std::string name_of(EntityId id) const;
   bool space_is_kinematic(const Entity& e) const;  // its geoms are in the kinematic space
+  template <class F>
+  void query_geoms(EntityId id, F&& pair) const;  // world.cpp: touching_now, deepest_overlap
 
   PhysicsSettings settings_;
   std::unique_ptr<Impl> impl_;

@@ -31,6 +31,10 @@ std::vector<std::string> workspace_dirs(const std::string& below) {
 std::vector<std::string> native_plugin_dirs() {
   std::vector<std::string> dirs = path_list("EMULATOR_PLUGIN_PATH");
   for (const auto& d : workspace_dirs("lib/emulator_plugins")) dirs.push_back(d);
+  // the node's own: beside it (lib/emulator/plugins in a devel and an install space alike)
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec && fs::is_directory(exe.parent_path() / "plugins", ec)) dirs.push_back((exe.parent_path() / "plugins").string());
 #ifdef EMULATOR_PLUGIN_DIR
   dirs.push_back(EMULATOR_PLUGIN_DIR);
 #endif

@@ -662,10 +662,14 @@ bool World::is_active(EntityId id) const {
   return std::binary_search(dyn.begin(), dyn.end(), id);
 }
 
-std::vector<EntityId> World::touching_now(EntityId id) const {
+// A collision query of `id`'s geoms against every space, now (no physics step needed): `pair`
+// gets (its geom's tag, the other's, its geom, the other) for each pair of geoms of two
+// entities, sensors left out.
+template <class F>
+void World::query_geoms(EntityId id, F&& pair) const {
   struct Query {
     EntityId self;
-    std::set<EntityId> found;
+    F* pair;
     static void cb(void* data, dGeomID a, dGeomID b) {
       auto* q = static_cast<Query*>(data);
       if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
@@ -675,13 +679,13 @@ std::vector<EntityId> World::touching_now(EntityId id) const {
       auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
       auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
       if (ta->id == tb->id || (ta->cat & kCatSensor) || (tb->cat & kCatSensor)) return;
-      dContactGeom c;
-      if (dCollide(a, b, 1, &c, sizeof c) > 0) q->found.insert(ta->id == q->self ? tb->id : ta->id);
+      if (ta->id == q->self) (*q->pair)(*tb, a, b);
+      else (*q->pair)(*ta, b, a);
     }
   };
-  Query q{id, {}};
   auto f = impl_->phys.find(id);
-  if (f == impl_->phys.end()) return {};
+  if (f == impl_->phys.end()) return;
+  Query q{id, &pair};
   for (dGeomID g : f->second.geoms) {
     const bool was = dGeomIsEnabled(g);
     dGeomEnable(g);
@@ -691,42 +695,27 @@ std::vector<EntityId> World::touching_now(EntityId id) const {
     }
     if (!was) dGeomDisable(g);
   }
-  q.found.erase(id);
-  return std::vector<EntityId>(q.found.begin(), q.found.end());
+}
+
+std::vector<EntityId> World::touching_now(EntityId id) const {
+  std::set<EntityId> found;
+  query_geoms(id, [&](const GeomTag& other, dGeomID mine, dGeomID theirs) {
+    dContactGeom c;
+    if (dCollide(mine, theirs, 1, &c, sizeof c) > 0) found.insert(other.id);
+  });
+  found.erase(id);
+  return std::vector<EntityId>(found.begin(), found.end());
 }
 
 World::Overlap World::deepest_overlap(EntityId id) const {
-  struct Query {
-    EntityId self;
-    Overlap deepest;
-    static void cb(void* data, dGeomID a, dGeomID b) {
-      auto* q = static_cast<Query*>(data);
-      if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
-        dSpaceCollide2(a, b, data, &Query::cb);
-        return;
-      }
-      auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
-      auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
-      if (ta->id == tb->id || (ta->cat & kCatSensor) || (tb->cat & kCatSensor)) return;
-      dContactGeom c[8];
-      const int n = dCollide(a, b, 8, c, sizeof(dContactGeom));
-      for (int i = 0; i < n; ++i)
-        if (c[i].depth > q->deepest.depth) q->deepest = {c[i].depth, ta->id == q->self ? tb->id : ta->id};
-    }
-  };
-  Query q{id, {}};
-  auto f = impl_->phys.find(id);
-  if (f == impl_->phys.end()) return {};
-  for (dGeomID g : f->second.geoms) {
-    const bool was = dGeomIsEnabled(g);
-    dGeomEnable(g);
-    for (dSpaceID s : {impl_->dynamic, impl_->kinematic, impl_->statics}) {
-      dSpaceClean(s);
-      dSpaceCollide2(g, reinterpret_cast<dGeomID>(s), &q, &Query::cb);
-    }
-    if (!was) dGeomDisable(g);
-  }
-  return q.deepest;
+  Overlap deepest;
+  query_geoms(id, [&](const GeomTag& other, dGeomID mine, dGeomID theirs) {
+    dContactGeom c[8];
+    const int n = dCollide(mine, theirs, 8, c, sizeof(dContactGeom));
+    for (int i = 0; i < n; ++i)
+      if (c[i].depth > deepest.depth) deepest = {c[i].depth, other.id};
+  });
+  return deepest;
 }
 
 bool World::is_awake(EntityId id) const {

@@ -143,7 +143,9 @@ void PythonHost::start() {
   {
     auto sys = py::module_::import("sys");
     py::list path = sys.attr("path");
-    path.insert(0, EMULATOR_PYTHON_PACKAGE_DIR);
+    // the `emulator` package of the sourced workspace (PYTHONPATH: devel or install) comes
+    // first; the source tree's is the fallback (tests run without a sourced workspace)
+    path.append(EMULATOR_PYTHON_PACKAGE_DIR);
     path.append(EMULATOR_DEVEL_PYTHON_DIR);  // generated messages (emulator_msgs)
     py::module_::import("_emulator_core");  // registers the World and DeviceHandle types
     py::module_::import("emulator._host");

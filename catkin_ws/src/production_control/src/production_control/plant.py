@@ -7,7 +7,8 @@ import threading
 import numpy as np
 import rospy
 import yaml
-from geometry_msgs.msg import Pose, PoseStamped
+from geometry_msgs.msg import PoseStamped
+from motion_control.pose_msgs import matrix_to_pose as matrix_pose, pose_to_matrix as pose_matrix  # noqa: F401 (re-exported)
 
 
 def load_yaml(path):
@@ -30,42 +31,6 @@ def find(items, name):
 def yaw_matrix(x, y, z, yaw):
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0, x], [s, c, 0, y], [0, 0, 1, z], [0, 0, 0, 1.0]])
-
-
-def pose_matrix(p):
-    """4x4 of a geometry_msgs/Pose."""
-    q = p.orientation
-    x, y, z, w = q.x, q.y, q.z, q.w
-    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    t = np.eye(4)
-    t[:3, :3] = r
-    t[:3, 3] = [p.position.x, p.position.y, p.position.z]
-    return t
-
-
-def matrix_pose(t):
-    p = Pose()
-    p.position.x, p.position.y, p.position.z = t[:3, 3]
-    r = t[:3, :3]
-    w = math.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
-    if w > 1e-6:
-        p.orientation.w = w
-        p.orientation.x = (r[2, 1] - r[1, 2]) / (4 * w)
-        p.orientation.y = (r[0, 2] - r[2, 0]) / (4 * w)
-        p.orientation.z = (r[1, 0] - r[0, 1]) / (4 * w)
-    else:  # a half turn: pick the largest axis
-        i = int(np.argmax(np.diag(r)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = math.sqrt(max(0.0, 1 + r[i, i] - r[j, j] - r[k, k])) * 2
-        v = [0.0, 0.0, 0.0]
-        v[i] = s / 4
-        v[j] = (r[j, i] + r[i, j]) / s
-        v[k] = (r[k, i] + r[i, k]) / s
-        p.orientation.x, p.orientation.y, p.orientation.z = v
-        p.orientation.w = (r[k, j] - r[j, k]) / s
-    return p
 
 
 # The tool pointing straight down, as the arms' home configuration holds it (base frame).
