@@ -17,13 +17,13 @@ namespace emu {
 
 struct PhysicsSettings {
   Vec3 gravity = Vec3(0, 0, -9.81);
-  double physics_dt = 0.002;    // one ODE step (s)
-  int max_contacts = 8;         // per geom pair
-  int solver_iterations = 20;   // of ODE's QuickStep (more: stiffer stacks, slower steps)
+  double physics_dt = 0.002;   // one ODE step (s)
+  int max_contacts = 8;        // per geom pair
+  int solver_iterations = 20;  // of ODE's QuickStep (more: stiffer stacks, slower steps)
   double erp = 0.2;
   double cfm = 1e-5;
-  double static_extent = 200;   // half size (m) of the region indexed for static geometry
-  bool auto_disable = true;     // let ODE put resting bodies to sleep
+  double static_extent = 200;  // half size (m) of the region indexed for static geometry
+  bool auto_disable = true;    // let ODE put resting bodies to sleep
 };
 
 // A named region of the floor or space (buffer area, task area, ...): a box volume, no physics.
@@ -62,8 +62,8 @@ class World : public RayView {
   const Entity* find(const std::string& name) const;
   EntityId id_of(const std::string& name) const;  // kNoEntity if none
   size_t entity_count() const { return entities_.size(); }
-  size_t moving_count() const { return moving_.size(); }  // not static: kinematic, dynamic, riders
-  const std::vector<EntityId>& moving() const { return moving_; }  // sorted by id
+  size_t moving_count() const { return moving_.size(); }             // not static: kinematic, dynamic, riders
+  const std::vector<EntityId>& moving() const { return moving_; }    // sorted by id
   void for_each(const std::function<void(const Entity&)>& f) const;  // in creation order
 
   // Poses. Moving a static entity throws: make it kinematic to move it.
@@ -131,6 +131,7 @@ class World : public RayView {
   struct Impl;
   void writable(const char* what) const;  // throws while read-only
   const char* read_only_ = nullptr;
+  Entity& enter(EntitySpec spec, EntityId parent);  // add(), its bookkeeping
   void update_subtree(Entity& e, bool self_moved);
   void create_physics(Entity& e);
   void place_in_physics(Entity& e);
@@ -159,11 +160,11 @@ class World : public RayView {
 // The world as the one who steps it holds it.
 class SteppedWorld final : public World {
  public:
-  using World::World;
   using World::PairEvent;
   using World::set_read_only;
   using World::step;
   using World::take_pair_events;
+  using World::World;
 };
 
 }  // namespace emu

@@ -17,18 +17,25 @@ namespace emu {
 
 const char* body_type_name(BodyType t) {
   switch (t) {
-    case BodyType::Static: return "static";
-    case BodyType::Kinematic: return "kinematic";
-    case BodyType::Dynamic: return "dynamic";
+    case BodyType::Static:
+      return "static";
+    case BodyType::Kinematic:
+      return "kinematic";
+    case BodyType::Dynamic:
+      return "dynamic";
   }
   return "?";
 }
 
 bool parse_body_type(const std::string& s, BodyType& out) {
-  if (s == "static") out = BodyType::Static;
-  else if (s == "kinematic") out = BodyType::Kinematic;
-  else if (s == "dynamic") out = BodyType::Dynamic;
-  else return false;
+  if (s == "static")
+    out = BodyType::Static;
+  else if (s == "kinematic")
+    out = BodyType::Kinematic;
+  else if (s == "dynamic")
+    out = BodyType::Dynamic;
+  else
+    return false;
   return true;
 }
 
@@ -42,7 +49,11 @@ namespace {
 // Collision categories. ODE tests a pair when either side's collide bits match the other's
 // category, so static-static, kinematic-static and sensor-sensor pairs are never even tested.
 enum : unsigned long {
-  kCatStatic = 1, kCatDynamic = 2, kCatKinematic = 4, kCatSensor = 8, kCatListen = 16,
+  kCatStatic = 1,
+  kCatDynamic = 2,
+  kCatKinematic = 4,
+  kCatSensor = 8,
+  kCatListen = 16,
   kCatAll = 31,
 };
 
@@ -50,7 +61,7 @@ struct GeomTag {
   EntityId id;
   unsigned long cat;
   double friction, restitution, rolling;
-  const Entity* entity;       // stable: entities are held by unique_ptr
+  const Entity* entity;          // stable: entities are held by unique_ptr
   const Vec3* surface_velocity;  // kinematic: the velocity its device gave it (else null)
 };
 
@@ -91,18 +102,21 @@ std::string num(double v) {
 
 std::string check_size(double v, const char* what) {
   if (!(v >= SceneLimits::min_size && v <= SceneLimits::max_size))
-    return std::string(what) + " must be in [" + num(SceneLimits::min_size) + ", " + num(SceneLimits::max_size) + "] m, not " + num(v);
+    return std::string(what) + " must be in [" + num(SceneLimits::min_size) + ", " + num(SceneLimits::max_size) +
+           "] m, not " + num(v);
   return "";
 }
 
 std::string check_shape(const Shape& s) {
-  if (!s.offset.finite() || s.offset.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate) return "a shape's offset is not finite or too far";
+  if (!s.offset.finite() || s.offset.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
+    return "a shape's offset is not finite or too far";
   switch (s.kind) {
     case Shape::Kind::Box:
       for (int i = 0; i < 3; ++i)
         if (auto bad = check_size(s.size[i], "a box side"); !bad.empty()) return bad;
       return "";
-    case Shape::Kind::Sphere: return check_size(s.radius, "a sphere's radius");
+    case Shape::Kind::Sphere:
+      return check_size(s.radius, "a sphere's radius");
     case Shape::Kind::Cylinder:
     case Shape::Kind::Capsule:
       if (auto bad = check_size(s.radius, "a radius"); !bad.empty()) return bad;
@@ -112,14 +126,20 @@ std::string check_shape(const Shape& s) {
       if (!s.mesh || s.mesh->triangle_count() == 0) return "a mesh shape without triangles";
       Vec3 lo, hi;
       s.mesh->bounds(lo, hi);
-      if (!lo.allFinite() || !hi.allFinite() || (hi - lo).maxCoeff() > SceneLimits::max_size) return "a mesh larger than " + num(SceneLimits::max_size) + " m";
+      if (!lo.allFinite() || !hi.allFinite() || (hi - lo).maxCoeff() > SceneLimits::max_size)
+        return "a mesh larger than " + num(SceneLimits::max_size) + " m";
       return "";
     }
   }
   return "";
 }
 
-void to_ode(const Quat& q, dQuaternion out) { out[0] = q.w(); out[1] = q.x(); out[2] = q.y(); out[3] = q.z(); }
+void to_ode(const Quat& q, dQuaternion out) {
+  out[0] = q.w();
+  out[1] = q.x();
+  out[2] = q.y();
+  out[3] = q.z();
+}
 
 }  // namespace
 
@@ -127,18 +147,20 @@ std::string check_entity_spec(const EntitySpec& spec) {
   if (spec.name.empty()) return "an entity needs a name";
   if (!spec.pose.finite()) return "pose is not finite";
   if (spec.pose.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
-    return "position " + num(spec.pose.p.cwiseAbs().maxCoeff()) + " m from the origin is beyond the " + num(SceneLimits::coordinate) + " m a scene may span";
+    return "position " + num(spec.pose.p.cwiseAbs().maxCoeff()) + " m from the origin is beyond the " +
+           num(SceneLimits::coordinate) + " m a scene may span";
   const double qn = spec.pose.q.norm();
   if (!std::isfinite(qn) || qn < 1e-9) return "orientation cannot be normalized (quaternion norm " + num(qn) + ")";
   if (spec.sensor && spec.body == BodyType::Dynamic) return "a sensor cannot be dynamic";
   if (spec.body == BodyType::Dynamic && spec.shapes.empty()) return "a dynamic body needs shapes";
   if (spec.body == BodyType::Dynamic && !(spec.mass >= SceneLimits::min_mass && spec.mass <= SceneLimits::max_mass))
-    return "mass must be in [" + num(SceneLimits::min_mass) + ", " + num(SceneLimits::max_mass) + "] kg, not " + num(spec.mass);
+    return "mass must be in [" + num(SceneLimits::min_mass) + ", " + num(SceneLimits::max_mass) + "] kg, not " +
+           num(spec.mass);
   const Material& m = spec.material;
   if (!(m.friction >= 0 && m.friction <= SceneLimits::max_friction) || !(m.restitution >= 0 && m.restitution <= 1) ||
       !(m.rolling_friction >= 0 && m.rolling_friction <= SceneLimits::max_rolling_friction))
-    return "friction must be in [0, " + num(SceneLimits::max_friction) + "], restitution in [0, 1], rolling_friction in [0, " +
-           num(SceneLimits::max_rolling_friction) + "]";
+    return "friction must be in [0, " + num(SceneLimits::max_friction) +
+           "], restitution in [0, 1], rolling_friction in [0, " + num(SceneLimits::max_rolling_friction) + "]";
   for (const auto* list : {&spec.shapes, &spec.visual})
     for (const auto& s : *list)
       if (auto bad = check_shape(s); !bad.empty()) return bad;
@@ -160,7 +182,7 @@ struct World::Impl {
     dBodyID body = nullptr;
     std::vector<dGeomID> geoms;
     std::vector<std::unique_ptr<GeomTag>> tags;
-    Vec3 com = Vec3::Zero();     // body origin in the entity frame (dynamic: centre of mass)
+    Vec3 com = Vec3::Zero();  // body origin in the entity frame (dynamic: centre of mass)
     // Kinematic entities have no ODE body: ODE would integrate thousands of them every substep
     // for nothing. A velocity given by its device moves it (integrated here, once per frame) and
     // drags what rests on it through the contact's surface motion.
@@ -175,8 +197,8 @@ struct World::Impl {
   // Kinematic entities that asked for contact events also meet static geometry (an AGV's
   // bumper against a wall): once per frame, each against the static quadtree.
   std::set<EntityId> kinematic_listeners;
-  std::uint64_t frame = 0;            // the frame being stepped
-  unsigned long rand_seed = 0;        // ODE's random state for this world's steps
+  std::uint64_t frame = 0;      // the frame being stepped
+  unsigned long rand_seed = 0;  // ODE's random state for this world's steps
   std::unordered_set<std::uint64_t> touching, touching_before;
   std::unordered_map<EntityId, std::set<EntityId>> overlap;
   std::vector<PairEvent> pending;
@@ -247,7 +269,9 @@ struct World::Impl {
         if (speed > 1e-9) {
           const Vec3 dir = vt / speed;
           c[i].surface.mode |= dContactFDir1 | dContactMotion1;
-          c[i].fdir1[0] = dir.x(); c[i].fdir1[1] = dir.y(); c[i].fdir1[2] = dir.z();
+          c[i].fdir1[0] = dir.x();
+          c[i].fdir1[1] = dir.y();
+          c[i].fdir1[2] = dir.z();
           c[i].surface.motion1 = speed;
         }
         if (std::abs(vn) > 1e-9) {
@@ -325,13 +349,13 @@ EntityId World::id_of(const std::string& name) const {
   return f == by_name_.end() ? kNoEntity : f->second;
 }
 
-
 void World::for_each(const std::function<void(const Entity&)>& f) const {
   for (EntityId id : order_) f(*entities_.at(id));
 }
 
 void World::writable(const char* what) const {
-  if (read_only_) throw std::logic_error(std::string("cannot ") + what + " in " + read_only_ + ": the world is read-only there");
+  if (read_only_)
+    throw std::logic_error(std::string("cannot ") + what + " in " + read_only_ + ": the world is read-only there");
 }
 
 EntityId World::add(const EntitySpec& spec_in) {
@@ -346,28 +370,7 @@ EntityId World::add(const EntitySpec& spec_in) {
     parent = id_of(spec.parent);
     if (!parent) throw std::invalid_argument(what + ": no parent entity '" + spec.parent + "'");
   }
-  auto e = std::make_unique<Entity>();
-  e->id = next_id_++;
-  e->parent = parent;
-  e->local = spec.pose;
-  Pose parent_world = parent ? entities_.at(parent)->world : Pose();
-  e->world = parent_world * spec.pose;
-  if (spec.body == BodyType::Dynamic && parent) {
-    // Physics owns a dynamic body's pose: it starts where the parent put it, then is free.
-    e->parent = kNoEntity;
-    e->local = e->world;
-    spec.parent.clear();
-  }
-  e->static_chain = spec.body == BodyType::Static && (!e->parent || entities_.at(e->parent)->static_chain);
-  e->spec = std::move(spec);
-  Entity& ent = *e;
-  if (ent.parent) entities_.at(ent.parent)->children.push_back(ent.id);
-  by_name_[ent.spec.name] = ent.id;
-  order_.insert(ent.id);
-  if (!ent.static_chain) moving_.push_back(ent.id);  // ids only grow: stays sorted
-  entities_[ent.id] = std::move(e);
-  ++structure_version_;
-
+  Entity& ent = enter(std::move(spec), parent);
   try {
     create_physics(ent);
     place_in_physics(ent);
@@ -389,24 +392,60 @@ EntityId World::add(const EntitySpec& spec_in) {
   return ent.id;
 }
 
+// The entity in the world's books (ids, names, parents, creation order, what moves), before it
+// has any physics or rays.
+Entity& World::enter(EntitySpec spec, EntityId parent) {
+  auto e = std::make_unique<Entity>();
+  e->id = next_id_++;
+  e->parent = parent;
+  e->local = spec.pose;
+  const Pose parent_world = parent ? entities_.at(parent)->world : Pose();
+  e->world = parent_world * spec.pose;
+  if (spec.body == BodyType::Dynamic && parent) {
+    // Physics owns a dynamic body's pose: it starts where the parent put it, then is free.
+    e->parent = kNoEntity;
+    e->local = e->world;
+    spec.parent.clear();
+  }
+  e->static_chain = spec.body == BodyType::Static && (!e->parent || entities_.at(e->parent)->static_chain);
+  e->spec = std::move(spec);
+  Entity& ent = *e;
+  if (ent.parent) entities_.at(ent.parent)->children.push_back(ent.id);
+  by_name_[ent.spec.name] = ent.id;
+  order_.insert(ent.id);
+  if (!ent.static_chain) moving_.push_back(ent.id);  // ids only grow: stays sorted
+  entities_[ent.id] = std::move(e);
+  ++structure_version_;
+  return ent;
+}
+
 // Its ODE side: a body (dynamic only), a geom per shape in the space of its kind, tags.
 void World::create_physics(Entity& ent) {
   auto& ph = impl_->phys[ent.id];
   ent.physics = &ph;  // unordered_map nodes do not move
   const bool own_body = ent.spec.body == BodyType::Dynamic;
   unsigned long cat, collide;
-  if (ent.spec.sensor) { cat = kCatSensor; collide = kCatDynamic | kCatKinematic; }
-  else if (ent.spec.body == BodyType::Dynamic) { cat = kCatDynamic; collide = kCatAll; }
-  else if (ent.static_chain) { cat = kCatStatic; collide = kCatDynamic; }
-  else { cat = kCatKinematic; collide = kCatDynamic | kCatSensor; }
+  if (ent.spec.sensor) {
+    cat = kCatSensor;
+    collide = kCatDynamic | kCatKinematic;
+  } else if (ent.spec.body == BodyType::Dynamic) {
+    cat = kCatDynamic;
+    collide = kCatAll;
+  } else if (ent.static_chain) {
+    cat = kCatStatic;
+    collide = kCatDynamic;
+  } else {
+    cat = kCatKinematic;
+    collide = kCatDynamic | kCatSensor;
+  }
   if (ent.spec.contact_events && space_is_kinematic(ent)) impl_->kinematic_listeners.insert(ent.id);
   if (ent.spec.contact_events) {
     cat |= kCatListen;
     if (!ent.spec.sensor) collide = kCatAll;  // sensors sense what moves, never static geometry
   }
-  dSpaceID space = ent.spec.body == BodyType::Dynamic ? impl_->dynamic
+  dSpaceID space = ent.spec.body == BodyType::Dynamic       ? impl_->dynamic
                    : (ent.static_chain && !ent.spec.sensor) ? impl_->statics
-                                                             : impl_->kinematic;
+                                                            : impl_->kinematic;
 
   if (own_body) {
     ph.body = dBodyCreate(impl_->world);
@@ -419,10 +458,18 @@ void World::create_physics(Entity& ent) {
       for (const auto& s : ent.spec.shapes) {
         dMass m;
         switch (s.kind) {
-          case Shape::Kind::Box: dMassSetBox(&m, density, s.size.x(), s.size.y(), s.size.z()); break;
-          case Shape::Kind::Sphere: dMassSetSphere(&m, density, s.radius); break;
-          case Shape::Kind::Cylinder: dMassSetCylinder(&m, density, 3, s.radius, s.length); break;
-          case Shape::Kind::Capsule: dMassSetCapsule(&m, density, 3, s.radius, s.length); break;
+          case Shape::Kind::Box:
+            dMassSetBox(&m, density, s.size.x(), s.size.y(), s.size.z());
+            break;
+          case Shape::Kind::Sphere:
+            dMassSetSphere(&m, density, s.radius);
+            break;
+          case Shape::Kind::Cylinder:
+            dMassSetCylinder(&m, density, 3, s.radius, s.length);
+            break;
+          case Shape::Kind::Capsule:
+            dMassSetCapsule(&m, density, 3, s.radius, s.length);
+            break;
           case Shape::Kind::Mesh: {
             Vec3 lo, hi;
             s.mesh->bounds(lo, hi);
@@ -453,17 +500,24 @@ void World::create_physics(Entity& ent) {
   for (const auto& s : ent.spec.shapes) {
     dGeomID g = nullptr;
     switch (s.kind) {
-      case Shape::Kind::Box: g = dCreateBox(space, s.size.x(), s.size.y(), s.size.z()); break;
-      case Shape::Kind::Sphere: g = dCreateSphere(space, s.radius); break;
-      case Shape::Kind::Cylinder: g = dCreateCylinder(space, s.radius, s.length); break;
-      case Shape::Kind::Capsule: g = dCreateCapsule(space, s.radius, s.length); break;
+      case Shape::Kind::Box:
+        g = dCreateBox(space, s.size.x(), s.size.y(), s.size.z());
+        break;
+      case Shape::Kind::Sphere:
+        g = dCreateSphere(space, s.radius);
+        break;
+      case Shape::Kind::Cylinder:
+        g = dCreateCylinder(space, s.radius, s.length);
+        break;
+      case Shape::Kind::Capsule:
+        g = dCreateCapsule(space, s.radius, s.length);
+        break;
       case Shape::Kind::Mesh: {
         auto& data = impl_->mesh_data[s.mesh.get()];
         if (!data) {
           data = dGeomTriMeshDataCreate();
-          dGeomTriMeshDataBuildSingle(data, s.mesh->vertices.data(), 3 * sizeof(float),
-                                      int(s.mesh->vertex_count()), s.mesh->indices.data(),
-                                      int(s.mesh->indices.size()), 3 * sizeof(unsigned));
+          dGeomTriMeshDataBuildSingle(data, s.mesh->vertices.data(), 3 * sizeof(float), int(s.mesh->vertex_count()),
+                                      s.mesh->indices.data(), int(s.mesh->indices.size()), 3 * sizeof(unsigned));
           impl_->meshes_kept.push_back(s.mesh);
         }
         g = dCreateTriMesh(space, data, nullptr, nullptr, nullptr);
@@ -471,8 +525,8 @@ void World::create_physics(Entity& ent) {
       }
     }
     auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, cat, ent.spec.material.friction, ent.spec.material.restitution,
-                                                            ent.spec.material.rolling_friction, &ent,
-                                                            ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr});
+                                                 ent.spec.material.rolling_friction, &ent,
+                                                 ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr});
     dGeomSetData(g, tag.get());
     dGeomSetCategoryBits(g, cat);
     dGeomSetCollideBits(g, collide);
@@ -568,7 +622,8 @@ void World::set_local_pose(EntityId id, const Pose& local) {
   Entity& e = mut(id);
   if (!local.finite()) throw std::invalid_argument("entity '" + e.name() + "': pose is not finite");
   if (local.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
-    throw std::invalid_argument("entity '" + e.name() + "': position beyond the " + num(SceneLimits::coordinate) + " m a scene may span");
+    throw std::invalid_argument("entity '" + e.name() + "': position beyond the " + num(SceneLimits::coordinate) +
+                                " m a scene may span");
   if (e.spec.body == BodyType::Static)
     throw std::invalid_argument("entity '" + e.name() + "' is static: make it kinematic to move it");
   e.local = local;
@@ -593,11 +648,13 @@ const Pose& World::world_pose(EntityId id) const {
 void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
   writable("set a velocity");
   Entity& e = mut(id);
-  if (!lin.allFinite() || !ang.allFinite()) throw std::invalid_argument("entity '" + e.name() + "': velocity is not finite");
+  if (!lin.allFinite() || !ang.allFinite())
+    throw std::invalid_argument("entity '" + e.name() + "': velocity is not finite");
   if (lin.norm() > SceneLimits::max_speed || ang.norm() > SceneLimits::max_spin)
-    throw std::invalid_argument("entity '" + e.name() + "': velocity beyond " + num(SceneLimits::max_speed) + " m/s or " +
-                                num(SceneLimits::max_spin) + " rad/s");
-  if (e.spec.body == BodyType::Static) throw std::invalid_argument("entity '" + e.name() + "' is static and cannot move");
+    throw std::invalid_argument("entity '" + e.name() + "': velocity beyond " + num(SceneLimits::max_speed) +
+                                " m/s or " + num(SceneLimits::max_spin) + " rad/s");
+  if (e.spec.body == BodyType::Static)
+    throw std::invalid_argument("entity '" + e.name() + "' is static and cannot move");
   auto& ph = impl_->phys[id];
   if (ph.body) {
     dBodySetLinearVel(ph.body, lin.x(), lin.y(), lin.z());
@@ -608,8 +665,10 @@ void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
   ph.lin = lin;
   ph.ang = ang;
   ph.velocity_driven = lin.squaredNorm() > 0 || ang.squaredNorm() > 0;
-  if (ph.velocity_driven) impl_->driven.insert(id);
-  else impl_->driven.erase(id);
+  if (ph.velocity_driven)
+    impl_->driven.insert(id);
+  else
+    impl_->driven.erase(id);
 }
 
 Vec3 World::linear_velocity(EntityId id) const {
@@ -679,8 +738,10 @@ void World::query_geoms(EntityId id, F&& pair) const {
       auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
       auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
       if (ta->id == tb->id || (ta->cat & kCatSensor) || (tb->cat & kCatSensor)) return;
-      if (ta->id == q->self) (*q->pair)(*tb, a, b);
-      else (*q->pair)(*ta, b, a);
+      if (ta->id == q->self)
+        (*q->pair)(*tb, a, b);
+      else
+        (*q->pair)(*ta, b, a);
     }
   };
   auto f = impl_->phys.find(id);
@@ -750,8 +811,8 @@ void World::step(int substeps, std::uint64_t frame) {
       dSpaceCollide(impl_->dynamic, impl_.get(), &Impl::near);
       dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->kinematic),
                      impl_.get(), &Impl::near);
-      dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->statics),
-                     impl_.get(), &Impl::near);
+      dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->statics), impl_.get(),
+                     &Impl::near);
       // QuickStep shuffles its constraints with ODE's one global random state: each world
       // keeps its own, so that a run repeats whatever other worlds the process has stepped.
       dRandSetSeed(impl_->rand_seed);
@@ -763,7 +824,8 @@ void World::step(int substeps, std::uint64_t frame) {
   // Kinematic entities and sensors among themselves: once per frame is what sensing needs.
   dSpaceCollide(impl_->kinematic, impl_.get(), &Impl::near);
   for (EntityId id : impl_->kinematic_listeners)
-    for (dGeomID g : impl_->phys[id].geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
+    for (dGeomID g : impl_->phys[id].geoms)
+      dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
   // Bring entities in line with their bodies.
   auto sync = [&](EntityId id, Impl::Physics& ph) {
     Entity& e = *entities_.at(id);
@@ -772,8 +834,10 @@ void World::step(int substeps, std::uint64_t frame) {
     Quat rot(q[0], q[1], q[2], q[3]);
     rot.normalize();
     e.world = Pose(Vec3(p[0], p[1], p[2]) - rot * ph.com, rot);
-    if (e.parent) e.local = entities_.at(e.parent)->world.inverse() * e.world;
-    else e.local = e.world;
+    if (e.parent)
+      e.local = entities_.at(e.parent)->world.inverse() * e.world;
+    else
+      e.local = e.world;
     e.moved_frame = frame;
     update_subtree(e, false);
   };
@@ -847,7 +911,7 @@ std::optional<RayHit> World::raycast(const Vec3& o, const Vec3& d, double max_di
 }
 
 std::vector<std::optional<RayHit>> World::raycast_batch(const std::vector<Vec3>& o, const std::vector<Vec3>& d,
-                                                         double max_distance) const {
+                                                        double max_distance) const {
   if (o.size() != d.size()) throw std::invalid_argument("raycast_batch: origins and directions differ in count");
   sync_rays();
   std::vector<std::optional<RayHit>> out(o.size());
