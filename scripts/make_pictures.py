@@ -217,7 +217,7 @@ def plot_utilization(out, events, end_time):
     ax.set_xlabel("sim time (s)")
     ax.set_title("busy devices" if devices else "busy devices (no busy intervals in this run)")
     if labels:
-        ax.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=colours[l]) for l in labels], labels=labels,
+        ax.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=colours[label]) for label in labels], labels=labels,
                   loc="upper center", bbox_to_anchor=(0.5, -0.25 if devices else -0.1), ncol=min(6, len(labels)),
                   fontsize=8, frameon=False)
     fig.tight_layout()

@@ -25,7 +25,7 @@ def percentile(sorted_values, q):
 
 def main(out):
     rows = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
-    events = [json.loads(l) for l in open(os.path.join(out, "events.jsonl")) if l.strip()]
+    events = [json.loads(line) for line in open(os.path.join(out, "events.jsonl")) if line.strip()]
     t = [float(r["sim_time"]) for r in rows]
     ms = [float(r["frame_wall_ms"]) for r in rows]
     ents = [int(r["entities"]) for r in rows]

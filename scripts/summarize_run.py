@@ -38,9 +38,9 @@ def share_on(changes, t_end):
 def main(out):
     events = read_events(os.path.join(out, "events.jsonl"))
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
-    end = json.load(open(os.path.join(out, "run_end.json"))) if os.path.exists(os.path.join(out, "run_end.json")) else {}
+    end = (json.load(open(os.path.join(out, "run_end.json"))) if os.path.exists(os.path.join(out, "run_end.json"))
+           else {})
     t_end = float(perf[-1]["sim_time"]) if perf else 0.0
-    by = lambda dev_prefix, name: [e for e in events if e["device"].startswith(dev_prefix) and e["event"] == name]
     # AGVs: busy whenever not docked in a buffer area
     agvs = sorted({e["device"] for e in events if e["device"].startswith("agv_")})
     util = {a: share_on([(e["t"], not e.get("region", "").startswith("buffer")) for e in events
@@ -60,9 +60,11 @@ def main(out):
     stops = sorted({e["device"] for e in events if e["event"] == "release_one"})
     pnf = {s: len([e for e in events if e["device"] == s and e["event"] == "release_one"]) for s in stops}
     sensors = sorted({e["device"] for e in events if e["event"] == "presence" and e["device"].startswith("pnf")})
-    occupancy = {s: share_on([(e["t"], bool(e["value"])) for e in events if e["device"] == s and e["event"] == "presence"], t_end)
+    occupancy = {s: share_on([(e["t"], bool(e["value"])) for e in events
+                              if e["device"] == s and e["event"] == "presence"], t_end)
                  for s in sensors}
-    filled = len({o.split("/")[1] for o in where_workpieces_ended(events).values() if o.startswith("pnf/") and "/carrier" in o})
+    filled = len({o.split("/")[1] for o in where_workpieces_ended(events).values()
+                  if o.startswith("pnf/") and "/carrier" in o})
     done = end.get("status", {}).get("done", None)
     frames = [float(r["frame_wall_ms"]) for r in perf]
     summary = {
@@ -84,13 +86,19 @@ def main(out):
              "orders: %s" % json.dumps(summary["orders"]),
              "throughput: %.1f workpieces per hour of sim time" % summary["throughput_per_hour"],
              "AGV utilization: " + ", ".join("%s %.0f%%" % (a, 100 * u) for a, u in util.items()),
-             "robots: " + "; ".join("%s %d picks, held %ss, cycle %ss" % (r, c["picks"], c["hold_s_mean"], c["cycle_s_mean"]) for r, c in cycles.items()),
-             "PnF carriers let go: " + ", ".join("%s %d" % kv for kv in pnf.items()) + "; carriers filled: %d" % filled,
-             "PnF occupancy (a carrier at the loading place): " + ", ".join("%s %.0f%%" % (k, 100 * v) for k, v in occupancy.items()),
+             "robots: " + "; ".join("%s %d picks, held %ss, cycle %ss"
+                                    % (r, c["picks"], c["hold_s_mean"], c["cycle_s_mean"])
+                                    for r, c in cycles.items()),
+             "PnF carriers let go: " + ", ".join("%s %d" % kv for kv in pnf.items())
+             + "; carriers filled: %d" % filled,
+             "PnF occupancy (a carrier at the loading place): "
+             + ", ".join("%s %.0f%%" % (k, 100 * v) for k, v in occupancy.items()),
              "collisions: AGV bumpers %d, robot links %d; protective stops %d" % (
-                 summary["collisions"]["agv_bumper"], summary["collisions"]["robot_links"], summary["protective_stops"]),
+                 summary["collisions"]["agv_bumper"], summary["collisions"]["robot_links"],
+                 summary["protective_stops"]),
              "frame time: p50 %.3f ms, p99 %.3f ms, max %.1f ms; %d overruns in %d frames" % (
-                 summary["frame_ms"]["p50"], summary["frame_ms"]["p99"], summary["frame_ms"]["max"], summary["overruns"], len(perf))]
+                 summary["frame_ms"]["p50"], summary["frame_ms"]["p99"], summary["frame_ms"]["max"],
+                 summary["overruns"], len(perf))]
     with open(os.path.join(out, "summary.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))

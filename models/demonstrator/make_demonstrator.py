@@ -30,8 +30,9 @@ TRACK_Z = 1.6             # the overhead PnF track: hooks at 0.8 m, in the unloa
 CARRIER_DROP = 0.5        # carrier below its trolley
 HOOK_DROP = 0.3           # hooks below the carrier's centre
 HOOK_PIN = 0.12           # the hook pin out of the carrier's face, towards the unloading robots
-HANG_OUT = 0.085          # where a workpiece is hung on it: the robot's wrist (3.2 cm radius) and
-                          # the workpiece (the bent tube reaches 7.4 cm from its origin) clear the face
+# where a workpiece is hung on it: the robot's wrist (3.2 cm radius) and
+# the workpiece (the bent tube reaches 7.4 cm from its origin) clear the face
+HANG_OUT = 0.085
 AGV_PLATE_Z = 0.31        # the AGVs' top plates (0.01 clearance + 0.3 body)
 
 CELLS = [  # the CNC cells, at the far left: cell name, y
@@ -114,14 +115,16 @@ def build():
                         "params": {"machining_time": 4.0, "types": TYPES}})
         devices.append({"type": "turntable", "name": tt, "pose": pose(CELL_X, y, TURNTABLE_Z, PI),
                         "params": {"radius": 0.35, "box_size": [0.3, 0.3, 0.15], "speed": 1.0}})
-        devices.append({"type": "vision_system", "name": "cam_%s" % n, "pose": pose(box_robot[0], y, 1.3, rpy=(PI, 0, 0)),
+        devices.append({"type": "vision_system", "name": "cam_%s" % n,
+                        "pose": pose(box_robot[0], y, 1.3, rpy=(PI, 0, 0)),
                         "params": {"fov_h_deg": 40, "fov_v_deg": 40, "far": 1.2}})
         # the loading robot beside the robot-side box; its AGV stands on the aisle side
         rx, ry = CELL_X + 0.85, y
         side = -1 if y > 0 else 1                  # towards the middle aisle
         robot_name = "loader_%s" % n
         entities.append(box_entity("%s_pedestal" % robot_name, rx, ry, PEDESTAL / 2, (0.2, 0.2, PEDESTAL), "darkgrey"))
-        devices.append(robot(robot_name, rx, ry, 0.0, "arm5_finger_gripper", 50100 + int(n), ["%s_pedestal" % robot_name]))
+        devices.append(robot(robot_name, rx, ry, 0.0, "arm5_finger_gripper", 50100 + int(n),
+                             ["%s_pedestal" % robot_name]))
         task = "task_load_%s" % n
         agv_y = ry + side * 0.6
         regions.append(region(task, rx, agv_y, 0.0, "task"))
@@ -129,7 +132,8 @@ def build():
         slots = [to_base((rx, ry), 0.0, (rx + dx, agv_y, AGV_PLATE_Z)) for dx in (-0.12, 0.12)]
         stations["cells"].append({
             "name": "cell_%s" % n, "cnc": "cnc_%s" % n, "turntable": tt, "camera": "cam_%s" % n,
-            "robot": robot_name, "robot_base": xyz(rx, ry, PEDESTAL, 0.0), "task_area": task, "box_at_robot_base": to_base((rx, ry), 0.0, (box_robot[0], y, TURNTABLE_Z + 0.01)),
+            "robot": robot_name, "robot_base": xyz(rx, ry, PEDESTAL, 0.0), "task_area": task,
+            "box_at_robot_base": to_base((rx, ry), 0.0, (box_robot[0], y, TURNTABLE_Z + 0.01)),
             "layout_slots_base": slots})
     # --- the middle: buffer areas, AGVs parked in them -------------------------------------
     for name, x, y in BUFFERS:
@@ -142,10 +146,14 @@ def build():
     # The track's arc length s starts at its first point, written in the middle of the first leg
     # (y = 0) so that s is exact there, and runs in the direction of the points (+y on the first
     # leg); the four corners are rounded, each taking 2r of straight and giving a quarter circle.
-    loop = [[TRACK_X, 0.0, TRACK_Z], [TRACK_X, 3.5, TRACK_Z], [7.5, 3.5, TRACK_Z], [7.5, -3.5, TRACK_Z], [TRACK_X, -3.5, TRACK_Z]]
+    loop = [[TRACK_X, 0.0, TRACK_Z], [TRACK_X, 3.5, TRACK_Z], [7.5, 3.5, TRACK_Z], [7.5, -3.5, TRACK_Z],
+            [TRACK_X, -3.5, TRACK_Z]]
     radius = 0.5
     length = 2 * ((loop[2][1] - loop[3][1]) + (loop[2][0] - loop[1][0])) - 4 * (2 * radius - math.pi * radius / 2)
-    first_leg_s = lambda y: round((y - loop[0][1]) % length, 4)
+
+    def first_leg_s(y):
+        return round((y - loop[0][1]) % length, 4)
+
     trolley_length, hook_along = 0.5, -0.06
     # one a little before each loading stop, the rest queued before the first (upstream) one
     upstream = first_leg_s(min(y for _, y in UNLOADERS))
@@ -166,11 +174,13 @@ def build():
         # the sensor's zone runs forward from its `at`: it covers the trolley held at the beam
         devices.append({"type": "pnf_presence_sensor", "name": "pnf_sensor_%s" % n,
                         "params": {"chain": "pnf", "at": round(stop_s - trolley_length - 0.05, 3), "length": 0.6}})
-        devices.append({"type": "pnf_stop", "name": "pnf_stop_%s" % n, "params": {"chain": "pnf", "at": stop_s, "sensor": "pnf_sensor_%s" % n}})
+        devices.append({"type": "pnf_stop", "name": "pnf_stop_%s" % n,
+                        "params": {"chain": "pnf", "at": stop_s, "sensor": "pnf_sensor_%s" % n}})
         rx, ry = UNLOAD_X, hook_y
         robot_name = "unloader_%s" % n
         entities.append(box_entity("%s_pedestal" % robot_name, rx, ry, PEDESTAL / 2, (0.2, 0.2, PEDESTAL), "darkgrey"))
-        devices.append(robot(robot_name, rx, ry, PI, "arm5_finger_gripper", 50110 + int(n), ["%s_pedestal" % robot_name]))
+        devices.append(robot(robot_name, rx, ry, PI, "arm5_finger_gripper", 50110 + int(n),
+                             ["%s_pedestal" % robot_name]))
         task = "task_unload_%s" % n
         # the AGV stands beside the robot (on the side away from the other station), as at
         # the loaders: the arm turns to it rather than folding over its back
@@ -179,16 +189,19 @@ def build():
         regions.append(region(task, rx, agv_y, 0.0, "task"))
         hook = (TRACK_X - 0.025 - HANG_OUT, hook_y, TRACK_Z - CARRIER_DROP - HOOK_DROP)  # on the pin, off the face
         slots = [to_base((rx, ry), PI, (rx + dx, agv_y, AGV_PLATE_Z)) for dx in (-0.12, 0.12)]
-        stations["unloaders"].append({"name": "unload_%s" % n, "robot": robot_name, "robot_base": xyz(rx, ry, PEDESTAL, PI), "task_area": task,
+        stations["unloaders"].append({"name": "unload_%s" % n, "robot": robot_name,
+                                      "robot_base": xyz(rx, ry, PEDESTAL, PI), "task_area": task,
                                       "stop": "pnf_stop_%s" % n, "sensor": "pnf_sensor_%s" % n,
                                       "hook_base": to_base((rx, ry), PI, hook), "agv_slots_base": slots})
     # pictures of the run, as the paper's figure 1 (from the front left, raised) and from above
     devices.append({"type": "plant_camera", "name": "view", "params": {
-        "eye": [-9.5, -8.5, 6.5], "target": [-0.5, 0.0, 0.5], "fov_deg": 42, "width": 800, "height": 450, "interval": 15.0}})
+        "eye": [-9.5, -8.5, 6.5], "target": [-0.5, 0.0, 0.5], "fov_deg": 42, "width": 800, "height": 450,
+        "interval": 15.0}})
     devices.append({"type": "plant_camera", "name": "plan", "params": {
         "eye": [0, 0, 25], "target": [0, 0, 0], "projection": "orthographic", "ortho_width": 18.5,
         "width": 720, "height": 400, "interval": 15.0}})
-    devices.append({"type": "floor_map", "name": "floor_map", "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
+    devices.append({"type": "floor_map", "name": "floor_map",
+                    "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
     scene = {
         "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "seed": 1},
         "include": ["../workpieces/types.yaml"],
@@ -201,10 +214,12 @@ def main():
     scene, stations = build()
     head = "# Generated by make_demonstrator.py: edit that, not this.\n"
     with open(os.path.join(HERE, "demonstrator.yaml"), "w") as f:
-        f.write(head + "# The paper's demonstrator plant. rosrun emulator emulator models/demonstrator/demonstrator.yaml --start-master\n")
+        f.write(head + "# The paper's demonstrator plant. "
+                "rosrun emulator emulator models/demonstrator/demonstrator.yaml --start-master\n")
         yaml.safe_dump(scene, f, sort_keys=False, default_flow_style=None, width=120)
     with open(os.path.join(HERE, "stations.yaml"), "w") as f:
-        f.write(head + "# What the production controllers know of the plant: devices, areas, taught poses (robot base frames).\n")
+        f.write(head + "# What the production controllers know of the plant: devices, areas, "
+                "taught poses (robot base frames).\n")
         yaml.safe_dump(stations, f, sort_keys=False, default_flow_style=None, width=120)
     print("wrote demonstrator.yaml and stations.yaml")
 

@@ -70,7 +70,8 @@ class Agv final : public Device {
     yaw_bias_ = p.get_double("odom_yaw_bias");
     if (p.get_bool("noise")) noise_ = true;
     if (ros::NodeHandle* nh = emu::ros_node(ctx); nh && p.get_bool("ros")) {
-      cmd_sub_ = nh->subscribe<geometry_msgs::Twist>("cmd_vel", 10, [this](const geometry_msgs::Twist::ConstPtr& m) { on_cmd(*m); });
+      cmd_sub_ = nh->subscribe<geometry_msgs::Twist>("cmd_vel", 10,
+                                                     [this](const geometry_msgs::Twist::ConstPtr& m) { on_cmd(*m); });
       pose_pub_ = nh->advertise<geometry_msgs::PoseStamped>("pose", 10);
       odom_pub_ = nh->advertise<nav_msgs::Odometry>("odom", 10);
       bumper_pub_ = nh->advertise<std_msgs::Bool>("bumper", 1, true);
@@ -136,9 +137,7 @@ class Agv final : public Device {
   }
 
  private:
-  Pose pose() const {
-    return Pose(Vec3(x_, y_, z_), Quat(Eigen::AngleAxisd(yaw_, Vec3::UnitZ())));
-  }
+  Pose pose() const { return Pose(Vec3(x_, y_, z_), Quat(Eigen::AngleAxisd(yaw_, Vec3::UnitZ()))); }
 
   void on_cmd(const geometry_msgs::Twist& m) {
     bool clamped = false;
@@ -299,12 +298,18 @@ EMULATOR_REGISTER_DEVICES(registry) {
   using emu::ParamType;
   {
     auto t = emu::DeviceType::of<agv::Agv>("agv");
-    t.doc = "AGV low level: /<name>/cmd_vel (Twist, watchdog), /<name>/pose, /<name>/odom, /<name>/bumper, /<name>/docked";
+    t.doc =
+        "AGV low level: /<name>/cmd_vel (Twist, watchdog), /<name>/pose, /<name>/odom, /<name>/bumper, /<name>/docked";
     t.params = {
-        emu::ParamSpec{"footprint", ParamType::Vec3, "[0.9, 0.6, 0.3]", "length, width, height of the body (m); its top is the plate"}.in(0.01, 100),
-        emu::ParamSpec{"drive", ParamType::String, "omni", "omni (vx, vy, wz) or differential (vy is ignored)"}.one_of({"omni", "differential"}),
-        emu::ParamSpec{"max_speed", ParamType::Vec3, "[1.0, 0.5, 1.0]", "limits of vx, vy (m/s) and wz (rad/s)"}.above_zero(100),
-        emu::ParamSpec{"max_accel", ParamType::Vec3, "[0.5, 0.5, 1.0]", "limits of their rates of change"}.above_zero(1000),
+        emu::ParamSpec{"footprint", ParamType::Vec3, "[0.9, 0.6, 0.3]",
+                       "length, width, height of the body (m); its top is the plate"}
+            .in(0.01, 100),
+        emu::ParamSpec{"drive", ParamType::String, "omni", "omni (vx, vy, wz) or differential (vy is ignored)"}.one_of(
+            {"omni", "differential"}),
+        emu::ParamSpec{"max_speed", ParamType::Vec3, "[1.0, 0.5, 1.0]", "limits of vx, vy (m/s) and wz (rad/s)"}
+            .above_zero(100),
+        emu::ParamSpec{"max_accel", ParamType::Vec3, "[0.5, 0.5, 1.0]", "limits of their rates of change"}.above_zero(
+            1000),
         emu::ParamSpec{"cmd_timeout", ParamType::Double, "0.5", "s without a cmd_vel: the drive stops"}.above_zero(60),
         emu::ParamSpec{"pose_rate", ParamType::Double, "20", "Hz of /<name>/pose and /<name>/odom"}.above_zero(1000),
         {"noise", ParamType::Bool, "false", "localization noise and latency, odometry drift (seeded)"},
@@ -313,9 +318,13 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"latency", ParamType::Double, "0.05", "s, localization latency (with noise)"}.in(0, 10),
         emu::ParamSpec{"odom_drift", ParamType::Double, "0.01", "odometry scale error (with noise)"}.in(-0.5, 0.5),
         emu::ParamSpec{"odom_yaw_bias", ParamType::Double, "0.002", "rad/s odometry yaw drift (with noise)"}.in(-1, 1),
-        emu::ParamSpec{"dock_tolerance", ParamType::Double, "0.05", "m from a region's centre that counts as docked"}.above_zero(10),
-        emu::ParamSpec{"dock_yaw_tolerance", ParamType::Double, "0.05", "rad from a region's axis (either way round)"}.above_zero(3.2),
-        emu::ParamSpec{"behaviour", ParamType::String, "none", "none, circle or wander: internal control, for fleets without ROS traffic"}.one_of({"none", "circle", "wander"}),
+        emu::ParamSpec{"dock_tolerance", ParamType::Double, "0.05", "m from a region's centre that counts as docked"}
+            .above_zero(10),
+        emu::ParamSpec{"dock_yaw_tolerance", ParamType::Double, "0.05", "rad from a region's axis (either way round)"}
+            .above_zero(3.2),
+        emu::ParamSpec{"behaviour", ParamType::String, "none",
+                       "none, circle or wander: internal control, for fleets without ROS traffic"}
+            .one_of({"none", "circle", "wander"}),
         emu::ParamSpec{"behaviour_speed", ParamType::Double, "0.5", "m/s of the internal behaviour"}.in(0, 100),
         {"ros", ParamType::Bool, "true", "false: no ROS interfaces (internally controlled fleets)"},
         {"bumper_ignore", ParamType::StringList, "[]", "entities the bumper does not feel"},

@@ -12,9 +12,7 @@ double clamp_abs(double v, double m, bool& clamped) {
   }
   return v;
 }
-double ramp(double now, double target, double max_step) {
-  return now + std::clamp(target - now, -max_step, max_step);
-}
+double ramp(double now, double target, double max_step) { return now + std::clamp(target - now, -max_step, max_step); }
 }  // namespace
 
 std::string Drive::command(const Twist2& t, double now, bool& clamped) {

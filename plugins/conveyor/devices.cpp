@@ -71,7 +71,8 @@ class Chain final : public emu::Device {
     add_trolleys();
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       speed_pub_ = nh->advertise<std_msgs::Float64>("speed", 1, true);
-      speed_sub_ = nh->subscribe<std_msgs::Float64>("set_speed", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_speed(m->data); });
+      speed_sub_ = nh->subscribe<std_msgs::Float64>(
+          "set_speed", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_speed(m->data); });
       publish_speed();
     }
   }
@@ -127,7 +128,8 @@ class Chain final : public emu::Device {
     };
     if (!n.IsMap() || !n["segments"] || !n["segments"].IsSequence())
       throw fail(n, "needs segments: a list of {name, points, closed | next}");
-    const double radius = n["corner_radius"] ? number_of(n["corner_radius"], where, "track.corner_radius (m)", 0, 100) : 0.0;
+    const double radius =
+        n["corner_radius"] ? number_of(n["corner_radius"], where, "track.corner_radius (m)", 0, 100) : 0.0;
     Network net;
     std::vector<std::pair<int, YAML::Node>> nexts;
     for (const auto& s : n["segments"]) {
@@ -137,9 +139,12 @@ class Chain final : public emu::Device {
       const bool closed = s["closed"] && s["closed"].as<bool>();
       try {
         const int i = net.add(Segment(s["name"].as<std::string>(), pts, closed, radius));
-        if (closed && !s["next"]) net.connect(i, i);
-        else if (!s["next"]) throw fail(s, "segment '" + s["name"].as<std::string>() + "' needs next (or closed: true)");
-        else nexts.emplace_back(i, s["next"]);
+        if (closed && !s["next"])
+          net.connect(i, i);
+        else if (!s["next"])
+          throw fail(s, "segment '" + s["name"].as<std::string>() + "' needs next (or closed: true)");
+        else
+          nexts.emplace_back(i, s["next"]);
       } catch (const TrackError& e) {
         throw fail(s, e.what());
       }
@@ -165,25 +170,35 @@ class Chain final : public emu::Device {
 
   void add_trolleys() {
     const auto& p = ctx_->params();
-    struct Want { std::string name; int seg; double at; emu::SourceLoc where; };
+    struct Want {
+      std::string name;
+      int seg;
+      double at;
+      emu::SourceLoc where;
+    };
     std::vector<Want> want;
     const emu::SourceLoc tw = p.where("trolleys");
     for (const auto& t : p.get_yaml("trolleys")) {
       const std::string seg = t["segment"] ? t["segment"].as<std::string>() : line_->network().segment(0).name();
       const int si = line_->network().find(seg);
       if (si < 0 || !t["name"] || !t["at"])
-        throw ConfigError(emu::loc_of(t, tw.file).str() + ": device '" + ctx_->name() + "': a trolley needs name, at and an existing segment");
-      want.push_back({t["name"].as<std::string>(), si, number_of(t["at"], tw, "trolley at (m)", -kSpan, kSpan), emu::loc_of(t, tw.file)});
+        throw ConfigError(emu::loc_of(t, tw.file).str() + ": device '" + ctx_->name() +
+                          "': a trolley needs name, at and an existing segment");
+      want.push_back({t["name"].as<std::string>(), si, number_of(t["at"], tw, "trolley at (m)", -kSpan, kSpan),
+                      emu::loc_of(t, tw.file)});
     }
     const YAML::Node fleet = p.get_yaml("fleet");
     if (fleet.IsMap() && fleet["count"]) {
       const emu::SourceLoc fw = p.where("fleet");
-      const int count = int(emu::parse_whole(fleet["count"], emu::loc_of(fleet["count"], fw.file), "fleet.count", 0, 10000));
-      const double spacing =
-          fleet["spacing"] ? number_of(fleet["spacing"], fw, "fleet.spacing (m)", 0.001, kSpan) : 2 * p.get_double("trolley_length");
+      const int count =
+          int(emu::parse_whole(fleet["count"], emu::loc_of(fleet["count"], fw.file), "fleet.count", 0, 10000));
+      const double spacing = fleet["spacing"] ? number_of(fleet["spacing"], fw, "fleet.spacing (m)", 0.001, kSpan)
+                                              : 2 * p.get_double("trolley_length");
       const int si = fleet["segment"] ? line_->network().find(fleet["segment"].as<std::string>()) : 0;
-      if (si < 0) throw p.error("fleet", "fleet.segment: the track has no segment '" + fleet["segment"].as<std::string>() + "'");
-      double at = fleet["first"] ? number_of(fleet["first"], fw, "fleet.first (m)", -kSpan, kSpan) : line_->network().segment(si).length();
+      if (si < 0)
+        throw p.error("fleet", "fleet.segment: the track has no segment '" + fleet["segment"].as<std::string>() + "'");
+      double at = fleet["first"] ? number_of(fleet["first"], fw, "fleet.first (m)", -kSpan, kSpan)
+                                 : line_->network().segment(si).length();
       for (int i = 0; i < count; ++i, at -= spacing)
         want.push_back({"trolley_" + std::to_string(i + 1), si, at, p.where("fleet")});
     }
@@ -210,7 +225,8 @@ class Chain final : public emu::Device {
   }
 
   // The carrier hangs below its trolley; its hooks are frames a robot can hang workpieces on.
-  void add_carrier(const std::string& trolley, const YAML::Node& shapes, const emu::Pose& pose, const emu::SourceLoc& where) {
+  void add_carrier(const std::string& trolley, const YAML::Node& shapes, const emu::Pose& pose,
+                   const emu::SourceLoc& where) {
     emu::World& w = ctx_->world();
     EntitySpec c;
     c.name = trolley + "/carrier";
@@ -231,7 +247,9 @@ class Chain final : public emu::Device {
       // touches it and freezes onto it
       const double pin = ctx_->params().get_double("hook_pin_length");
       if (pin > 0) {
-        hook.shapes.push_back(emu::Shape::capsule(0.004, pin, emu::Pose(emu::Vec3(0, pin / 2, 0), emu::Quat(Eigen::AngleAxisd(M_PI / 2, emu::Vec3::UnitX())))));
+        hook.shapes.push_back(emu::Shape::capsule(
+            0.004, pin,
+            emu::Pose(emu::Vec3(0, pin / 2, 0), emu::Quat(Eigen::AngleAxisd(M_PI / 2, emu::Vec3::UnitX())))));
         hook.tags["color"] = "steel";
       }
       w.add(hook);
@@ -250,7 +268,8 @@ class Chain final : public emu::Device {
 // The line of the chain a stop, sensor or diverter names (configured before it).
 Line& line_of(DeviceContext& ctx) {
   Chain* chain = ctx.find_device<Chain>(ctx.params().get_string("chain"));
-  if (!chain) throw ctx.params().error("chain", "the pnf_chain '" + ctx.params().get_string("chain") + "' failed to configure");
+  if (!chain)
+    throw ctx.params().error("chain", "the pnf_chain '" + ctx.params().get_string("chain") + "' failed to configure");
   return chain->line();
 }
 
@@ -280,8 +299,8 @@ class StopDevice final : public emu::Device {
     if (!sensor.empty()) {
       const int z = line_->find_zone(sensor);
       if (z < 0)
-        throw ctx.params().error("sensor", "no pnf_presence_sensor '" + sensor +
-                          "' on chain '" + ctx.params().get_string("chain") + "'");
+        throw ctx.params().error(
+            "sensor", "no pnf_presence_sensor '" + sensor + "' on chain '" + ctx.params().get_string("chain") + "'");
       line_->link_zone(stop_, z);
     }
     if (ctx.params().get_bool("start_blocked")) line_->block(stop_, true);
@@ -299,7 +318,8 @@ class StopDevice final : public emu::Device {
             Result res = line_->release_one(stop_);
             r.success = res.ok;
             r.message = res.message;
-            if (!res.ok) ctx_->event("bad_command", JsonFields().add("command", "release_one").add("error", res.message));
+            if (!res.ok)
+              ctx_->event("bad_command", JsonFields().add("command", "release_one").add("error", res.message));
             return true;
           }));
     }
@@ -353,7 +373,8 @@ class PresenceDevice final : public emu::Device {
     line_ = &line_of(ctx);
     const int seg = segment_of(ctx, *line_);
     try {
-      zone_ = line_->add_zone(ctx.name(), seg, ctx.params().get_double("at"), ctx.params().get_double("length"), events_of(ctx));
+      zone_ = line_->add_zone(ctx.name(), seg, ctx.params().get_double("at"), ctx.params().get_double("length"),
+                              events_of(ctx));
     } catch (const TrackError& e) {
       throw ctx.params().error("at", e.what());
     }
@@ -438,14 +459,20 @@ EMULATOR_REGISTER_DEVICES(registry) {
     t.params = {
         {"track", ParamType::Yaml, "", "{corner_radius, segments: [{name, points, closed | next: [..]}]}"},
         emu::ParamSpec{"speed", ParamType::Double, "0.2", "chain speed (m/s)"}.in(0, 10),
-        emu::ParamSpec{"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"}.in(0, 1000),
-        emu::ParamSpec{"trolley_length", ParamType::Double, "0.5", "length of a trolley's collision volume along the track (m)"}.in(0.01, 100),
+        emu::ParamSpec{"dog_pitch", ParamType::Double, "2.0", "distance between the chain's pusher dogs (m); 0: none"}
+            .in(0, 1000),
+        emu::ParamSpec{"trolley_length", ParamType::Double, "0.5",
+                       "length of a trolley's collision volume along the track (m)"}
+            .in(0.01, 100),
         {"trolleys", ParamType::Yaml, "[]", "list of {name, segment, at}: the front of each trolley"},
         {"fleet", ParamType::Yaml, "{}", "{count, spacing, segment, first}: many trolleys named trolley_N"},
         {"carrier", ParamType::Yaml, "[]", "shapes of the carrier under each trolley (scene shape entries)"},
-        emu::ParamSpec{"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"}.in(-100, 100),
+        emu::ParamSpec{"carrier_offset", ParamType::Vec3, "[0, 0, -0.6]", "carrier origin in the trolley frame (m)"}.in(
+            -100, 100),
         {"hooks", ParamType::Yaml, "[]", "list of [x, y, z]: hook frames in the carrier frame"},
-        emu::ParamSpec{"hook_pin_length", ParamType::Double, "0", "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"}.in(0, 10),
+        emu::ParamSpec{"hook_pin_length", ParamType::Double, "0",
+                       "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"}
+            .in(0, 10),
     };
     registry.add(std::move(t));
   }
@@ -455,8 +482,11 @@ EMULATOR_REGISTER_DEVICES(registry) {
     t.params = {
         emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it stands on"}.names_device("pnf_chain"),
         {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-        emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
-        emu::ParamSpec{"sensor", ParamType::String, "''", "pnf_presence_sensor that tells when a released trolley is fully past"}.names_device("pnf_presence_sensor"),
+        emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(
+            -emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
+        emu::ParamSpec{"sensor", ParamType::String, "''",
+                       "pnf_presence_sensor that tells when a released trolley is fully past"}
+            .names_device("pnf_presence_sensor"),
         {"start_blocked", ParamType::Bool, "false", "beam in at start"},
     };
     registry.add(std::move(t));
@@ -468,14 +498,17 @@ EMULATOR_REGISTER_DEVICES(registry) {
     t.params = {
         emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it watches"}.names_device("pnf_chain"),
         {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-        emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(-emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
-        emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(emu::SceneLimits::coordinate),
+        emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(
+            -emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
+        emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(
+            emu::SceneLimits::coordinate),
     };
     registry.add(std::move(t));
   }
   {
     auto t = emu::DeviceType::of<pnf::DiverterDevice>("pnf_diverter");
-    t.doc = "track switch: /<name>/set_route (emulator_msgs/SetRoute) picks the successor segment; /<name>/route latched";
+    t.doc =
+        "track switch: /<name>/set_route (emulator_msgs/SetRoute) picks the successor segment; /<name>/route latched";
     t.priority = -5;
     t.params = {
         emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it belongs to"}.names_device("pnf_chain"),

@@ -6,15 +6,16 @@
 namespace pnf {
 
 namespace {
-constexpr double kTouch = 1e-9;   // gap that still counts as touching (m)
-constexpr double kClear = 1e-6;   // gap that counts as cleared (m)
+constexpr double kTouch = 1e-9;  // gap that still counts as touching (m)
+constexpr double kClear = 1e-6;  // gap that counts as cleared (m)
 double posmod(double a, double m) {
   double r = std::fmod(a, m);
   return r < 0 ? r + m : r;
 }
 }  // namespace
 
-Line::Line(Network net, double trolley_length, double dog_pitch) : net_(std::move(net)), length_(trolley_length), pitch_(dog_pitch) {
+Line::Line(Network net, double trolley_length, double dog_pitch)
+    : net_(std::move(net)), length_(trolley_length), pitch_(dog_pitch) {
   net_.validate();
   if (!(length_ > 0)) throw TrackError("trolley length must be positive");
   if (pitch_ < 0) throw TrackError("dog pitch must be >= 0");
@@ -26,13 +27,15 @@ Line::Line(Network net, double trolley_length, double dog_pitch) : net_(std::mov
 int Line::add_trolley(const std::string& name, int seg, double front) {
   const Segment& sg = net_.segment(seg);
   if (front < length_ - 1e-9 || front > sg.length() + 1e-9)
-    throw TrackError("trolley '" + name + "': its front must lie between " + std::to_string(length_) + " (one trolley length) and " +
-                     std::to_string(sg.length()) + " (the end) of segment '" + sg.name() + "', not " + std::to_string(front));
+    throw TrackError("trolley '" + name + "': its front must lie between " + std::to_string(length_) +
+                     " (one trolley length) and " + std::to_string(sg.length()) + " (the end) of segment '" +
+                     sg.name() + "', not " + std::to_string(front));
   auto& dq = on_seg_[seg];
   for (int o : dq) {
     const Trolley& t = trolleys_[o];
     if (front > t.s - length_ + 1e-9 && front - length_ < t.s - 1e-9)
-      throw TrackError("trolley '" + name + "' at " + std::to_string(front) + " overlaps trolley '" + t.name + "' at " + std::to_string(t.s));
+      throw TrackError("trolley '" + name + "' at " + std::to_string(front) + " overlaps trolley '" + t.name + "' at " +
+                       std::to_string(t.s));
   }
   Trolley t;
   t.name = name;
@@ -47,8 +50,8 @@ int Line::add_trolley(const std::string& name, int seg, double front) {
 
 int Line::add_stop(const std::string& name, int seg, double at, EventFn emit) {
   if (at < 0 || at > net_.segment(seg).length())
-    throw TrackError("stop '" + name + "': at " + std::to_string(at) + " is off segment '" + net_.segment(seg).name() + "' (0 to " +
-                     std::to_string(net_.segment(seg).length()) + ")");
+    throw TrackError("stop '" + name + "': at " + std::to_string(at) + " is off segment '" + net_.segment(seg).name() +
+                     "' (0 to " + std::to_string(net_.segment(seg).length()) + ")");
   Stop s;
   s.name = name;
   s.seg = seg;
@@ -62,7 +65,8 @@ int Line::add_stop(const std::string& name, int seg, double at, EventFn emit) {
 int Line::add_zone(const std::string& name, int seg, double from, double length, EventFn emit) {
   if (from < 0 || !(length > 0) || from + length > net_.segment(seg).length())
     throw TrackError("presence zone '" + name + "': [" + std::to_string(from) + ", " + std::to_string(from + length) +
-                     "] must lie on segment '" + net_.segment(seg).name() + "' (0 to " + std::to_string(net_.segment(seg).length()) + ")");
+                     "] must lie on segment '" + net_.segment(seg).name() + "' (0 to " +
+                     std::to_string(net_.segment(seg).length()) + ")");
   Zone z;
   z.name = name;
   z.seg = seg;
@@ -75,8 +79,10 @@ int Line::add_zone(const std::string& name, int seg, double from, double length,
 
 int Line::add_diverter(const std::string& name, int seg, EventFn emit) {
   if (net_.next(seg).size() != 2)
-    throw TrackError("diverter '" + name + "': segment '" + net_.segment(seg).name() + "' is not a switch (it needs two successors)");
-  if (diverter_of_[seg] >= 0) throw TrackError("diverter '" + name + "': segment '" + net_.segment(seg).name() + "' has a diverter already");
+    throw TrackError("diverter '" + name + "': segment '" + net_.segment(seg).name() +
+                     "' is not a switch (it needs two successors)");
+  if (diverter_of_[seg] >= 0)
+    throw TrackError("diverter '" + name + "': segment '" + net_.segment(seg).name() + "' has a diverter already");
   Diverter d;
   d.name = name;
   d.seg = seg;
@@ -156,7 +162,8 @@ Result Line::block(int si, bool insert) {
 
 Result Line::release_one(int si) {
   Stop& st = stops_.at(si);
-  if (!st.inserted) return {false, "stop '" + st.name + "': the beam is out, so nothing is held to release (block first)"};
+  if (!st.inserted)
+    return {false, "stop '" + st.name + "': the beam is out, so nothing is held to release (block first)"};
   if (st.held < 0) return {false, "stop '" + st.name + "': no trolley is held at the beam"};
   st.inserted = false;
   st.releasing = st.held;
@@ -170,9 +177,12 @@ Result Line::release_one(int si) {
 
 std::string Line::describe(const Blocker& b) const {
   switch (b.kind) {
-    case Blocker::ByStop: return "stop " + stops_[b.index].name;
-    case Blocker::ByTrolley: return "trolley " + trolleys_[b.index].name;
-    default: return "";
+    case Blocker::ByStop:
+      return "stop " + stops_[b.index].name;
+    case Blocker::ByTrolley:
+      return "trolley " + trolleys_[b.index].name;
+    default:
+      return "";
   }
 }
 
@@ -184,7 +194,8 @@ void Line::unsubscribe(Trolley& t, int ti, const Blocker& by) {
     stops_[by.index].changed = true;
   }
   if (trolley_emit_)
-    trolley_emit_("unsubscribed", emu::JsonFields().add("trolley", t.name).add("blocked_by", t.blocked_by).add("at", t.s));
+    trolley_emit_("unsubscribed",
+                  emu::JsonFields().add("trolley", t.name).add("blocked_by", t.blocked_by).add("at", t.s));
 }
 
 double Line::limit_ahead(int ti, int k, bool predict, Blocker& by) const {
@@ -280,7 +291,8 @@ void Line::step(double dt) {
             stops_[si].held = -1;
             stops_[si].changed = true;
           }
-        if (trolley_emit_) trolley_emit_("resubscribed", emu::JsonFields().add("trolley", t.name).add("was_blocked_by", t.blocked_by));
+        if (trolley_emit_)
+          trolley_emit_("resubscribed", emu::JsonFields().add("trolley", t.name).add("was_blocked_by", t.blocked_by));
         t.blocked_by.clear();
       }
       done_[ti] = 1;

@@ -22,12 +22,12 @@ using EventFn = std::function<void(const std::string& what, const emu::JsonField
 struct Trolley {
   std::string name;
   int seg = 0;
-  double s = 0;          // front of its collision volume, along `seg`
-  int prev_seg = -1;     // where its rear may still be
+  double s = 0;       // front of its collision volume, along `seg`
+  int prev_seg = -1;  // where its rear may still be
   bool subscribed = true;
-  double wait = 0;       // chain travel until a dog engages it (after a resubscribe)
+  double wait = 0;         // chain travel until a dog engages it (after a resubscribe)
   std::string blocked_by;  // "stop NAME" or "trolley NAME" while unsubscribed
-  bool moved = false;    // in the last step
+  bool moved = false;      // in the last step
 };
 
 struct Stop {
@@ -118,21 +118,21 @@ class Line {
   void update_stops();
   bool in_zone(const Zone& z, int ti) const;
   bool rear_past(const Trolley& t, int seg, double at) const;  // its whole volume beyond `at` on `seg`
-  bool zone_behind_beam(const Stop& st) const;  // its sensor lies wholly before the beam
+  bool zone_behind_beam(const Stop& st) const;                 // its sensor lies wholly before the beam
 
   Network net_;
   double length_, pitch_;
   double speed_ = 0;
   double chain_s_ = 0;
-  double speed_step_ = 0;                 // chain travel of the step under way
+  double speed_step_ = 0;  // chain travel of the step under way
   std::vector<Trolley> trolleys_;
-  std::vector<std::deque<int>> on_seg_;   // per segment, rear to front
+  std::vector<std::deque<int>> on_seg_;     // per segment, rear to front
   std::vector<std::vector<int>> stops_on_;  // per segment, its stops
-  std::vector<int> diverter_of_;          // per segment, -1 or its diverter
+  std::vector<int> diverter_of_;            // per segment, -1 or its diverter
   std::vector<Stop> stops_;
   std::vector<Zone> zones_;
   std::vector<Diverter> diverters_;
-  std::vector<char> done_;                // per trolley: processed in this step
+  std::vector<char> done_;  // per trolley: processed in this step
   EventFn trolley_emit_;
 };
 

@@ -60,12 +60,14 @@ std::vector<Vec3> start_nearest(const std::vector<Vec3>& ring, const Vec3& origi
 
 }  // namespace
 
-Segment::Segment(std::string name, std::vector<Vec3> points, bool closed, double r) : name_(std::move(name)), closed_(closed) {
+Segment::Segment(std::string name, std::vector<Vec3> points, bool closed, double r)
+    : name_(std::move(name)), closed_(closed) {
   if (points.size() < 2) throw TrackError("segment '" + name_ + "': needs at least 2 points");
   if (closed && points.size() < 3) throw TrackError("segment '" + name_ + "': a closed loop needs at least 3 points");
   for (size_t i = 0; i + 1 < points.size(); ++i)
     if ((points[i + 1] - points[i]).norm() < 1e-6)
-      throw TrackError("segment '" + name_ + "': points " + std::to_string(i) + " and " + std::to_string(i + 1) + " coincide");
+      throw TrackError("segment '" + name_ + "': points " + std::to_string(i) + " and " + std::to_string(i + 1) +
+                       " coincide");
   if (closed && (points.front() - points.back()).norm() < 1e-6) points.pop_back();  // written closed already
   const size_t n = points.size();
   if (closed) {
@@ -131,8 +133,8 @@ void Network::connect(int from, int to) {
   const Segment &a = segs_.at(from), &b = segs_.at(to);
   const double gap = (a.end() - b.start()).norm();
   if (gap > 0.001)
-    throw TrackError("segment '" + a.name() + "' ends " + std::to_string(gap) + " m away from the start of '" + b.name() +
-                     "': a successor must start where its predecessor ends");
+    throw TrackError("segment '" + a.name() + "' ends " + std::to_string(gap) + " m away from the start of '" +
+                     b.name() + "': a successor must start where its predecessor ends");
   if (next_[from].size() >= 2) throw TrackError("segment '" + a.name() + "': at most two successors (a switch)");
   next_[from].push_back(to);
 }

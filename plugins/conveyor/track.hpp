@@ -21,9 +21,9 @@ class Segment {
   const std::string& name() const { return name_; }
   double length() const { return cum_.back(); }
   bool closed() const { return closed_; }
-  Vec3 position(double s) const;   // s clamped to [0, length]
-  Vec3 tangent(double s) const;    // unit
-  Pose pose(double s) const;       // x along the track, z up (as far as the slope allows)
+  Vec3 position(double s) const;  // s clamped to [0, length]
+  Vec3 tangent(double s) const;   // unit
+  Pose pose(double s) const;      // x along the track, z up (as far as the slope allows)
   const Vec3& start() const { return pts_.front(); }
   const Vec3& end() const { return pts_.back(); }
 

@@ -20,7 +20,6 @@ namespace {
 using namespace emu;
 using namespace emu::feeder;
 
-
 class Feeder final : public Device {
  public:
   void configure(DeviceContext& ctx) override {
@@ -43,7 +42,8 @@ class Feeder final : public Device {
     plate.body = BodyType::Kinematic;
     plate.pose = base_;
     plate.material.friction = p.get_double("friction");
-    plate.shapes.push_back(Shape::box(Vec3(length, width, thick), Pose(Vec3(length / 2, 0, -thick / 2), Quat::Identity())));
+    plate.shapes.push_back(
+        Shape::box(Vec3(length, width, thick), Pose(Vec3(length / 2, 0, -thick / 2), Quat::Identity())));
     plate.tags["color"] = "steel";
     plate_ = w.add(plate);
     if (p.get_bool("walls")) add_walls(p, length, width);
@@ -57,7 +57,8 @@ class Feeder final : public Device {
             r.message = q.data ? "vibrating" : "stopped";
             return true;
           });
-      amplitude_sub_ = nh->subscribe<std_msgs::Float64>("set_amplitude", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_amplitude(m->data); });
+      amplitude_sub_ = nh->subscribe<std_msgs::Float64>(
+          "set_amplitude", 10, [this](const std_msgs::Float64::ConstPtr& m) { set_amplitude(m->data); });
       publish();
     }
   }
@@ -112,9 +113,11 @@ class Feeder final : public Device {
     }
     const double wall_h = p.get_double("wall_height"), wt = 0.01;
     const double span = width + 2 * side * std::sin(angle) + 0.02;
-    walls.shapes.push_back(Shape::box(Vec3(wt, span, wall_h), Pose(Vec3(-wt / 2 - gap, 0, wall_h / 2 - 0.01), Quat::Identity())));
+    walls.shapes.push_back(
+        Shape::box(Vec3(wt, span, wall_h), Pose(Vec3(-wt / 2 - gap, 0, wall_h / 2 - 0.01), Quat::Identity())));
     if (p.get_bool("end_wall"))
-      walls.shapes.push_back(Shape::box(Vec3(wt, span, wall_h), Pose(Vec3(length + wt / 2 + gap, 0, wall_h / 2 - 0.01), Quat::Identity())));
+      walls.shapes.push_back(Shape::box(Vec3(wt, span, wall_h),
+                                        Pose(Vec3(length + wt / 2 + gap, 0, wall_h / 2 - 0.01), Quat::Identity())));
     w.add(walls);
   }
 
@@ -127,7 +130,9 @@ class Feeder final : public Device {
 
   void set_amplitude(double a) {
     if (!std::isfinite(a) || a < 0 || a > 0.05) {
-      ctx_->event("bad_command", JsonFields().add("command", "set_amplitude").add("error", "amplitude must be 0 to 0.05 m").add("value", a));
+      ctx_->event(
+          "bad_command",
+          JsonFields().add("command", "set_amplitude").add("error", "amplitude must be 0 to 0.05 m").add("value", a));
       return;
     }
     vib_.amplitude = a;
@@ -238,25 +243,35 @@ class Barrier final : public Device {
 EMULATOR_REGISTER_DEVICES(registry) {
   {
     auto t = emu::DeviceType::of<Feeder>("feeder");
-    t.doc = "vibrating feeder: a friction plate between inclined low-friction sides, toggling between two close poses; "
-            "/<name>/enable (SetBool), /<name>/set_amplitude (Float64)";
+    t.doc =
+        "vibrating feeder: a friction plate between inclined low-friction sides, toggling between two close poses; "
+        "/<name>/enable (SetBool), /<name>/set_amplitude (Float64)";
     t.params = {
-        emu::ParamSpec{"length", ParamType::Double, "1.2", "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"}.above_zero(100),
+        emu::ParamSpec{"length", ParamType::Double, "1.2",
+                       "m along the feed (the device frame's x; its origin: the plate's top at the feed end)"}
+            .above_zero(100),
         emu::ParamSpec{"width", ParamType::Double, "0.2", "m"}.above_zero(100),
         emu::ParamSpec{"thickness", ParamType::Double, "0.01", "m"}.above_zero(10),
         emu::ParamSpec{"friction", ParamType::Double, "0.8", "of the plate"}.in(0, 100),
-        emu::ParamSpec{"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"}.in(-89, 89),
+        emu::ParamSpec{"side_angle_deg", ParamType::Double, "45", "side plates' lean outwards from the vertical"}.in(
+            -89, 89),
         emu::ParamSpec{"side_length", ParamType::Double, "0.06", "m along the slope"}.above_zero(100),
         emu::ParamSpec{"side_friction", ParamType::Double, "0.1", "of the side plates and walls"}.in(0, 100),
         emu::ParamSpec{"wall_height", ParamType::Double, "0.06", "m, the end walls"}.above_zero(100),
         {"end_wall", ParamType::Bool, "false", "close the far end too (otherwise parts fall off it)"},
         {"walls", ParamType::Bool, "true", "false: the plate alone (the scene gives the walls)"},
-        emu::ParamSpec{"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]", "vibration direction in the plate's frame (25 degrees up the feed)"}.in(-1e3, 1e3),
+        emu::ParamSpec{"direction", ParamType::Vec3, "[0.9063, 0, 0.4226]",
+                       "vibration direction in the plate's frame (25 degrees up the feed)"}
+            .in(-1e3, 1e3),
         emu::ParamSpec{"amplitude", ParamType::Double, "0.001", "m between the two poses"}.in(0, 1),
-        emu::ParamSpec{"frequency", ParamType::Double, "0", "Hz of a full period (0: half the frame rate, toggling every frame)"}.in(0, 10000),
-        emu::ParamSpec{"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"}.one_of({"triangle", "sine"}),
+        emu::ParamSpec{"frequency", ParamType::Double, "0",
+                       "Hz of a full period (0: half the frame rate, toggling every frame)"}
+            .in(0, 10000),
+        emu::ParamSpec{"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"}
+            .one_of({"triangle", "sine"}),
         {"enabled", ParamType::Bool, "true", "vibrating at start"},
-        emu::ParamSpec{"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"}.in(0, 1e6),
+        emu::ParamSpec{"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"}.in(
+            0, 1e6),
     };
     registry.add(std::move(t));
   }
@@ -264,7 +279,8 @@ EMULATOR_REGISTER_DEVICES(registry) {
     auto t = emu::DeviceType::of<Barrier>("feeder_barrier");
     t.doc = "a thin plate that slides down into a feeder's flow on /<name>/insert (SetBool); /<name>/inserted (Bool)";
     t.params = {
-        emu::ParamSpec{"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"}.above_zero(100),
+        emu::ParamSpec{"size", ParamType::Vec3, "[0.004, 0.2, 0.05]", "m: thickness along the feed, width, height"}
+            .above_zero(100),
         emu::ParamSpec{"travel", ParamType::Double, "0.06", "m it rises when out"}.above_zero(100),
         emu::ParamSpec{"speed", ParamType::Double, "0.2", "m/s sliding"}.above_zero(100),
         emu::ParamSpec{"friction", ParamType::Double, "0.1", "of the barrier (low: parts slide along it)"}.in(0, 100),

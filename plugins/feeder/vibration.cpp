@@ -5,9 +5,12 @@
 namespace emu::feeder {
 
 bool parse_pattern(const std::string& s, Pattern& out) {
-  if (s == "triangle") out = Pattern::Triangle;
-  else if (s == "sine") out = Pattern::Sine;
-  else return false;
+  if (s == "triangle")
+    out = Pattern::Triangle;
+  else if (s == "sine")
+    out = Pattern::Sine;
+  else
+    return false;
   return true;
 }
 

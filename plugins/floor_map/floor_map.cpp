@@ -20,10 +20,18 @@ using namespace emu;
 void shape_bounds(const Pose& entity, const Shape& s, Vec3& lo, Vec3& hi) {
   Vec3 half = Vec3::Zero();
   switch (s.kind) {
-    case Shape::Kind::Box: half = s.size / 2; break;
-    case Shape::Kind::Sphere: half = Vec3::Constant(s.radius); break;
-    case Shape::Kind::Cylinder: half = Vec3(s.radius, s.radius, s.length / 2); break;
-    case Shape::Kind::Capsule: half = Vec3(s.radius, s.radius, s.length / 2 + s.radius); break;
+    case Shape::Kind::Box:
+      half = s.size / 2;
+      break;
+    case Shape::Kind::Sphere:
+      half = Vec3::Constant(s.radius);
+      break;
+    case Shape::Kind::Cylinder:
+      half = Vec3(s.radius, s.radius, s.length / 2);
+      break;
+    case Shape::Kind::Capsule:
+      half = Vec3(s.radius, s.radius, s.length / 2 + s.radius);
+      break;
     case Shape::Kind::Mesh: {
       Vec3 a, b;
       s.mesh->bounds(a, b);
@@ -48,7 +56,8 @@ class FloorMap final : public Device {
     if (b.size() != 4 || b[2] <= b[0] || b[3] <= b[1] || band.size() != 2 || band[1] <= band[0])
       throw p.error("bounds", "needs bounds [xmin, ymin, xmax, ymax] and band [zmin, zmax] with min < max");
     if ((b[2] - b[0]) / res * ((b[3] - b[1]) / res) > 1e8)
-      throw p.invalid("resolution", "the map would have more than 10^8 cells: coarsen the resolution or shrink the bounds");
+      throw p.invalid("resolution",
+                      "the map would have more than 10^8 cells: coarsen the resolution or shrink the bounds");
     nav_msgs::OccupancyGrid g;
     g.header.frame_id = "world";
     g.info.resolution = float(res);
@@ -66,13 +75,17 @@ class FloorMap final : public Device {
         shape_bounds(e.world, s, lo, hi);
         if (hi.z() < band[0] || lo.z() > band[1]) continue;  // the floor, or overhead
         ++obstacles;
-        const int x0 = std::max(0, int(std::floor((lo.x() - b[0]) / res))), x1 = std::min(int(g.info.width) - 1, int(std::floor((hi.x() - b[0]) / res)));
-        const int y0 = std::max(0, int(std::floor((lo.y() - b[1]) / res))), y1 = std::min(int(g.info.height) - 1, int(std::floor((hi.y() - b[1]) / res)));
+        const int x0 = std::max(0, int(std::floor((lo.x() - b[0]) / res))),
+                  x1 = std::min(int(g.info.width) - 1, int(std::floor((hi.x() - b[0]) / res)));
+        const int y0 = std::max(0, int(std::floor((lo.y() - b[1]) / res))),
+                  y1 = std::min(int(g.info.height) - 1, int(std::floor((hi.y() - b[1]) / res)));
         for (int y = y0; y <= y1; ++y)
           for (int x = x0; x <= x1; ++x) g.data[size_t(y) * g.info.width + x] = 100;
       }
     });
-    ctx.event("map", JsonFields().add("width", long(g.info.width)).add("height", long(g.info.height))
+    ctx.event("map", JsonFields()
+                         .add("width", long(g.info.width))
+                         .add("height", long(g.info.height))
                          .add("obstacle_shapes", long(obstacles)));
     emulator_msgs::RegionArray ra;
     for (const Region& r : ctx.world().regions()) {
@@ -102,11 +115,16 @@ class FloorMap final : public Device {
 
 EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<FloorMap>("floor_map");
-  t.doc = "the plant's map server: /floor_map (OccupancyGrid of static obstacles at AGV height) and /floor_regions, latched";
+  t.doc =
+      "the plant's map server: /floor_map (OccupancyGrid of static obstacles at AGV height) and /floor_regions, "
+      "latched";
   t.params = {
       emu::ParamSpec{"resolution", ParamType::Double, "0.05", "m per cell"}.above_zero(100),
-      emu::ParamSpec{"bounds", ParamType::DoubleList, "[-10, -10, 10, 10]", "[xmin, ymin, xmax, ymax] of the map (m)"}.in(-1e4, 1e4),
-      emu::ParamSpec{"band", ParamType::DoubleList, "[0.02, 2.0]", "[zmin, zmax]: what lies in this height band is an obstacle"}.in(-1e4, 1e4),
+      emu::ParamSpec{"bounds", ParamType::DoubleList, "[-10, -10, 10, 10]", "[xmin, ymin, xmax, ymax] of the map (m)"}
+          .in(-1e4, 1e4),
+      emu::ParamSpec{"band", ParamType::DoubleList, "[0.02, 2.0]",
+                     "[zmin, zmax]: what lies in this height band is an obstacle"}
+          .in(-1e4, 1e4),
   };
   registry.add(std::move(t));
 }

@@ -6,10 +6,12 @@
 namespace plant_camera {
 
 Camera::Camera(const CameraSpec& s) : spec_(s) {
-  if (s.width < 1 || s.height < 1) throw std::invalid_argument(s.width < 1 ? "width: must be at least 1" : "height: must be at least 1");
+  if (s.width < 1 || s.height < 1)
+    throw std::invalid_argument(s.width < 1 ? "width: must be at least 1" : "height: must be at least 1");
   if (!s.eye.allFinite() || !s.target.allFinite()) throw std::invalid_argument("eye: eye and target must be finite");
   const Vec3 view = s.target - s.eye;
-  if (!(view.norm() > 1e-9)) throw std::invalid_argument("target: must differ from eye (the camera looks from eye to target)");
+  if (!(view.norm() > 1e-9))
+    throw std::invalid_argument("target: must differ from eye (the camera looks from eye to target)");
   forward_ = view.normalized();
   // The first of up, +y, +x that is not along the view direction.
   Vec3 up_hint = s.up;
@@ -21,7 +23,8 @@ Camera::Camera(const CameraSpec& s) : spec_(s) {
   up_ = right_.cross(forward_);
   const double aspect = double(s.width) / double(s.height);
   if (s.orthographic) {
-    if (!(s.ortho_width > 0) || !std::isfinite(s.ortho_width)) throw std::invalid_argument("ortho_width: must be positive");
+    if (!(s.ortho_width > 0) || !std::isfinite(s.ortho_width))
+      throw std::invalid_argument("ortho_width: must be positive");
     half_w_ = s.ortho_width / 2;
     half_h_ = half_w_ / aspect;
   } else {

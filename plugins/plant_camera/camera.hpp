@@ -13,8 +13,8 @@ struct CameraSpec {
   Vec3 target = Vec3::Zero();
   Vec3 up = Vec3::UnitZ();
   bool orthographic = false;
-  double fov_deg = 45;     // vertical, perspective
-  double ortho_width = 10; // m across the picture, orthographic
+  double fov_deg = 45;      // vertical, perspective
+  double ortho_width = 10;  // m across the picture, orthographic
   int width = 800, height = 500;
 };
 

@@ -22,12 +22,18 @@ Rgb from_hue(double h) {
   const double f = x - std::floor(x);
   const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   switch (i) {
-    case 0: return Rgb(v, t, p);
-    case 1: return Rgb(q, v, p);
-    case 2: return Rgb(p, v, t);
-    case 3: return Rgb(p, q, v);
-    case 4: return Rgb(t, p, v);
-    default: return Rgb(v, p, q);
+    case 0:
+      return Rgb(v, t, p);
+    case 1:
+      return Rgb(q, v, p);
+    case 2:
+      return Rgb(p, v, t);
+    case 3:
+      return Rgb(p, q, v);
+    case 4:
+      return Rgb(t, p, v);
+    default:
+      return Rgb(v, p, q);
   }
 }
 

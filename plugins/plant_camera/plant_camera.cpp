@@ -78,7 +78,8 @@ class PlantCamera final : public Device {
   ~PlantCamera() override { finish_picture(false); }  // the last picture is written before the emulator ends
 
   void post_step(const StepInfo& info) override {
-    if (in_making_.valid() && in_making_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) finish_picture(true);
+    if (in_making_.valid() && in_making_.wait_for(std::chrono::seconds(0)) == std::future_status::ready)
+      finish_picture(true);
     // Slack for sim times such as 0.1 * 3 that land a hair below the interval's multiple.
     const bool due = info.sim_time + 1e-9 >= next_due_;
     if (!due && !snapshot_) return;
@@ -112,15 +113,16 @@ class PlantCamera final : public Device {
     // said at the frame it shows, so the event log repeats run after run
     ctx_->event("picture", JsonFields().add("file", file));
     ++pictures_;
-    in_making_ = std::async(std::launch::async, [rays = ctx_->world().freeze_rays(), colors = entity_colors(ctx_->world()),
-                                                 camera = *camera_, light = light_, path = out_dir_ + "/" + file, file] {
-      // wall time for diagnostics only: it never reaches the event log
-      const auto t0 = std::chrono::steady_clock::now();
-      Made made{file, "", 0};
-      write_ppm(render(*rays, colors, camera, light), path, made.error);
-      made.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      return made;
-    });
+    in_making_ =
+        std::async(std::launch::async, [rays = ctx_->world().freeze_rays(), colors = entity_colors(ctx_->world()),
+                                        camera = *camera_, light = light_, path = out_dir_ + "/" + file, file] {
+          // wall time for diagnostics only: it never reaches the event log
+          const auto t0 = std::chrono::steady_clock::now();
+          Made made{file, "", 0};
+          write_ppm(render(*rays, colors, camera, light), path, made.error);
+          made.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          return made;
+        });
   }
 
   // Waits for the picture in the making, if any; `report`: a failed write becomes an event.
@@ -128,8 +130,10 @@ class PlantCamera final : public Device {
     if (!in_making_.valid()) return;
     const Made made = in_making_.get();
     last_ms_ = made.ms;
-    if (made.error.empty()) last_file_ = made.file;
-    else if (report) ctx_->event("write_failed", JsonFields().add("file", made.file).add("error", made.error));
+    if (made.error.empty())
+      last_file_ = made.file;
+    else if (report)
+      ctx_->event("write_failed", JsonFields().add("file", made.file).add("error", made.error));
   }
 
   DeviceContext* ctx_ = nullptr;
@@ -149,24 +153,31 @@ class PlantCamera final : public Device {
 
 EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<PlantCamera>("plant_camera");
-  t.doc = "renders the plant with the ray mirror every `interval` s to <out_dir>/<name>_<frame>.ppm; /<name>/snapshot (Trigger)";
-  t.priority = // Late in each phase: the picture shows the frame as the other devices left it.
-              100;
+  t.doc =
+      "renders the plant with the ray mirror every `interval` s to <out_dir>/<name>_<frame>.ppm; /<name>/snapshot "
+      "(Trigger)";
+  t.priority =  // Late in each phase: the picture shows the frame as the other devices left it.
+      100;
   t.params = {
       emu::ParamSpec{"eye", ParamType::Vec3, "", "where the camera stands (world, m)"}.in(-1e4, 1e4),
       emu::ParamSpec{"target", ParamType::Vec3, "", "the point it looks at (world, m)"}.in(-1e4, 1e4),
-      emu::ParamSpec{"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"}.in(-1e3, 1e3),
-      emu::ParamSpec{"projection", ParamType::String, "perspective", "perspective or orthographic"}.one_of({"perspective", "orthographic"}),
+      emu::ParamSpec{"up", ParamType::Vec3, "[0, 0, 1]", "up in the picture (along the view: world +y is up)"}.in(-1e3,
+                                                                                                                  1e3),
+      emu::ParamSpec{"projection", ParamType::String, "perspective", "perspective or orthographic"}.one_of(
+          {"perspective", "orthographic"}),
       emu::ParamSpec{"fov_deg", ParamType::Double, "45", "vertical field of view (perspective, degrees)"}.in(1, 170),
       emu::ParamSpec{"ortho_width", ParamType::Double, "10", "m across the picture (orthographic)"}.above_zero(1e4),
       emu::ParamSpec{"width", ParamType::Int, "800", "pixels"}.in(1, 8192),
       emu::ParamSpec{"height", ParamType::Int, "500", "pixels"}.in(1, 8192),
-      emu::ParamSpec{"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"}.above_zero(1e6),
+      emu::ParamSpec{"interval", ParamType::Double, "5", "s of sim time between pictures (one at the first frame too)"}
+          .above_zero(1e6),
       {"out_dir", ParamType::String, "''", "folder for the pictures (created; '': <--out folder>/pictures)"},
-      emu::ParamSpec{"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"}.above_zero(1e5),
+      emu::ParamSpec{"max_distance", ParamType::Double, "200", "m: farther is sky, and shadows from farther are lost"}
+          .above_zero(1e5),
       emu::ParamSpec{"sun", ParamType::Vec3, "[-0.45, -0.3, 1]", "direction towards the sun (world)"}.in(-1e3, 1e3),
       emu::ParamSpec{"ambient", ParamType::Double, "0.35", "share of light in the shade (0 to 1)"}.in(0, 1),
-      emu::ParamSpec{"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"}.in(1, 4),
+      emu::ParamSpec{"supersample", ParamType::Int, "1", "rays per pixel along each axis: 1 off, 2 to 4 anti-aliased"}
+          .in(1, 4),
   };
   registry.add(std::move(t));
 }

@@ -5,7 +5,6 @@
 #include <optional>
 #include <unordered_map>
 
-
 namespace plant_camera {
 
 namespace {

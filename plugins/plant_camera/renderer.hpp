@@ -13,9 +13,9 @@ namespace plant_camera {
 
 struct Lighting {
   Vec3 sun = Vec3(-0.45, -0.3, 1).normalized();  // towards the sun, unit length
-  double ambient = 0.35;      // share of light that reaches faces the sun does not
-  double max_distance = 200;  // m, of view rays and shadow rays
-  int supersample = 1;        // rays per pixel along each axis (1: no anti-aliasing)
+  double ambient = 0.35;                         // share of light that reaches faces the sun does not
+  double max_distance = 200;                     // m, of view rays and shadow rays
+  int supersample = 1;                           // rays per pixel along each axis (1: no anti-aliasing)
 };
 
 // Entities missing from `colors` are light grey.

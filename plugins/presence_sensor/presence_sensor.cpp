@@ -55,8 +55,10 @@ class PresenceSensor final : public Device {
       }
       if (!o && !occupants_.count(e.other_name)) return;
     }
-    if (e.kind == ContactEvent::Kind::Begin) occupants_.insert(e.other_name);
-    else occupants_.erase(e.other_name);
+    if (e.kind == ContactEvent::Kind::Begin)
+      occupants_.insert(e.other_name);
+    else
+      occupants_.erase(e.other_name);
     last_other_ = e.other_name;
   }
 
@@ -64,8 +66,8 @@ class PresenceSensor final : public Device {
     const bool now = !occupants_.empty();
     if (now == present_) return;
     present_ = now;
-    ctx_->event("presence", JsonFields().add("value", present_).add("count", long(occupants_.size()))
-                                .add("entity", last_other_));
+    ctx_->event("presence",
+                JsonFields().add("value", present_).add("count", long(occupants_.size())).add("entity", last_other_));
     publish();
   }
 
@@ -107,9 +109,13 @@ EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<PresenceSensor>("presence_sensor");
   t.doc = "box sensing volume; publishes /<name>/presence (std_msgs/Bool, latched) when occupancy changes";
   t.params = {
-      emu::ParamSpec{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents of the box volume (m), centred on the device pose"}.above_zero(1e4),
-      {"filter_tag", ParamType::String, "''", "count only entities that carry this tag (e.g. workpiece_type), or key=value (material=steel); '' counts all"},
-      {"ignore", ParamType::StringList, "[]", "entity names never counted (e.g. the structure the sensor is mounted on)"},
+      emu::ParamSpec{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]",
+                     "extents of the box volume (m), centred on the device pose"}
+          .above_zero(1e4),
+      {"filter_tag", ParamType::String, "''",
+       "count only entities that carry this tag (e.g. workpiece_type), or key=value (material=steel); '' counts all"},
+      {"ignore", ParamType::StringList, "[]",
+       "entity names never counted (e.g. the structure the sensor is mounted on)"},
   };
   registry.add(std::move(t));
 }

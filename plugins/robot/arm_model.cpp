@@ -17,12 +17,11 @@ Pose to_pose(const urdf::Pose& p) {
               Quat(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized());
 }
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw ConfigError(source + ": " + what);
-}
+[[noreturn]] void fail(const std::string& source, const std::string& what) { throw ConfigError(source + ": " + what); }
 
 // One URDF geometry as an emulator shape; false for meshes we cannot load (skipped).
-bool to_shape(const urdf::Geometry& g, const Pose& offset, Shape& out, const std::string& source, const std::string& link) {
+bool to_shape(const urdf::Geometry& g, const Pose& offset, Shape& out, const std::string& source,
+              const std::string& link) {
   switch (g.type) {
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(g);
@@ -55,7 +54,8 @@ ArmModel ArmModel::from_urdf(const std::string& text, const std::string& source)
   std::map<std::string, int> link_ids;
   // Depth first from the root: parents before children; for a serial arm, the joint vector is
   // the chain's order from the base.
-  std::function<void(const urdf::LinkConstSharedPtr&, int)> walk = [&](const urdf::LinkConstSharedPtr& l, int via_joint) {
+  std::function<void(const urdf::LinkConstSharedPtr&, int)> walk = [&](const urdf::LinkConstSharedPtr& l,
+                                                                       int via_joint) {
     ArmLink link;
     link.name = l->name;
     link.parent_joint = via_joint;
@@ -84,24 +84,37 @@ ArmModel ArmModel::from_urdf(const std::string& text, const std::string& source)
       aj.origin = to_pose(j->parent_to_joint_origin_transform);
       aj.axis = Vec3(j->axis.x, j->axis.y, j->axis.z);
       switch (j->type) {
-        case urdf::Joint::REVOLUTE: aj.kind = ArmJoint::Kind::Revolute; break;
-        case urdf::Joint::CONTINUOUS: aj.kind = ArmJoint::Kind::Continuous; break;
-        case urdf::Joint::PRISMATIC: aj.kind = ArmJoint::Kind::Prismatic; break;
-        case urdf::Joint::FIXED: aj.kind = ArmJoint::Kind::Fixed; break;
-        default: fail(source, "joint '" + j->name + "': only revolute, continuous, prismatic and fixed joints are supported");
+        case urdf::Joint::REVOLUTE:
+          aj.kind = ArmJoint::Kind::Revolute;
+          break;
+        case urdf::Joint::CONTINUOUS:
+          aj.kind = ArmJoint::Kind::Continuous;
+          break;
+        case urdf::Joint::PRISMATIC:
+          aj.kind = ArmJoint::Kind::Prismatic;
+          break;
+        case urdf::Joint::FIXED:
+          aj.kind = ArmJoint::Kind::Fixed;
+          break;
+        default:
+          fail(source, "joint '" + j->name + "': only revolute, continuous, prismatic and fixed joints are supported");
       }
       if (aj.kind != ArmJoint::Kind::Fixed) {
         if (aj.axis.norm() < 1e-9) fail(source, "joint '" + j->name + "': zero axis");
         aj.axis.normalize();
         if (!j->limits && aj.kind != ArmJoint::Kind::Continuous)
-          fail(source, "joint '" + j->name + "': a " + std::string(aj.kind == ArmJoint::Kind::Prismatic ? "prismatic" : "revolute") + " joint needs <limit>");
+          fail(source, "joint '" + j->name + "': a " +
+                           std::string(aj.kind == ArmJoint::Kind::Prismatic ? "prismatic" : "revolute") +
+                           " joint needs <limit>");
         if (j->limits) {
           aj.lower = j->limits->lower;
           aj.upper = j->limits->upper;
           aj.velocity = j->limits->velocity;
         }
-        if (!(aj.velocity > 0)) fail(source, "joint '" + j->name + "': <limit velocity> must be positive (the controller enforces it)");
-        if (aj.limited() && !(aj.upper > aj.lower)) fail(source, "joint '" + j->name + "': <limit> upper must exceed lower");
+        if (!(aj.velocity > 0))
+          fail(source, "joint '" + j->name + "': <limit velocity> must be positive (the controller enforces it)");
+        if (aj.limited() && !(aj.upper > aj.lower))
+          fail(source, "joint '" + j->name + "': <limit> upper must exceed lower");
         aj.index = int(arm.movable_.size());
         arm.movable_.push_back(int(arm.joints_.size()));
       }
@@ -129,8 +142,10 @@ void ArmModel::forward(const std::vector<double>& q, std::vector<Pose>& out) con
     Pose motion;
     if (j.index >= 0) {
       const double x = q[j.index];
-      if (j.kind == ArmJoint::Kind::Prismatic) motion.p = j.axis * x;
-      else motion.q = Quat(Eigen::AngleAxisd(x, j.axis));
+      if (j.kind == ArmJoint::Kind::Prismatic)
+        motion.p = j.axis * x;
+      else
+        motion.q = Quat(Eigen::AngleAxisd(x, j.axis));
     }
     out[i] = out[j.parent_link] * j.origin * motion;
   }

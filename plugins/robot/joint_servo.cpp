@@ -10,8 +10,10 @@ JointServo::JointServo(const ServoLimits& limits, double position)
 
 bool JointServo::set_target(double target, double period) {
   double t = target;
-  if (limits_.limited) t = std::clamp(t, limits_.lower, limits_.upper);
-  else t = std::clamp(t, -kUnlimitedBound, kUnlimitedBound);
+  if (limits_.limited)
+    t = std::clamp(t, limits_.lower, limits_.upper);
+  else
+    t = std::clamp(t, -kUnlimitedBound, kUnlimitedBound);
   if (period > 0) {
     // a jump is no stream: its speed is capped by what the joint can do
     stream_speed_ = std::min(std::abs(t - target_) / period, limits_.velocity);

@@ -7,9 +7,12 @@ namespace emu::robot {
 
 const char* mode_name(Mode m) {
   switch (m) {
-    case Mode::Idle: return "idle";
-    case Mode::Running: return "running";
-    case Mode::ProtectiveStop: return "protective_stop";
+    case Mode::Idle:
+      return "idle";
+    case Mode::Running:
+      return "running";
+    case Mode::ProtectiveStop:
+      return "protective_stop";
   }
   return "?";
 }
@@ -18,7 +21,8 @@ LowLevelController::LowLevelController(const ArmModel& arm, double acceleration,
                                        double watchdog_timeout)
     : watchdog_timeout_(watchdog_timeout) {
   if (!initial.empty() && initial.size() != arm.dof())
-    throw std::invalid_argument("initial has " + std::to_string(initial.size()) + " values for " + std::to_string(arm.dof()) + " joints");
+    throw std::invalid_argument("initial has " + std::to_string(initial.size()) + " values for " +
+                                std::to_string(arm.dof()) + " joints");
   for (size_t i = 0; i < arm.dof(); ++i) {
     const ArmJoint& j = arm.joint_of_dof(i);
     ServoLimits l;

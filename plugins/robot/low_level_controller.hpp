@@ -16,7 +16,8 @@ const char* mode_name(Mode m);
 
 class LowLevelController {
  public:
-  LowLevelController(const ArmModel& arm, double acceleration, const std::vector<double>& initial, double watchdog_timeout);
+  LowLevelController(const ArmModel& arm, double acceleration, const std::vector<double>& initial,
+                     double watchdog_timeout);
 
   enum class Verdict { Accepted, Clamped, Rejected };
   // Joint targets for the next frame. Rejected (with why) when the count is wrong, a value is

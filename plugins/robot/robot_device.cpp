@@ -121,8 +121,13 @@ class Robot final : public Device {
     // target comes at whatever rate its sender has
     const double period = via == "udp" ? 1.0 / control_rate_ : 0.0;
     switch (controller_->command(targets, why, period)) {
-      case LowLevelController::Verdict::Accepted: ++commands_; return true;
-      case LowLevelController::Verdict::Clamped: ++commands_; clamp_why_ = why; return true;
+      case LowLevelController::Verdict::Accepted:
+        ++commands_;
+        return true;
+      case LowLevelController::Verdict::Clamped:
+        ++commands_;
+        clamp_why_ = why;
+        return true;
       case LowLevelController::Verdict::Rejected:
         ++rejected_;
         status_dirty_ = true;
@@ -253,8 +258,10 @@ class Robot final : public Device {
       const udp::Command c = queue_.front();
       queue_.pop_front();
       ++replies_due_;
-      if (apply(std::vector<double>(c.target.begin(), c.target.begin() + arm_.dof()), "udp")) applied_seq_ = c.seq;
-      else ++dropped_;
+      if (apply(std::vector<double>(c.target.begin(), c.target.begin() + arm_.dof()), "udp"))
+        applied_seq_ = c.seq;
+      else
+        ++dropped_;
     }
   }
 
@@ -262,7 +269,8 @@ class Robot final : public Device {
     ++dropped_;
     status_dirty_ = true;
     if (dropped_ <= kLoggedRejections || dropped_ % 1000 == 0)
-      ctx_->event("udp_dropped", JsonFields().add("from", address_str(d.from)).add("why", why).add("dropped", long(dropped_)));
+      ctx_->event("udp_dropped",
+                  JsonFields().add("from", address_str(d.from)).add("why", why).add("dropped", long(dropped_)));
   }
 
   void reply_udp(double sim_time) {
@@ -293,13 +301,15 @@ class Robot final : public Device {
     status_pub_ = nh.advertise<emulator_msgs::RobotStatus>("status", 1, true);
     held_pub_ = nh.advertise<std_msgs::String>("gripper/state", 1, true);
     cmd_sub_ = nh.subscribe<trajectory_msgs::JointTrajectoryPoint>(
-        "joint_command", 10, [this](const trajectory_msgs::JointTrajectoryPoint::ConstPtr& m) { apply(m->positions, "ros"); });
+        "joint_command", 10,
+        [this](const trajectory_msgs::JointTrajectoryPoint::ConstPtr& m) { apply(m->positions, "ros"); });
     using Trig = std_srvs::Trigger;
     auto service = [&](const std::string& name, bool (Robot::*f)(std::string&)) {
-      services_.push_back(nh.advertiseService<Trig::Request, Trig::Response>(name, [this, f](Trig::Request&, Trig::Response& r) {
-        r.success = (this->*f)(r.message);
-        return true;
-      }));
+      services_.push_back(
+          nh.advertiseService<Trig::Request, Trig::Response>(name, [this, f](Trig::Request&, Trig::Response& r) {
+            r.success = (this->*f)(r.message);
+            return true;
+          }));
     };
     service("reset", &Robot::reset);
     service("gripper/grasp", &Robot::grasp);
@@ -343,8 +353,10 @@ class Robot final : public Device {
 
   bool reset(std::string& message) {
     const bool ok = controller_->reset(message);
-    if (ok) ctx_->event("reset");
-    else ctx_->event("bad_command", JsonFields().add("command", "reset").add("error", message));
+    if (ok)
+      ctx_->event("reset");
+    else
+      ctx_->event("bad_command", JsonFields().add("command", "reset").add("error", message));
     has_seq_ = false;  // the client may start a new sequence
     queue_.clear();
     status_dirty_ = true;
@@ -447,18 +459,26 @@ class Robot final : public Device {
 
 EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<Robot>("robot");
-  t.doc = "an arm from URDF with its low-level controller: UDP and /<name>/joint_command in, "
-          "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}";
+  t.doc =
+      "an arm from URDF with its low-level controller: UDP and /<name>/joint_command in, "
+      "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}";
   t.params = {
       {"urdf", ParamType::String, "", "the arm's URDF file (relative to the scene file)"},
       {"tool_link", ParamType::String, "tcp", "link that grasps (its frame is the tool frame)"},
-      emu::ParamSpec{"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"}.above_zero(10),
-      emu::ParamSpec{"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"}.in(-10, 10),
+      emu::ParamSpec{"grasp_size", ParamType::Vec3, "[0.04, 0.04, 0.05]", "grasp volume (m) in the tool frame"}
+          .above_zero(10),
+      emu::ParamSpec{"grasp_offset", ParamType::Vec3, "[0, 0, 0]", "centre of the grasp volume in the tool frame"}.in(
+          -10, 10),
       emu::ParamSpec{"initial", ParamType::DoubleList, "[]", "joint positions at start ([]: all 0)"}.in(-1e3, 1e3),
-      emu::ParamSpec{"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"}.above_zero(1e4),
-      emu::ParamSpec{"watchdog_timeout", ParamType::Double, "0.05", "s of sim time without a command before a protective stop"}.above_zero(3600),
+      emu::ParamSpec{"acceleration", ParamType::Double, "15.0", "joint acceleration limit (rad/s^2 or m/s^2)"}
+          .above_zero(1e4),
+      emu::ParamSpec{"watchdog_timeout", ParamType::Double, "0.05",
+                     "s of sim time without a command before a protective stop"}
+          .above_zero(3600),
       {"ignore_collisions", ParamType::StringList, "[]", "entities the links may touch without a collision event"},
-      emu::ParamSpec{"control_rate", ParamType::Double, "125", "control cycles per second: each takes one queued UDP command"}.above_zero(10000),
+      emu::ParamSpec{"control_rate", ParamType::Double, "125",
+                     "control cycles per second: each takes one queued UDP command"}
+          .above_zero(10000),
       emu::ParamSpec{"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"}.in(0, 65535),
       {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
   };

@@ -24,7 +24,8 @@ T get(const std::uint8_t* at) {
 
 bool header_ok(const std::uint8_t* d, size_t size, size_t want, std::uint32_t magic, std::string& why) {
   if (size != want) {
-    why = (size < want ? "short packet: " : "oversized packet: ") + std::to_string(size) + " bytes, want " + std::to_string(want);
+    why = (size < want ? "short packet: " : "oversized packet: ") + std::to_string(size) + " bytes, want " +
+          std::to_string(want);
     return false;
   }
   if (get<std::uint32_t>(d) != magic) {

@@ -21,7 +21,8 @@ void UdpSocket::bind(const std::string& address, int port) {
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(std::uint16_t(port));
-  if (::inet_pton(AF_INET, address.c_str(), &a.sin_addr) != 1) throw std::runtime_error("udp_address '" + address + "' is not an IPv4 address");
+  if (::inet_pton(AF_INET, address.c_str(), &a.sin_addr) != 1)
+    throw std::runtime_error("udp_address '" + address + "' is not an IPv4 address");
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0) throw std::runtime_error("cannot open a UDP socket: " + std::string(std::strerror(errno)));
   if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {

@@ -30,7 +30,8 @@ class Turntable final : public Device {
     table.name = ctx.name();
     table.body = BodyType::Kinematic;
     table.pose = base_;
-    table.shapes.push_back(Shape::cylinder(p.get_double("table_radius"), 0.04, Pose(Vec3(0, 0, -0.02), Quat::Identity())));
+    table.shapes.push_back(
+        Shape::cylinder(p.get_double("table_radius"), 0.04, Pose(Vec3(0, 0, -0.02), Quat::Identity())));
     table.tags["color"] = "grey";
     table_ = w.add(table);
     for (int side = 0; side < 2; ++side) {
@@ -42,10 +43,13 @@ class Turntable final : public Device {
       box.tags["color"] = side == 0 ? "orange" : "yellow";
       box.material.friction = p.get_double("friction");
       const double hx = inner.x() / 2 + wall / 2, hy = inner.y() / 2 + wall / 2, h = inner.z();
-      box.shapes.push_back(Shape::box(Vec3(inner.x() + 2 * wall, inner.y() + 2 * wall, wall), Pose(Vec3(0, 0, wall / 2), Quat::Identity())));
+      box.shapes.push_back(Shape::box(Vec3(inner.x() + 2 * wall, inner.y() + 2 * wall, wall),
+                                      Pose(Vec3(0, 0, wall / 2), Quat::Identity())));
       for (int s : {-1, 1}) {
-        box.shapes.push_back(Shape::box(Vec3(wall, inner.y() + 2 * wall, h), Pose(Vec3(s * hx, 0, wall + h / 2), Quat::Identity())));
-        box.shapes.push_back(Shape::box(Vec3(inner.x(), wall, h), Pose(Vec3(0, s * hy, wall + h / 2), Quat::Identity())));
+        box.shapes.push_back(
+            Shape::box(Vec3(wall, inner.y() + 2 * wall, h), Pose(Vec3(s * hx, 0, wall + h / 2), Quat::Identity())));
+        box.shapes.push_back(
+            Shape::box(Vec3(inner.x(), wall, h), Pose(Vec3(0, s * hy, wall + h / 2), Quat::Identity())));
       }
       boxes_[side] = box.name;
       w.add(box);
@@ -64,7 +68,8 @@ class Turntable final : public Device {
   // Starts a half turn; false (with why) while turning.
   bool rotate(std::string& message) {
     if (turning_) {
-      message = "already turning (" + std::to_string(int(std::round((target_ - angle_) * 180 / M_PI))) + " degrees to go)";
+      message =
+          "already turning (" + std::to_string(int(std::round((target_ - angle_) * 180 / M_PI))) + " degrees to go)";
       ctx_->event("bad_command", JsonFields().add("command", "rotate").add("error", message));
       return false;
     }
@@ -83,7 +88,8 @@ class Turntable final : public Device {
       angle_ = target_;
       turning_ = false;
       ++turns_;
-      ctx_->event("rotate_done", JsonFields().add("angle", angle_).add("box_at_cnc", box_at(0)).add("box_at_robot", box_at(1)));
+      ctx_->event("rotate_done",
+                  JsonFields().add("angle", angle_).add("box_at_cnc", box_at(0)).add("box_at_robot", box_at(1)));
       publish();
     }
     ctx_->world().set_local_pose(table_, base_ * Pose(Vec3::Zero(), Quat(Eigen::AngleAxisd(angle_, Vec3::UnitZ()))));
@@ -126,7 +132,9 @@ EMULATOR_REGISTER_DEVICES(registry) {
   t.doc = "table with two opposing boxes; /<name>/rotate (Trigger: 180 degrees, refused while turning), /<name>/state";
   t.params = {
       emu::ParamSpec{"speed", ParamType::Double, "1.0", "rad/s while turning"}.above_zero(100),
-      emu::ParamSpec{"radius", ParamType::Double, "0.35", "m from the axis to each box's centre (box A at +x: the CNC side)"}.above_zero(100),
+      emu::ParamSpec{"radius", ParamType::Double, "0.35",
+                     "m from the axis to each box's centre (box A at +x: the CNC side)"}
+          .above_zero(100),
       emu::ParamSpec{"box_size", ParamType::Vec3, "[0.3, 0.3, 0.15]", "inside of a box (m)"}.above_zero(100),
       emu::ParamSpec{"wall", ParamType::Double, "0.01", "wall thickness (m)"}.above_zero(10),
       emu::ParamSpec{"table_radius", ParamType::Double, "0.6", "m"}.above_zero(100),

@@ -67,6 +67,7 @@ class Consumer final : public Device {
 EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<Consumer>("workpiece_consumer");
   t.doc = "volume that destroys the workpieces entering it; /<name>/consumed (UInt32, latched)";
-  t.params = {emu::ParamSpec{"size", ParamType::Vec3, "[0.5, 0.5, 0.2]", "extents of the box volume (m)"}.above_zero(1e4)};
+  t.params = {
+      emu::ParamSpec{"size", ParamType::Vec3, "[0.5, 0.5, 0.2]", "extents of the box volume (m)"}.above_zero(1e4)};
   registry.add(std::move(t));
 }

@@ -10,7 +10,9 @@ class CncMachine(Device):
     PARAMS = [
         Param("machining_time", float, 5.0, "s of sim time per workpiece", positive=True, max=1e6),
         Param("types", (str,), [], "workpiece types it can make ([] : any defined)"),
-        Param("clearance", float, -1.0, "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
+        Param("clearance", float, -1.0,
+              "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying "
+              "there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
     ]
 
     def configure(self, ctx):
@@ -45,8 +47,8 @@ class CncMachine(Device):
     def accept(self, wtype, order_id):
         self.site.check_type(wtype)  # a bad order is bad whether or not the machine is busy
         if self.state != "idle":
-            raise BadRequest("%s is %s (order %r); it takes one order at a time" % (self.ctx.name, self.state.replace("_", " "),
-                                                                                  self.order[1]))
+            raise BadRequest("%s is %s (order %r); it takes one order at a time"
+                             % (self.ctx.name, self.state.replace("_", " "), self.order[1]))
         self.order = (wtype, order_id)
         self.remaining = self.ctx.params["machining_time"]
         self.set_state("machining")

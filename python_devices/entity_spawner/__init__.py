@@ -30,11 +30,13 @@ class EntitySpawner(Device):
     TYPE = "entity_spawner"
     PARAMS = [
         Param("shape", str, "box", "shape of what the rate mode spawns", choices=sorted(SHAPE_SIZES)),
-        Param("size", (float,), [0.1, 0.1, 0.1], "its size (m): box [x, y, z]; sphere [r]; cylinder, capsule [r, length]",
+        Param("size", (float,), [0.1, 0.1, 0.1],
+              "its size (m): box [x, y, z]; sphere [r]; cylinder, capsule [r, length]",
               min=1e-5, max=1e4),
         Param("mass", float, 1.0, "kg, for dynamic bodies", min=1e-6, max=1e6),
         Param("body", str, "dynamic", "what it spawns", choices=["static", "kinematic", "dynamic"]),
-        Param("rate", float, 0.0, "entities per second of sim time at the device pose; 0: only on request", min=0, max=1000),
+        Param("rate", float, 0.0, "entities per second of sim time at the device pose; 0: only on request",
+              min=0, max=1000),
         Param("lifetime", float, 0.0, "seconds of sim time after which a spawned entity is removed; 0: never",
               min=0, max=1e6),
         Param("max_entities", int, 100, "at most this many of its entities exist at once", min=1, max=1000000),
@@ -80,7 +82,8 @@ class EntitySpawner(Device):
 
     # --- services -----------------------------------------------------------------------
     def on_spawn(self, req):
-        shape = _shape_entry(self.ctx.check, req.shape or self.ctx.params["shape"], list(req.size) or self.ctx.params["size"])
+        shape = _shape_entry(self.ctx.check, req.shape or self.ctx.params["shape"],
+                             list(req.size) or self.ctx.params["size"])
         pos, ori = req.pose.position, req.pose.orientation
         xyz = [pos.x, pos.y, pos.z]
         quat = [ori.x, ori.y, ori.z, ori.w]
@@ -136,7 +139,8 @@ class EntitySpawner(Device):
             overlap = self.ctx.world.deepest_overlap(name)
             if overlap is not None and overlap[0] > OVERLAP_TOLERANCE:
                 self.ctx.world.remove(name)
-                raise BadRequest("%r would be made %.3f m inside %r: give a pose clear of it" % (name, overlap[0], overlap[1]))
+                raise BadRequest("%r would be made %.3f m inside %r: give a pose clear of it"
+                                 % (name, overlap[0], overlap[1]))
         self.spawned[name] = self.now
         self.ctx.event("spawned", entity=name, shape=next(iter(shape)), body=body, xyz=list(xyz), frame=frame)
         self._publish_count()

@@ -24,7 +24,8 @@ class VisionSystem(Device):
         self.ctx = ctx
         p = ctx.params
         if not p["near"] < p["far"]:
-            raise ValueError("%s: device '%s': near (%g) must be less than far (%g)" % (ctx.where, ctx.name, p["near"], p["far"]))
+            raise ValueError("%s: device '%s': near (%g) must be less than far (%g)"
+                             % (ctx.where, ctx.name, p["near"], p["far"]))
         self.tan_h = math.tan(math.radians(p["fov_h_deg"]) / 2)
         self.tan_v = math.tan(math.radians(p["fov_v_deg"]) / 2)
         self.apex, self.q = ctx.pose  # the optical axis is the device frame's z (ROS optical convention)
@@ -68,7 +69,8 @@ class VisionSystem(Device):
         C = (P - apex) @ self._rotation()  # in the camera frame: optical axis z
         p_ = self.ctx.params
         z = C[:, 2]
-        inside = (z >= p_["near"]) & (z <= p_["far"]) & (np.abs(C[:, 0]) <= z * self.tan_h) & (np.abs(C[:, 1]) <= z * self.tan_v)
+        inside = ((z >= p_["near"]) & (z <= p_["far"])
+                  & (np.abs(C[:, 0]) <= z * self.tan_h) & (np.abs(C[:, 1]) <= z * self.tan_v))
         idx = np.nonzero(inside)[0]
         if len(idx) == 0:
             return self._done(t0, [])

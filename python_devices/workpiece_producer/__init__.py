@@ -1,6 +1,4 @@
 """workpiece_producer: creates workpieces of a type at its pose, on order or at a rate."""
-import math
-
 from emulator import BadRequest, Device, Param
 from emulator.production import Site
 
@@ -13,8 +11,11 @@ class WorkpieceProducer(Device):
         Param("type", str, "", "what rate mode makes ('' : rate mode off)"),
         Param("rate", float, 0.0, "workpieces per second of sim time; 0: only on order", min=0, max=1000),
         Param("types", (str,), [], "types it may make on order ([] : any defined)"),
-        Param("clearance", float, -1.0, "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
-        Param("max_alive", int, 0, "rate mode pauses while this many of its workpieces exist (0: no cap)", min=0, max=1000000),
+        Param("clearance", float, -1.0,
+              "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying "
+              "there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
+        Param("max_alive", int, 0, "rate mode pauses while this many of its workpieces exist (0: no cap)",
+              min=0, max=1000000),
     ]
 
     def configure(self, ctx):

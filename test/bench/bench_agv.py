@@ -31,7 +31,8 @@ def scene(n, ros=False):
                 "pose": {"xyz": [(i % cols) * 3.0 - side / 2, (i // cols) * 3.0 - side / 2, 0], "rpy": [0, 0, 0.7 * i]},
                 "params": {"behaviour": "wander", "ros": ros}} for i in range(n)]
     return {"scene": {"name": "agv_fleet_%d" % n, "frame_rate": 100, "substeps": 1, "seed": 1},
-            "entities": [{"name": "floor", "shapes": [{"box": [side + 20, side + 20, 0.1], "pose": {"xyz": [0, 0, -0.05]}}]}],
+            "entities": [{"name": "floor",
+                          "shapes": [{"box": [side + 20, side + 20, 0.1], "pose": {"xyz": [0, 0, -0.05]}}]}],
             "devices": devices}
 
 
@@ -65,7 +66,7 @@ def run_fleet(n, ros, tmp):
         sys.exit("emulator failed at %d AGVs: %s" % (n, err))
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
     ms = statistics.median(float(x["frame_wall_ms"]) for x in perf[len(perf) // 5:])
-    bumps = sum(1 for l in open(os.path.join(out, "events.jsonl")) if '"event":"bumper","value":true' in l)
+    bumps = sum(1 for line in open(os.path.join(out, "events.jsonl")) if '"event":"bumper","value":true' in line)
     print("%5d AGVs%s: frame %.3f ms (%.0f frames/s), %.3f us per AGV, %d bumper events" %
           (n, " (ROS)" if ros else "", ms, 1000 / ms, 1000 * ms / n, bumps), flush=True)
     return {"agvs": n, "frame_ms_median": ms, "us_per_agv": 1000 * ms / n, "fps": 1000 / ms if ms > 0 else 0,
@@ -86,7 +87,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--ros", action="store_true",
-                    help="also with every AGV's localizer on ROS (pose and odom at 20 Hz) and a /tf listener, up to 1,000 AGVs")
+                    help="also with every AGV's localizer on ROS (pose and odom at 20 Hz) and a /tf listener, "
+                         "up to 1,000 AGVs")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     counts = [1, 10, 100, 1000, 10000] if a.quick else [1, 3, 10, 30, 100, 300, 1000, 3000, 10000]

@@ -40,7 +40,8 @@ def scene(n, carriers):
     perimeter = 2 * length + 4
     for i in range(100):
         devices.append({"type": "pnf_stop", "name": "stop_%d" % i,
-                        "params": {"chain": "pnf", "at": round(perimeter * (i + 0.5) / 100, 3), "start_blocked": i % 2 == 0}})
+                        "params": {"chain": "pnf", "at": round(perimeter * (i + 0.5) / 100, 3),
+                                   "start_blocked": i % 2 == 0}})
     return {"scene": {"name": "pnf_bench_%d" % n, "frame_rate": 100, "substeps": 1}, "devices": devices}
 
 
@@ -72,8 +73,8 @@ def main():
                 med, mean = measure(n, carriers, 5 if n >= 3000 else 10, tmp)
                 rows.append({"trolleys": n, "carriers": int(carriers), "frame_ms_median": med, "frame_ms_mean": mean,
                              "us_per_trolley": 1000 * med / n})
-                print("%5d trolleys, carriers %-5s: frame %.3f ms, %.3f us per trolley" % (n, carriers, med, 1000 * med / n),
-                      flush=True)
+                print("%5d trolleys, carriers %-5s: frame %.3f ms, %.3f us per trolley"
+                      % (n, carriers, med, 1000 * med / n), flush=True)
     write_csv(os.path.join(a.out, "conveyor.csv"), rows)
     series = []
     for carriers in (0, 1):
@@ -81,7 +82,8 @@ def main():
         series.append(("with carriers" if carriers else "bare trolleys", [r["trolleys"] for r in rs],
                        [r["frame_ms_median"] for r in rs], [r["us_per_trolley"] for r in rs]))
     plot_amortized(os.path.join(a.out, "conveyor.png"), series, "trolleys", "frame time (ms), 100 stops",
-                   "amortized cycle time per trolley (us)", "power-and-free conveyor, free mode, no ROS", hline=(1, 1.0))
+                   "amortized cycle time per trolley (us)", "power-and-free conveyor, free mode, no ROS",
+                   hline=(1, 1.0))
 
 
 if __name__ == "__main__":

@@ -41,9 +41,11 @@ int main(int argc, char** argv) {
     pacer.run(seconds);
     std::vector<float> e = pacer.start_errors_us();
     std::sort(e.begin(), e.end());
-    auto pct = [&](double q) { return e.empty() ? 0.0 : double(e[std::min(e.size() - 1, size_t(q * (e.size() - 1)))]); };
-    std::printf("%.1f,%zu,%.1f,%.1f,%.1f,%llu\n", rate, e.size(), pct(0.5), pct(0.99), e.empty() ? 0.0 : double(e.back()),
-                static_cast<unsigned long long>(emu.stats().overruns));
+    auto pct = [&](double q) {
+      return e.empty() ? 0.0 : double(e[std::min(e.size() - 1, size_t(q * (e.size() - 1)))]);
+    };
+    std::printf("%.1f,%zu,%.1f,%.1f,%.1f,%llu\n", rate, e.size(), pct(0.5), pct(0.99),
+                e.empty() ? 0.0 : double(e.back()), static_cast<unsigned long long>(emu.stats().overruns));
     return 0;
   }
   std::fprintf(stderr, "bad arguments\n");

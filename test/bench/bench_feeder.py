@@ -38,7 +38,8 @@ def scene_text(rate, barriers, barrier_height, watch_out):
     s = open(SCENE).read().replace("../workpieces/types.yaml", os.path.join(ROOT, "models", "workpieces", "types.yaml"))
     s = re.sub(r"params: \{type: o_ring, rate: [0-9.]+", "params: {type: o_ring, rate: %g" % rate, s)
     if barriers:
-        s = s.replace("params: {size: [0.004, 0.29, 0.05]}", "params: {size: [0.004, 0.29, %g], inserted: true}" % barrier_height)
+        s = s.replace("params: {size: [0.004, 0.29, 0.05]}",
+                      "params: {size: [0.004, 0.29, %g], inserted: true}" % barrier_height)
     s += "  - {type: ring_watch, name: watch, pose: {xyz: [0, 0, 0.8]}, params: {out: %s}}\n" % watch_out
     return s
 
@@ -50,7 +51,8 @@ def run(rate, seconds, barriers, barrier_height, work, stop_on_consume=False):
     with open(path, "w") as f:
         f.write(scene_text(rate, barriers, barrier_height, watch))
     out = os.path.join(work, tag)
-    cmd = [EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(seconds), "--python-path", DEVICES, "--out", out]
+    cmd = [EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(seconds), "--python-path", DEVICES,
+           "--out", out]
     t0 = time.time()
     if stop_on_consume:
         # stop at the first ring in the box: the last pocket overflowed
@@ -107,36 +109,45 @@ def main():
             counts = [alive_at(float(r["sim_time"]), produced, consumed) for r in steady[::25]]
             v, n_transits = speed(produced, consumed)
             row = {"rate_per_s": rate, "rings_on_feeder": round(sum(counts) / len(counts), 1),
-                   "frame_ms_mean": round(sum(frames) / len(frames), 3), "frame_ms_p99": round(percentile(frames, 0.99), 3),
+                   "frame_ms_mean": round(sum(frames) / len(frames), 3),
+                   "frame_ms_p99": round(percentile(frames, 0.99), 3),
                    "fps": round(1000 / (sum(frames) / len(frames)), 1),
-                   "us_per_ring_per_frame": round(1000 * (sum(frames) / len(frames)) / max(1.0, sum(counts) / len(counts)), 2),
+                   "us_per_ring_per_frame": round(1000 * (sum(frames) / len(frames))
+                                                  / max(1.0, sum(counts) / len(counts)), 2),
                    "forward_speed": round(v, 4), "transits": n_transits,
-                   "rings_seen": watched["rings_seen"], "under_plate_fraction": round(watched["rings_under_plate"] / max(1, watched["rings_seen"]), 4),
+                   "rings_seen": watched["rings_seen"],
+                   "under_plate_fraction": round(watched["rings_under_plate"] / max(1, watched["rings_seen"]), 4),
                    "wall_s": round(wall, 1)}
             print(row, flush=True)
             flow.append(row)
             if row["fps"] < a.min_fps or time.time() - started > a.budget:
                 break
         # barrier: one run, a constant rate, until the last pocket overflows
-        perf, produced, consumed, watched, wall = run(a.barrier_rate, a.barrier_seconds, True, a.barrier_height, work, stop_on_consume=True)
+        perf, produced, consumed, watched, wall = run(a.barrier_rate, a.barrier_seconds, True, a.barrier_height, work,
+                                                      stop_on_consume=True)
     barrier = []
     for r in perf[::50]:
         t = float(r["sim_time"])
         n = alive_at(t, produced, consumed)
         ms = float(r["frame_wall_ms"])
-        barrier.append({"sim_time": t, "rings": n, "frame_ms": round(ms, 3), "us_per_ring_per_frame": round(1000 * ms / max(1, n), 2)})
+        barrier.append({"sim_time": t, "rings": n, "frame_ms": round(ms, 3),
+                        "us_per_ring_per_frame": round(1000 * ms / max(1, n), 2)})
     overflow = min(consumed.values()) if consumed else None
-    print({"barrier_rate": a.barrier_rate, "overflow_at_s": overflow, "rings_at_overflow": alive_at(overflow, produced, consumed) if overflow else None,
-           "under_plate_fraction": round(watched["rings_under_plate"] / max(1, watched["rings_seen"]), 4), "wall_s": round(wall, 1)})
+    print({"barrier_rate": a.barrier_rate, "overflow_at_s": overflow,
+           "rings_at_overflow": alive_at(overflow, produced, consumed) if overflow else None,
+           "under_plate_fraction": round(watched["rings_under_plate"] / max(1, watched["rings_seen"]), 4),
+           "wall_s": round(wall, 1)})
     write_csv(os.path.join(a.out, "feeder_flow.csv"), flow)
     write_csv(os.path.join(a.out, "feeder_barrier.csv"), barrier)
     # amortized, as the paper's figures: frame time and time per ring against the ring count
     b = [r for r in barrier if r["rings"] >= 5]
     series = [("free flow (steady states)", [r["rings_on_feeder"] for r in flow], [r["frame_ms_mean"] for r in flow],
                [r["us_per_ring_per_frame"] for r in flow]),
-              ("barriers in (one run)", [r["rings"] for r in b], [r["frame_ms"] for r in b], [r["us_per_ring_per_frame"] for r in b])]
+              ("barriers in (one run)", [r["rings"] for r in b], [r["frame_ms"] for r in b],
+               [r["us_per_ring_per_frame"] for r in b])]
     plot_amortized(os.path.join(a.out, "feeder_experiments.png"), series, "O-rings on the feeder", "frame time (ms)",
-                   "amortized cycle time per O-ring (us per frame)", "Vibrating feeder: 100 Hz frames of 5 x 2 ms ODE steps")
+                   "amortized cycle time per O-ring (us per frame)",
+                   "Vibrating feeder: 100 Hz frames of 5 x 2 ms ODE steps")
     print("wrote feeder_flow.csv, feeder_barrier.csv, feeder_experiments.png in", a.out)
 
 

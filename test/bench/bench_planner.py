@@ -8,7 +8,6 @@ random start and goal poses in free space; p50 and p99, omnidirectional (SE2) an
 Writes planner.csv (one row per plan) and planner.png (the distributions). Measures only.
 """
 import argparse
-import csv
 import os
 import subprocess
 
@@ -31,13 +30,15 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows = []
     for kind, flag in (("omni_se2", "0"), ("differential_reeds_shepp", "1")):
-        out = subprocess.run([BENCH, str(a.plans), "1", flag], capture_output=True, text=True, check=True, timeout=3600).stdout
+        out = subprocess.run([BENCH, str(a.plans), "1", flag], capture_output=True, text=True, check=True,
+                             timeout=3600).stdout
         for line in out.split():
             ok, ms, length = line.split(",")
             rows.append({"kind": kind, "ok": int(ok), "ms": float(ms), "path_m": float(length)})
         ms = [r["ms"] for r in rows if r["kind"] == kind]
         ok = sum(r["ok"] for r in rows if r["kind"] == kind)
-        print("%-26s %d plans, %d found: p50 %.1f ms, p99 %.1f ms, max %.1f ms" % (kind, len(ms), ok, percentile(ms, 0.5), percentile(ms, 0.99), max(ms)))
+        print("%-26s %d plans, %d found: p50 %.1f ms, p99 %.1f ms, max %.1f ms"
+              % (kind, len(ms), ok, percentile(ms, 0.5), percentile(ms, 0.99), max(ms)))
     write_csv(os.path.join(a.out, "planner.csv"), rows)
     fig, ax = plt.subplots(figsize=(7, 4))
     for kind in ("omni_se2", "differential_reeds_shepp"):

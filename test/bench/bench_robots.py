@@ -73,13 +73,15 @@ class TimedUdpRobot(UdpRobot):
 def run(n, seconds, workdir):
     ports = free_ports(n, udp=True)
     cols = int(np.ceil(np.sqrt(n)))
-    devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, params: {urdf: %s, initial: %s, udp_port: %d}}\n"
+    devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, "
+                      "params: {urdf: %s, initial: %s, udp_port: %d}}\n"
                       % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k]) for k in range(n))
     scene = os.path.join(workdir, "robots_%d.yaml" % n)
     with open(scene, "w") as f:
         f.write("scene: {frame_rate: 125, substeps: 1}\ndevices:\n" + devices)
     out = os.path.join(workdir, "out_%d" % n)
-    emu = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "realtime", "--duration", str(seconds + 4), "--out", out],
+    emu = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "realtime", "--duration", str(seconds + 4),
+                            "--out", out],
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
@@ -108,7 +110,7 @@ def run(n, seconds, workdir):
         ctl.start(arms[k].name, motions[k], ctl.commanded(arms[k].name))
 
     time.sleep(1.0 + 0.04 * n)  # the emulator loads the arms and binds their sockets
-    socks = [l.sock for l in links]
+    socks = [link.sock for link in links]
     late = missed = cycles = failed = 0
     cycle_ms = []
     t0 = time.perf_counter()
@@ -138,8 +140,8 @@ def run(n, seconds, workdir):
                     failed += 1
                 next_move(i)
         if now <= warm:
-            for l in links:
-                l.latencies.clear()
+            for link in links:
+                link.latencies.clear()
         k += 1
         # until the next cycle: states are read as they arrive, so their times are exact
         while True:
@@ -149,11 +151,11 @@ def run(n, seconds, workdir):
             ready, _, _ = select.select(socks, [], [], wait)
             for s in ready:
                 links[socks.index(s)].poll()
-    lat = [x * 1000 for l in links for x in l.latencies]
+    lat = [x * 1000 for link in links for x in link.latencies]
     emu.terminate()
     emu.wait(20)
-    for l in links:
-        l.close()
+    for link in links:
+        link.close()
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
     frames = [float(r["frame_wall_ms"]) for r in perf[int(125 * warm):]]
     overruns = int(perf[-1]["overruns"]) if perf else 0
@@ -164,7 +166,8 @@ def run(n, seconds, workdir):
         "latency_max_ms": round(max(lat), 3) if lat else 0.0, "latency_samples": len(lat),
         "frame_p50_ms": round(percentile(frames, 0.5), 4), "frame_p99_ms": round(percentile(frames, 0.99), 4),
         "overruns": overruns,
-        "controller_cycle_p50_ms": round(percentile(cycle_ms, 0.5), 3), "controller_cycle_p99_ms": round(percentile(cycle_ms, 0.99), 3),
+        "controller_cycle_p50_ms": round(percentile(cycle_ms, 0.5), 3),
+        "controller_cycle_p99_ms": round(percentile(cycle_ms, 0.99), 3),
     }
 
 

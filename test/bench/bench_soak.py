@@ -68,12 +68,15 @@ def tenths(values):
 
 def summary(name, sim_s, wall_s, rss, frames):
     # the whole memory curve too, to tell a leak (a slope) from a warm-up (a step)
-    write_csv(os.path.join(OUT, "soak_rss_%s.csv" % name), [{"wall_s": round(t, 2), "rss_mb": round(mb, 2)} for t, mb in rss])
+    write_csv(os.path.join(OUT, "soak_rss_%s.csv" % name),
+              [{"wall_s": round(t, 2), "rss_mb": round(mb, 2)} for t, mb in rss])
     mem0, mem1 = tenths([mb for _, mb in rss])
     f0, f1 = tenths(frames)
     return {"run": name, "sim_s": round(sim_s, 1), "wall_s": round(wall_s, 1), "frames": len(frames),
-            "rss_start_mb": round(mem0, 1), "rss_end_mb": round(mem1, 1), "rss_growth_pct": round(100 * (mem1 / mem0 - 1), 2),
-            "frame_ms_start": round(f0, 4), "frame_ms_end": round(f1, 4), "frame_growth_pct": round(100 * (f1 / f0 - 1), 2)}
+            "rss_start_mb": round(mem0, 1), "rss_end_mb": round(mem1, 1),
+            "rss_growth_pct": round(100 * (mem1 / mem0 - 1), 2),
+            "frame_ms_start": round(f0, 4), "frame_ms_end": round(f1, 4),
+            "frame_growth_pct": round(100 * (f1 / f0 - 1), 2)}
 
 
 def churn(n, out):
@@ -84,8 +87,10 @@ def churn(n, out):
         f.write("scene: {name: churn, frame_rate: 100}\n"
                 "entities:\n  - {name: floor, shapes: [{box: [20, 20, 0.1]}], pose: {xyz: [0, 0, -0.05]}}\n"
                 "devices:\n" + "".join(
-                    "  - {type: entity_spawner, name: s%d, pose: {xyz: [%d, %d, 0.3]}, params: {rate: 100, lifetime: 1.0, "
-                    "max_entities: 200, body: kinematic, size: [0.05, 0.05, 0.05]}}\n" % (k, k % 5 * 2 - 4, k // 5 * 2 - 1)
+                    "  - {type: entity_spawner, name: s%d, pose: {xyz: [%d, %d, 0.3]}, "
+                    "params: {rate: 100, lifetime: 1.0, "
+                    "max_entities: 200, body: kinematic, size: [0.05, 0.05, 0.05]}}\n"
+                    % (k, k % 5 * 2 - 4, k // 5 * 2 - 1)
                     for k in range(10)))
     sim = n / 760.0  # a spawner at 100 Hz makes one in a frame at most: about 77 a second
     run_dir = os.path.join(out, "churn")

@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
         id = wp.create("plate", Pose(Vec3(100 + u(rng), u(rng), 0.5 + 0.3 * u(rng)), Quat::Identity()), "bench");
       }
       while (moving.size() < 20)
-        moving.push_back(wp.create("plate", Pose(Vec3(100 + u(rng), u(rng), 0.5 + 0.3 * u(rng)), Quat::Identity()), "bench"));
+        moving.push_back(
+            wp.create("plate", Pose(Vec3(100 + u(rng), u(rng), 0.5 + 0.3 * u(rng)), Quat::Identity()), "bench"));
     };
     keep_20_moving();
     for (int i = 0; i < 50; ++i) {
@@ -85,7 +86,8 @@ int main(int argc, char** argv) {
       keep_20_moving();
     }
     const double us = time_frames(emu, frames, keep_20_moving);
-    std::printf("%d,%.3f,%zu,%zu\n", n, us, wp.count(WorkpieceManager::State::Dynamic), wp.count(WorkpieceManager::State::Frozen));
+    std::printf("%d,%.3f,%zu,%zu\n", n, us, wp.count(WorkpieceManager::State::Dynamic),
+                wp.count(WorkpieceManager::State::Frozen));
     return 0;
   }
   if (mode == "resting" && argc == 6) {
@@ -95,9 +97,10 @@ int main(int argc, char** argv) {
     emu.configure();
     auto& wp = emu.workpieces();
     for (int i = 0; i < n; ++i) wp.create("plate", grid(i, 0.05), "bench");  // 4.5 cm drop
-    for (int i = 0; i < 300; ++i) emu.step();  // 3 s: all at rest
+    for (int i = 0; i < 300; ++i) emu.step();                                // 3 s: all at rest
     const double us = time_frames(emu, frames);
-    std::printf("%d,%.3f,%zu,%zu\n", n, us, wp.count(WorkpieceManager::State::Dynamic), wp.count(WorkpieceManager::State::Frozen));
+    std::printf("%d,%.3f,%zu,%zu\n", n, us, wp.count(WorkpieceManager::State::Dynamic),
+                wp.count(WorkpieceManager::State::Frozen));
     return 0;
   }
   std::fprintf(stderr, "usage: bench_workpieces frozen N FRAMES | resting N FREEZE AUTODISABLE FRAMES\n");

@@ -28,7 +28,8 @@ BIN = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator")
 
 
 def run(*args):
-    r = subprocess.run([os.path.join(BIN, "bench_workpieces"), *map(str, args)], capture_output=True, text=True, timeout=3600)
+    r = subprocess.run([os.path.join(BIN, "bench_workpieces"), *map(str, args)], capture_output=True, text=True,
+                       timeout=3600)
     if r.returncode != 0:
         sys.exit("bench_workpieces %s failed: %s" % (args, r.stderr))
     n, us, dyn, frozen = r.stdout.strip().split(",")
@@ -69,11 +70,11 @@ def vision_latency(quick):
                                     capture_output=True, text=True, timeout=300)
             if client.returncode != 0:
                 sys.exit("vision client failed: " + client.stderr)
-            lines = [l for l in client.stdout.splitlines() if l.startswith("LATENCIES ")]
+            lines = [line for line in client.stdout.splitlines() if line.startswith("LATENCIES ")]
             if not lines:
                 sys.exit("vision client printed no latencies: " + client.stdout[-500:] + client.stderr[-500:])
             lat = [float(x) for x in lines[-1].split()[1:]]
-            comp = [l for l in client.stdout.splitlines() if l.startswith("COMPUTE ")][-1].split()[1:]
+            comp = [line for line in client.stdout.splitlines() if line.startswith("COMPUTE ")][-1].split()[1:]
         finally:
             stop_group(emu, timeout=30)
     lat.sort()
@@ -129,7 +130,8 @@ def main():
         for mode, freeze, sleep in (("pool", 1, 1), ("all_dynamic_sleeping", 0, 1), ("all_dynamic_awake", 0, 0)):
             us, dyn, frozen = best_of(3, "resting", n, freeze, sleep, 100)
             rows.append({"experiment": "resting", "workpieces": n, "mode": mode, "us_per_frame": us})
-            print("%5d resting, %-22s %10.1f us per frame (%d dynamic, %d frozen)" % (n, mode + ":", us, dyn, frozen), flush=True)
+            print("%5d resting, %-22s %10.1f us per frame (%d dynamic, %d frozen)"
+                  % (n, mode + ":", us, dyn, frozen), flush=True)
     write_csv(os.path.join(a.out, "workpieces.csv"), rows)
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     fr = [r for r in rows if r["experiment"] == "frozen_plus_20_moving"]
@@ -139,7 +141,8 @@ def main():
     ax[0].set_ylim(bottom=0)
     for mode, style in (("pool", "o-"), ("all_dynamic_sleeping", "s--"), ("all_dynamic_awake", "^:")):
         rs = [r for r in rows if r["experiment"] == "resting" and r["mode"] == mode]
-        ax[1].loglog([r["workpieces"] for r in rs], [r["us_per_frame"] for r in rs], style, label=mode.replace("_", " "))
+        ax[1].loglog([r["workpieces"] for r in rs], [r["us_per_frame"] for r in rs], style,
+                     label=mode.replace("_", " "))
     ax[1].set_xlabel("workpieces at rest")
     ax[1].set_ylabel("frame cost (us)")
     ax[1].legend()
@@ -158,7 +161,8 @@ def main():
             f.write("calls,p50_ms,p99_ms,max_ms,compute_mean_ms,compute_max_ms\n%d,%.3f,%.3f,%.3f,%.3f,%.3f\n"
                     % (len(lat), p50, p99, lat[-1], c_mean, c_max))
         print("vision locate, 100 workpieces in view: computing it %.2f ms mean (%.2f max); the service's round trip "
-              "p50 %.2f ms, p99 %.2f ms (it waits for the next frame at 100 Hz: up to 10 ms)" % (c_mean, c_max, p50, p99))
+              "p50 %.2f ms, p99 %.2f ms (it waits for the next frame at 100 Hz: up to 10 ms)"
+              % (c_mean, c_max, p50, p99))
 
 
 if __name__ == "__main__":

@@ -156,15 +156,17 @@ def main():
              "machine: %s, %d cores" % (os.uname().machine, os.cpu_count()), "",
              "| measure | value |", "|---|---|",
              "| empty frame (no entities, no devices) | %.2f us |" % cost(0, 0),
-             "| 10,000 static, no moving | %.2f us (x%.2f the empty frame) |" % (cost(10000, 0), cost(10000, 0) / cost(0, 0)),
+             "| 10,000 static, no moving | %.2f us (x%.2f the empty frame) |"
+             % (cost(10000, 0), cost(10000, 0) / cost(0, 0)),
              "| 10,000 static + %d kinematic | %.1f us |" % (ks[-1] if ks[-1] <= 1000 else 1000,
-                                                           cost(10000, min(1000, ks[-1])))]
+                                                             cost(10000, min(1000, ks[-1])))]
     for k in ks:
         lines.append("| %d kinematic: per moving entity | %.3f us |" % (k, cost(0, k) / k))
     lines.append("| scaling: cost(%d) / cost(%d) for x%d entities | %.1f |" % (ks[-1], ks[0], ks[-1] // ks[0],
-                                                                                cost(0, ks[-1]) / cost(0, ks[0])))
+                                                                               cost(0, ks[-1]) / cost(0, ks[0])))
     for r in tf:
-        lines.append("| /tf every frame, %d movers, subscriber %s | %.1f us |" % (r["kinematic"], bool(r["tf_subscriber"]), r["us_per_frame"]))
+        lines.append("| /tf every frame, %d movers, subscriber %s | %.1f us |"
+                     % (r["kinematic"], bool(r["tf_subscriber"]), r["us_per_frame"]))
     lines.append("| realtime 100 Hz start error p50 / p99 / max | %.0f / %.0f / %.0f us, %d overruns |" %
                  (jitter["p50_us"], jitter["p99_us"], jitter["max_us"], jitter["overruns"]))
     open(os.path.join(a.out, "summary.md"), "w").write("\n".join(lines) + "\n")

@@ -1,7 +1,6 @@
 // The agv plugin from a scene, stepped headless: internal behaviour, the bumper, docking.
 #include <gtest/gtest.h>
 
-
 #include "plant.hpp"
 
 using namespace emu;
@@ -19,7 +18,7 @@ TEST(AgvScene, InternalBehaviourDrivesWithoutRos) {
   f.run(2.0);
   const Vec3 p = f.at("agv_1");
   EXPECT_GT(p.head<2>().norm(), 0.4);  // it moved
-  EXPECT_NEAR(p.z(), 0.0, 1e-12);       // on the floor plane
+  EXPECT_NEAR(p.z(), 0.0, 1e-12);      // on the floor plane
 }
 
 TEST(AgvScene, TheBumperStopsItAgainstAnObstacle) {
@@ -78,6 +77,9 @@ TEST(AgvScene, BadParametersAreNamed) {
     Floor f("devices:\n  - {type: agv, name: a, params: {drive: tracked}}\n");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("device 'a': parameter 'drive': must be one of omni, differential, not 'tracked'"), std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("device 'a': parameter 'drive': must be one of omni, differential, not 'tracked'"),
+        std::string::npos)
+        << e.what();
   }
 }

@@ -2,7 +2,6 @@
 // carriers and hooks ride the trolleys, and scene errors name file, line, device and key.
 #include <gtest/gtest.h>
 
-
 #include "plant.hpp"
 
 using namespace emu;
@@ -46,20 +45,25 @@ TEST(ConveyorScene, TrolleysCarriersAndHooksRideTheTrack) {
 }
 
 TEST(ConveyorScene, ErrorsNameTheLineDeviceAndKey) {
-  const std::string head = "devices:\n  - type: pnf_chain\n    name: pnf\n    params:\n      track:\n        segments:\n";
+  const std::string head =
+      "devices:\n  - type: pnf_chain\n    name: pnf\n    params:\n      track:\n        segments:\n";
   EXPECT_EQ(configure_error(head + "          - {name: a, points: [[0, 0, 0], [1, 0, 0]]}\n"),
             "s.yaml:7: device 'pnf': track: segment 'a' needs next (or closed: true)");
   EXPECT_EQ(configure_error(head + "          - {name: a, points: [[0, 0, 0], [1, 0, 0]], next: [b]}\n"),
             "s.yaml:7: device 'pnf': track: no segment 'b'");
   std::string loop = head + "          - {name: loop, closed: true, points: [[0, 0, 0], [4, 0, 0], [4, 2, 0]]}\n";
-  EXPECT_NE(configure_error(loop + "      trolleys: [{name: a, at: 2.0}, {name: b, at: 1.8}]\n").find("overlaps trolley 'a'"), std::string::npos);
+  EXPECT_NE(
+      configure_error(loop + "      trolleys: [{name: a, at: 2.0}, {name: b, at: 1.8}]\n").find("overlaps trolley 'a'"),
+      std::string::npos);
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnc, at: 1}}\n"),
             "s.yaml:8: device 's1': parameter 'chain': no pnf_chain named 'pnc' in this scene");
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnf, at: 1, sensor: nope}}\n"),
             "s.yaml:8: device 's1': parameter 'sensor': no pnf_presence_sensor named 'nope' in this scene");
-  EXPECT_NE(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnf, at: 99}}\n").find("is off segment 'loop'"),
+  EXPECT_NE(configure_error(loop + "  - {type: pnf_stop, name: s1, params: {chain: pnf, at: 99}}\n")
+                .find("is off segment 'loop'"),
             std::string::npos);
   EXPECT_EQ(configure_error(loop + "  - {type: pnf_diverter, name: d, params: {chain: pnf, segment: loop}}\n"),
             "s.yaml:8: device 'd': diverter 'd': segment 'loop' is not a switch (it needs two successors)");
-  EXPECT_EQ(configure_error(loop + "      speed: -1\n"), "s.yaml:8: device 'pnf': parameter 'speed': must be in [0, 10], not -1");
+  EXPECT_EQ(configure_error(loop + "      speed: -1\n"),
+            "s.yaml:8: device 'pnf': parameter 'speed': must be in [0, 10], not -1");
 }

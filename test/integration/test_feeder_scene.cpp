@@ -37,7 +37,8 @@ struct Feeder : emu::testing::Plant {
     for (int i = 0; i < frames; ++i) {
       emu->step();
       for (const Vec3& p : rings())
-        if (p.x() > 0.01 && p.x() < 1.19 && std::abs(p.y()) < 0.1 && p.z() < kTop - 0.001 && p.z() > kTop - 0.05) ++through;
+        if (p.x() > 0.01 && p.x() < 1.19 && std::abs(p.y()) < 0.1 && p.z() < kTop - 0.001 && p.z() > kTop - 0.05)
+          ++through;
     }
     return through;
   }

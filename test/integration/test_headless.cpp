@@ -19,8 +19,10 @@ TEST(Headless, ExampleSceneFrameByFrame) {
 
   // Frame 1: the Python spawner makes its first box at its pose, 1 m up.
   p.emu->step();
-  EXPECT_EQ(p.events_of_frame(1), (std::vector<std::string>{
-      R"("device":"dropper","event":"spawned","entity":"dropper_1","shape":"box","body":"dynamic","xyz":[0.0,0.0,1.0],"frame":"world"})"}));
+  EXPECT_EQ(
+      p.events_of_frame(1),
+      (std::vector<std::string>{
+          R"("device":"dropper","event":"spawned","entity":"dropper_1","shape":"box","body":"dynamic","xyz":[0.0,0.0,1.0],"frame":"world"})"}));
   const Entity* box = w.find("dropper_1");
   ASSERT_NE(box, nullptr);
   EXPECT_EQ(box->spec.body, BodyType::Dynamic);
@@ -40,8 +42,9 @@ TEST(Headless, ExampleSceneFrameByFrame) {
   // Free fall from z 1.0 to the top of the volume (0.22): t = sqrt(2 * 0.78 / g) = 0.40 s.
   ASSERT_GT(seen, 0u);
   EXPECT_NEAR(seen / 100.0, 0.40, 0.03);
-  EXPECT_EQ(p.events_of_frame(seen), (std::vector<std::string>{
-      R"("device":"bin_sensor","event":"presence","value":true,"count":1,"entity":"dropper_1"})"}));
+  EXPECT_EQ(p.events_of_frame(seen),
+            (std::vector<std::string>{
+                R"("device":"bin_sensor","event":"presence","value":true,"count":1,"entity":"dropper_1"})"}));
 
   // It settles on the bin's bottom plate (top at z 0.02; the box is 0.06 high).
   while (p.emu->frame() < 150) p.emu->step();
@@ -50,9 +53,10 @@ TEST(Headless, ExampleSceneFrameByFrame) {
 
   // Frame 151: its lifetime (1.5 s) is over; removal and the sensor's "false" in the same frame.
   p.emu->step();
-  EXPECT_EQ(p.events_of_frame(151), (std::vector<std::string>{
-      R"("device":"dropper","event":"removed","entity":"dropper_1","reason":"lifetime"})",
-      R"("device":"bin_sensor","event":"presence","value":false,"count":0,"entity":"dropper_1"})"}));
+  EXPECT_EQ(p.events_of_frame(151),
+            (std::vector<std::string>{
+                R"("device":"dropper","event":"removed","entity":"dropper_1","reason":"lifetime"})",
+                R"("device":"bin_sensor","event":"presence","value":false,"count":0,"entity":"dropper_1"})"}));
   EXPECT_EQ(w.find("dropper_1"), nullptr);
 
   // Frame 201: the next one (rate 0.5 / s).
@@ -108,15 +112,20 @@ class Flaky(Device):
 // Issue 15, item 6: material-selective sensing. Three boxes drop through three sensors: one counts
 // whatever carries a `material` tag, one only `material=steel`, one everything.
 TEST(Headless, FilterTagSensesByTagAndByValue) {
-  Plant p("entities:\n"
-          "  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
-          "  - {name: steel, body: dynamic, pose: {xyz: [0, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}], tags: {material: steel}}\n"
-          "  - {name: plastic, body: dynamic, pose: {xyz: [0.2, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}], tags: {material: plastic}}\n"
-          "  - {name: plain, body: dynamic, pose: {xyz: [0.4, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}]}\n"
-          "devices:\n"
-          "  - {type: presence_sensor, name: any_material, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1], filter_tag: material}}\n"
-          "  - {type: presence_sensor, name: steel_only, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1], filter_tag: material=steel}}\n"
-          "  - {type: presence_sensor, name: all, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1]}}\n");
+  Plant p(
+      "entities:\n"
+      "  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
+      "  - {name: steel, body: dynamic, pose: {xyz: [0, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}], tags: "
+      "{material: steel}}\n"
+      "  - {name: plastic, body: dynamic, pose: {xyz: [0.2, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}], tags: "
+      "{material: plastic}}\n"
+      "  - {name: plain, body: dynamic, pose: {xyz: [0.4, 0, 0.3]}, shapes: [{box: [0.05, 0.05, 0.05]}]}\n"
+      "devices:\n"
+      "  - {type: presence_sensor, name: any_material, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1], "
+      "filter_tag: material}}\n"
+      "  - {type: presence_sensor, name: steel_only, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1], "
+      "filter_tag: material=steel}}\n"
+      "  - {type: presence_sensor, name: all, pose: {xyz: [0.2, 0, 0.05]}, params: {size: [1, 0.3, 0.1]}}\n");
   p.run(1.0);
   auto occupants = [&](const std::string& sensor) {
     DiagnosticValues v;

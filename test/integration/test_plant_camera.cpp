@@ -9,7 +9,6 @@
 #include <fstream>
 #include <thread>
 
-
 #include "plant.hpp"
 
 using namespace emu;
@@ -111,8 +110,10 @@ double brightness(const Vec3& c) { return c.sum() / 3; }
 
 TEST(PlantCamera, WritesPicturesAtTheFirstFrameAndEveryInterval) {
   PictureDir out;
-  emu::testing::Plant plant(kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 64, height: 40, interval: 0.5, out_dir: '" +
-                                                       out.path.string() + "'"));
+  emu::testing::Plant plant(
+      kScene +
+      camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 64, height: 40, interval: 0.5, out_dir: '" +
+                        out.path.string() + "'"));
   plant.run(0.01);
   EXPECT_EQ(out.files(1), std::vector<std::string>({"cam_000001.ppm"}));
   plant.run(1.0);  // to frame 101
@@ -128,8 +129,9 @@ TEST(PlantCamera, WritesPicturesAtTheFirstFrameAndEveryInterval) {
 TEST(PlantCamera, ThePerspectivePictureShowsTheBoxesTheirShadowAndTheSky) {
   PictureDir out;
   const Pinhole cam{Vec3(0, -6, 1.5), Vec3(0, 0, 0.25), Vec3::UnitZ(), 45, 320, 200};
-  emu::testing::Plant plant(kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 320, height: 200, sun: " + kSun +
-                                                       ", out_dir: '" + out.path.string() + "'"));
+  emu::testing::Plant plant(
+      kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 320, height: 200, sun: " + kSun +
+                                 ", out_dir: '" + out.path.string() + "'"));
   plant.run(0.01);
   const Picture p = read_ppm(out.path / "cam_000001.ppm");
   ASSERT_EQ(p.width, 320);
@@ -152,8 +154,10 @@ TEST(PlantCamera, ThePerspectivePictureShowsTheBoxesTheirShadowAndTheSky) {
 TEST(PlantCamera, AnOrthographicTopViewSeesBothBoxesWhereTheyAre) {
   PictureDir out;
   // 6 m across 300 pixels: 50 px/m, the picture's centre at the world's origin, +y up (north).
-  emu::testing::Plant plant(kScene + camera("top", "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, ortho_width: 6, width: 300, height: 200, out_dir: '" +
-                                                       out.path.string() + "'"));
+  emu::testing::Plant plant(kScene + camera("top",
+                                            "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, "
+                                            "ortho_width: 6, width: 300, height: 200, out_dir: '" +
+                                                out.path.string() + "'"));
   plant.run(0.01);
   const Picture p = read_ppm(out.path / "top_000001.ppm");
   auto pixel = [&](double x, double y) { return p.at(150 + 50 * x, 100 - 50 * y); };
@@ -170,8 +174,10 @@ TEST(PlantCamera, AnOrthographicTopViewSeesBothBoxesWhereTheyAre) {
 TEST(PlantCamera, WorkpiecesComeOutInTheirTypesColour) {
   PictureDir out;
   emu::testing::Plant plant(kScene + "include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\n" +
-                            camera("top", "eye: [0, 0, 5], target: [0, 0, 0], projection: orthographic, ortho_width: 0.4, width: 100, height: 100, interval: 0.02, out_dir: '" +
-                                              out.path.string() + "'"));
+                            camera("top",
+                                   "eye: [0, 0, 5], target: [0, 0, 0], projection: orthographic, ortho_width: 0.4, "
+                                   "width: 100, height: 100, interval: 0.02, out_dir: '" +
+                                       out.path.string() + "'"));
   // a bracket (blue) lying on the floor at the origin
   plant.workpieces().create("bracket", Pose(Vec3(0, 0, 0.0), Quat::Identity()), "test");
   plant.run(0.03);
@@ -183,11 +189,15 @@ TEST(PlantCamera, APictureShowsTheFrameItWasTakenAtWhileTheWorldMovesOn) {
   PictureDir out;
   // a kinematic red box under a top view, moved away in the frames right after the first
   // picture was taken, while that picture is still being rendered on its own thread
-  emu::testing::Plant plant("scene: {frame_rate: 100}\nentities:\n"
-                            "  - {name: floor, shapes: [{box: [10, 10, 0.1], pose: {xyz: [0, 0, -0.05]}}], tags: {color: grey}}\n"
-                            "  - {name: mover, body: kinematic, pose: {xyz: [1, 0, 0.25]}, shapes: [{box: [0.5, 0.5, 0.5]}], tags: {color: red}}\n" +
-                            camera("top", "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, ortho_width: 6, width: 600, height: 400, "
-                                          "interval: 100, out_dir: '" + out.path.string() + "'"));
+  emu::testing::Plant plant(
+      "scene: {frame_rate: 100}\nentities:\n"
+      "  - {name: floor, shapes: [{box: [10, 10, 0.1], pose: {xyz: [0, 0, -0.05]}}], tags: {color: grey}}\n"
+      "  - {name: mover, body: kinematic, pose: {xyz: [1, 0, 0.25]}, shapes: [{box: [0.5, 0.5, 0.5]}], tags: {color: "
+      "red}}\n" +
+      camera("top",
+             "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, ortho_width: 6, width: 600, height: 400, "
+             "interval: 100, out_dir: '" +
+                 out.path.string() + "'"));
   plant.run(0.01);
   const EntityId mover = plant.world().id_of("mover");
   for (int i = 0; i < 20; ++i) {
@@ -203,8 +213,10 @@ TEST(PlantCamera, APictureShowsTheFrameItWasTakenAtWhileTheWorldMovesOn) {
 
 TEST(PlantCamera, RenderingLeavesTheWorldAsItWas) {
   PictureDir out;
-  emu::testing::Plant plant(kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 32, height: 20, interval: 0.01, out_dir: '" +
-                                                       out.path.string() + "'"));
+  emu::testing::Plant plant(
+      kScene +
+      camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 32, height: 20, interval: 0.01, out_dir: '" +
+                        out.path.string() + "'"));
   const size_t entities = plant.world().entity_count();
   const std::uint64_t version = plant.world().structure_version();
   plant.run(0.05);
@@ -235,11 +247,13 @@ TEST(PlantCamera, BadParametersAreConfigErrorsNamingDeviceAndKey) {
   expect_config_error("eye: [0, -6, 1.5], target: [0, 0, 0], projection: fisheye", "parameter 'projection'");
   expect_config_error("eye: [0, -6, 1.5], target: [0, 0, 0], fov_deg: 180", "parameter 'fov_deg'");
   expect_config_error("eye: [0, -6, 1.5], target: [0, 0, 0], interval: 0", "parameter 'interval'");
-  expect_config_error("eye: [0, 0, 5], target: [0, 0, 0], projection: orthographic, ortho_width: 0", "parameter 'ortho_width'");
+  expect_config_error("eye: [0, 0, 5], target: [0, 0, 0], projection: orthographic, ortho_width: 0",
+                      "parameter 'ortho_width'");
 }
 
 TEST(PlantCamera, WithoutOutDirThePicturesGoIntoTheRunsOutputFolder) {
-  emu::testing::Plant plant(kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 16, height: 10, interval: 1"));
+  emu::testing::Plant plant(
+      kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 16, height: 10, interval: 1"));
   plant.emu->step();
   const auto dir = std::filesystem::path(plant.emu->options().out_dir) / "pictures";
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;

@@ -56,8 +56,8 @@ std::string scene_of(const Case& c) {
   s << "include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\n"
     << "scene: {frame_rate: " << c.frame_rate << ", seed: " << c.seed << "}\n"
     << "entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
-    << "devices:\n  - {type: workpiece_producer, name: feed, pose: {xyz: [0, 0, " << c.z << "]}, params: {type: " << c.type
-    << ", rate: " << c.rate << ", max_alive: " << c.max_alive << "}}\n";
+    << "devices:\n  - {type: workpiece_producer, name: feed, pose: {xyz: [0, 0, " << c.z
+    << "]}, params: {type: " << c.type << ", rate: " << c.rate << ", max_alive: " << c.max_alive << "}}\n";
   return s.str();
 }
 
@@ -105,8 +105,8 @@ TEST(ProducerProperty, NoneInsideAnotherNoneLostNoneHeldBackForNothing) {
       if (made) free_since = -1;
       ASSERT_LE(made, 1u) << "frame " << f << ": two made in one frame at one outlet";
       if (free_since >= 0)
-        ASSERT_LE(t + dt - free_since, allowed_wait + 1e-9) << "frame " << f << ": the outlet was clear since " << free_since
-                                                           << " s and nothing was made";
+        ASSERT_LE(t + dt - free_since, allowed_wait + 1e-9)
+            << "frame " << f << ": the outlet was clear since " << free_since << " s and nothing was made";
       if (c.max_alive) ASSERT_LE(int(wp.ids().size()), c.max_alive) << "frame " << f;
       // nothing lost: every workpiece made is there, or the picker took it
       ASSERT_EQ(wp.ids().size() + picked.size(), seen.size()) << "frame " << f;

@@ -34,7 +34,8 @@ std::string robot_entry(const std::string& name, const std::string& xyz, int por
 std::string scene(int port_a, int port_b, const std::string& more_entities = "") {
   return "scene: {frame_rate: 125, substeps: 4}\nentities:\n"
          "  - {name: floor, shapes: [{box: [6, 6, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n" +
-         more_entities + "devices:\n" + robot_entry("robot_a", "[0, 0, 0.5]", port_a) + robot_entry("robot_b", "[0, 2, 0.5]", port_b);
+         more_entities + "devices:\n" + robot_entry("robot_a", "[0, 0, 0.5]", port_a) +
+         robot_entry("robot_b", "[0, 2, 0.5]", port_b);
 }
 
 // A motion controller's end of the link: a real UDP socket on loopback.
@@ -94,7 +95,8 @@ TEST(RobotScene, UdpCommandsMoveTheLinksByForwardKinematics) {
   const Vec3 tcp1 = plant.at("robot_a/tcp");
   const Vec3 base = plant.at("robot_a/base_link");
   EXPECT_NEAR((tcp1 - base).head<2>().norm(), (tcp0 - base).head<2>().norm(), 1e-9);
-  EXPECT_NEAR(std::atan2((tcp1 - base).y(), (tcp1 - base).x()) - std::atan2((tcp0 - base).y(), (tcp0 - base).x()), q[0], 1e-9);
+  EXPECT_NEAR(std::atan2((tcp1 - base).y(), (tcp1 - base).x()) - std::atan2((tcp0 - base).y(), (tcp0 - base).x()), q[0],
+              1e-9);
   EXPECT_NEAR(tcp1.z(), tcp0.z(), 1e-9);
 }
 
@@ -114,29 +116,29 @@ TEST(RobotScene, BadPacketsAreCountedAndDroppedWhileTheOtherRobotRunsOn) {
   frame();
   ASSERT_EQ(a.receive(), 1);
   const std::uint8_t junk[40] = {1, 2, 3};
-  a.send_raw(junk, sizeof junk);                 // short
+  a.send_raw(junk, sizeof junk);  // short
   std::vector<std::uint8_t> big(4000, 0x45);
-  a.send_raw(big.data(), big.size());            // oversized
+  a.send_raw(big.data(), big.size());  // oversized
   udp::Command bad;
   std::array<std::uint8_t, udp::kCommandSize> raw;
   udp::encode(bad, raw);
   raw[0] = 'X';
-  a.send_raw(raw.data(), raw.size());            // bad magic
-  a.send(11, qa, 5);                             // wrong joint count
-  a.send(9, qa);                                 // out of order
+  a.send_raw(raw.data(), raw.size());  // bad magic
+  a.send(11, qa, 5);                   // wrong joint count
+  a.send(9, qa);                       // out of order
   std::vector<double> nan_q = qa;
   nan_q[2] = std::nan("");
-  a.send(12, nan_q);                             // NaN
+  a.send(12, nan_q);  // NaN
   frame();
   a.receive();
   EXPECT_EQ(a.last.dropped, 6u);
   EXPECT_EQ(a.last.applied_seq, 10u);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(a.last.position[i], qa[i]);  // nothing bad was applied
-  a.send(13, qa);                                // and good ones still are
+  a.send(13, qa);                                                    // and good ones still are
   frame();
   ASSERT_EQ(a.receive(), 1);
   EXPECT_EQ(a.last.applied_seq, 13u);
-  EXPECT_EQ(b.last.applied_seq, seq_b);          // robot_b never missed a frame
+  EXPECT_EQ(b.last.applied_seq, seq_b);  // robot_b never missed a frame
   EXPECT_NEAR(b.last.position[1], qb[1], 1e-12);
   const std::string ev = plant.events_text();
   EXPECT_NE(ev.find(R"("event":"udp_dropped")"), std::string::npos);
@@ -177,7 +179,8 @@ TEST(RobotScene, TheWatchdogStopsAnArmWhoseCommandsCease) {
 
 TEST(RobotScene, LinkCollisionsAreEventsAndTheMountIsNot) {
   const int port = base_port();
-  emu::testing::Plant plant(scene(port, port + 1, R"(  - {name: pedestal, pose: {xyz: [0, 0, 0.25]}, shapes: [{box: [0.2, 0.2, 0.5]}]}
+  emu::testing::Plant plant(
+      scene(port, port + 1, R"(  - {name: pedestal, pose: {xyz: [0, 0, 0.25]}, shapes: [{box: [0.2, 0.2, 0.5]}]}
   - {name: pillar, pose: {xyz: [0.0, 0.45, 0.8]}, shapes: [{box: [0.1, 0.1, 0.6]}]}
 )"));
   Client a(port);
@@ -210,7 +213,8 @@ TEST(RobotScene, BadParametersNameTheDeviceAndKey) {
   expect_error("urdf: " EMULATOR_MODELS_DIR "/robots/arm5_finger_gripper.urdf, initial: [0, 0, 9, 0, 0, 0]", "initial");
   // a port in use is an error at start, naming it
   emu::testing::Plant first(scene(port, port + 1));
-  expect_error("urdf: " EMULATOR_MODELS_DIR "/robots/arm5_finger_gripper.urdf, udp_port: " + std::to_string(port), "udp_port");
+  expect_error("urdf: " EMULATOR_MODELS_DIR "/robots/arm5_finger_gripper.urdf, udp_port: " + std::to_string(port),
+               "udp_port");
 }
 
 // Issue 15, item 3, as a property: over seeded random feasible streams (sums of sines that start
@@ -230,7 +234,9 @@ TEST(RobotScene, PropertyAFeasibleStreamIsTrackedWithinOneCycle) {
                               robot_entry("robot_a", "[0, 0, 0.5]", port));
     Client client(port);
     // per joint: 1 - cos terms (from rest) with amplitude and frequency within the limits
-    struct Wave { double amp, w; };
+    struct Wave {
+      double amp, w;
+    };
     std::vector<std::vector<Wave>> waves(6);
     std::uniform_real_distribution<double> amp(0.02, 0.3), freq(0.1, 0.8);
     for (auto& jw : waves)
@@ -265,7 +271,7 @@ TEST(RobotScene, PropertyAFeasibleStreamIsTrackedWithinOneCycle) {
         client.send(seq, applied);
       }
       plant.emu->step();
-      if (client.receive() == 0) continue;  // a frame that applied no target: nothing to answer
+      if (client.receive() == 0) continue;           // a frame that applied no target: nothing to answer
       if (client.last.applied_seq != seq) continue;  // applied in a later frame (the control rate's tokens)
       double step = 0, err = 0;
       for (size_t j = 0; j < 6; ++j) {
@@ -277,8 +283,8 @@ TEST(RobotScene, PropertyAFeasibleStreamIsTrackedWithinOneCycle) {
         const std::vector<double> last = target(10);
         for (size_t j = 0; j < 6; ++j) max_past[j] = std::max(max_past[j], std::abs(client.last.position[j] - last[j]));
       }
-      ASSERT_LE(err, step + 1e-9) << "seed " << seed << ", frame rate " << frame_rate << ", frame " << f << ": "
-                                  << err << " rad off the applied target, one cycle's step is " << step;
+      ASSERT_LE(err, step + 1e-9) << "seed " << seed << ", frame rate " << frame_rate << ", frame " << f << ": " << err
+                                  << " rad off the applied target, one cycle's step is " << step;
     }
     // once the stream has stopped, the arm is on its last target and stays there (no overshoot)
     for (size_t j = 0; j < 6; ++j)

@@ -8,9 +8,17 @@
 namespace {
 
 const char* const kScenes[] = {
-    "agv/agv_floor.yaml",      "agv/agv_floor_differential.yaml", "agv/agv_floor_noise.yaml", "agv/crossing.yaml",
-    "cells/cnc_cell.yaml",     "cells/robot_cell.yaml",           "cells/vision_test.yaml",   "conveyor/pnf_two_trolleys.yaml",
-    "demonstrator/demonstrator.yaml", "example.yaml",             "feeder/feeder.yaml",
+    "agv/agv_floor.yaml",
+    "agv/agv_floor_differential.yaml",
+    "agv/agv_floor_noise.yaml",
+    "agv/crossing.yaml",
+    "cells/cnc_cell.yaml",
+    "cells/robot_cell.yaml",
+    "cells/vision_test.yaml",
+    "conveyor/pnf_two_trolleys.yaml",
+    "demonstrator/demonstrator.yaml",
+    "example.yaml",
+    "feeder/feeder.yaml",
 };
 
 }  // namespace

@@ -2,7 +2,6 @@
 // 5.1.2), release in collision, no creep once settled, riding a turntable, the body pool.
 #include <gtest/gtest.h>
 
-
 #include "plant.hpp"
 
 using namespace emu;
@@ -70,7 +69,8 @@ entities:
     shapes: [{capsule: {radius: 0.005, length: 0.09}, pose: {rpy: [1.5707963, 0, 0]}}]  # ODE: capsules meet thin boxes reliably, cylinders do not
 )"));
   // a bracket hung with its plate across the hook
-  const std::uint32_t id = c.workpieces().create("bracket", Pose(Vec3(0.1, 0, 2 - 0.25 - 0.004), Quat::Identity()), "robot");
+  const std::uint32_t id =
+      c.workpieces().create("bracket", Pose(Vec3(0.1, 0, 2 - 0.25 - 0.004), Quat::Identity()), "robot");
   const auto* w = c.workpieces().get(id);
   EXPECT_EQ(w->state, State::Frozen);
   EXPECT_EQ(c.world().get(w->support)->name(), "carrier/hook_1");
@@ -97,7 +97,8 @@ entities:
   c.run(3.0);
   ASSERT_EQ(c.workpieces().get(a)->state, State::Frozen);
   ASSERT_EQ(c.workpieces().get(b)->state, State::Frozen);
-  const Pose pa = c.world().world_pose(c.workpieces().get(a)->skin), pb = c.world().world_pose(c.workpieces().get(b)->skin);
+  const Pose pa = c.world().world_pose(c.workpieces().get(a)->skin),
+             pb = c.world().world_pose(c.workpieces().get(b)->skin);
   c.run(60.0);
   EXPECT_EQ(c.world().world_pose(c.workpieces().get(a)->skin).p, pa.p);  // exactly: frozen, not merely slow
   EXPECT_EQ(c.world().world_pose(c.workpieces().get(a)->skin).q.coeffs(), pa.q.coeffs());
@@ -108,7 +109,9 @@ TEST(Workpieces, TheyTurnWithTheTurntable) {
   Cell c(EMULATOR_MODELS_DIR "/cells/cnc_cell.yaml");
   std::vector<std::uint32_t> ids;
   for (int i = 0; i < 3; ++i) {
-    ids.push_back(c.workpieces().create(i == 1 ? "bent_tube" : "bracket", Pose(Vec3(0.33 + 0.03 * i, 0.02 * i, 0.75 + 0.05 * i), Quat::Identity()), "test"));
+    ids.push_back(c.workpieces().create(i == 1 ? "bent_tube" : "bracket",
+                                        Pose(Vec3(0.33 + 0.03 * i, 0.02 * i, 0.75 + 0.05 * i), Quat::Identity()),
+                                        "test"));
     c.run(1.0);
   }
   c.run(2.0);
@@ -152,9 +155,11 @@ TEST(Workpieces, PoolGrowsOnDemandAndBadInputIsRefused) {
 // they are made where they are made.
 TEST(Workpieces, AProducerMakesNoneInsideAnotherByDefault) {
   auto made = [](const std::string& clearance) {
-    Cell c(scene_file("entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
-                      "devices:\n  - {type: workpiece_producer, name: feed, pose: {xyz: [0, 0, 0.05]}, params: {type: plate, rate: 5" +
-                      clearance + "}}\n"));
+    Cell c(
+        scene_file("entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n"
+                   "devices:\n  - {type: workpiece_producer, name: feed, pose: {xyz: [0, 0, 0.05]}, params: {type: "
+                   "plate, rate: 5" +
+                   clearance + "}}\n"));
     c.run(3.0);  // 15 due; the first lands at once at the outlet and stays there
     return c.workpieces().ids().size();
   };
@@ -166,10 +171,12 @@ TEST(Workpieces, AProducerMakesNoneInsideAnotherByDefault) {
 // Issue 15, item 5: with max_bodies reached, a new workpiece waits for a body (a state and an
 // event), gets one as soon as one is freed, and none is lost: more workpieces than bodies at once.
 TEST(Workpieces, ALimitedBodyPoolMakesWorkpiecesWaitAndLosesNone) {
-  Cell c("include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\nscene: {max_bodies: 2}\n"
+  Cell c("include: [" EMULATOR_MODELS_DIR
+         "/workpieces/types.yaml]\nscene: {max_bodies: 2}\n"
          "entities:\n  - {name: floor, shapes: [{box: [4, 4, 0.1], pose: {xyz: [0, 0, -0.05]}}]}\n");
   std::vector<std::uint32_t> ids;
-  for (int i = 0; i < 7; ++i) ids.push_back(c.workpieces().create("plate", Pose(Vec3(0.3 * i - 1, 0, 0.2), Quat::Identity()), "test"));
+  for (int i = 0; i < 7; ++i)
+    ids.push_back(c.workpieces().create("plate", Pose(Vec3(0.3 * i - 1, 0, 0.2), Quat::Identity()), "test"));
   EXPECT_EQ(c.workpieces().bodies("plate"), 2u);  // no more than the limit
   EXPECT_EQ(c.workpieces().count(State::Dynamic), 2u);
   EXPECT_EQ(c.workpieces().count(State::Waiting), 5u);

@@ -1,7 +1,6 @@
 #!/usr/bin/python3
 """rostest: plan round an obstacle from a buffer area to a task area, follow, dock; the AGV
 never touches the obstacle and reports itself docked in the task area."""
-import json
 import math
 import unittest
 

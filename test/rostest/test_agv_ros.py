@@ -38,7 +38,8 @@ class AgvLowLevel(unittest.TestCase):
             time.sleep(1.0 / rate)
 
     def test_1_docked_at_start_then_drives_within_limits_and_stops_on_timeout(self):
-        self.assertTrue(self.docked.wait_for(lambda m: m and m[-1].data == "buffer_1", 10), [m.data for m in self.docked.msgs])
+        self.assertTrue(self.docked.wait_for(lambda m: m and m[-1].data == "buffer_1", 10),
+                        [m.data for m in self.docked.msgs])
         self.drive(-5.0, 0, 0, 3.0)  # beyond the 1 m/s limit: clamped (backwards, away from the pillar)
         speeds = [abs(m.twist.twist.linear.x) for m in self.odom.msgs[-20:]]
         self.assertLessEqual(max(speeds), 1.0 + 1e-9)
@@ -47,7 +48,8 @@ class AgvLowLevel(unittest.TestCase):
         self.assertEqual(self.docked.msgs[-1].data, "")  # moving: not docked
         # commands stop: the watchdog stops it within its timeout plus the ramp (1 m/s at 0.5 m/s^2)
         self.assertTrue(self.odom.wait_for(lambda m: abs(m[-1].twist.twist.linear.x) < 1e-9, 10))
-        self.assertTrue(wait_events(self.events, lambda ev: any(d == "agv_1" and e == "cmd_timeout" for d, e, _ in ev), 5))
+        self.assertTrue(wait_events(self.events,
+                                    lambda ev: any(d == "agv_1" and e == "cmd_timeout" for d, e, _ in ev), 5))
         time.sleep(0.3)  # pose and odom arrive on their own connections: let both catch up
         x1 = self.pose.msgs[-1].pose.position.x
         time.sleep(0.5)
@@ -57,8 +59,9 @@ class AgvLowLevel(unittest.TestCase):
         self.drive(0.3, 0, 0, 1.0)
         self.assertGreater(abs(self.odom.msgs[-1].twist.twist.linear.x), 0.1)
         self.cmd.publish(Twist(linear=Vector3(float("nan"), 0, 0)))
-        self.assertTrue(wait_events(self.events, lambda ev: any(d == "agv_1" and e == "bad_command" and "NaN" in f["error"]
-                                                                for d, e, f in ev), 5))
+        self.assertTrue(wait_events(self.events,
+                                    lambda ev: any(d == "agv_1" and e == "bad_command" and "NaN" in f["error"]
+                                                   for d, e, f in ev), 5))
         self.assertTrue(self.odom.wait_for(lambda m: abs(m[-1].twist.twist.linear.x) < 1e-9, 5))
         # and the emulator runs on: good commands still move it
         self.drive(0.0, 0, 0.5, 1.0)

@@ -36,7 +36,8 @@ class AgvTraffic(unittest.TestCase):
         def trip(agv, region):
             results[agv] = self.go[agv](region=region, goal=Pose2D())
 
-        threads = [threading.Thread(target=trip, args=a) for a in (("agv_a", "a_goal"), ("agv_b", "b_goal"), ("agv_c", "c_goal"))]
+        threads = [threading.Thread(target=trip, args=a)
+                   for a in (("agv_a", "a_goal"), ("agv_b", "b_goal"), ("agv_c", "c_goal"))]
         for t in threads:
             t.start()
         for t in threads:

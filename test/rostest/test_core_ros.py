@@ -56,7 +56,8 @@ class CoreScenario(unittest.TestCase):
         # the ball rolls, the dropper's boxes fall
         self.assertTrue(self.tf.wait_for(lambda m: ("world", "ball") in frames(m)), frames(self.tf.msgs))
         self.assertTrue(self.tf.wait_for(lambda m: any(c.startswith("dropper_") for _, c in frames(m))))
-        static = self.tf_static.wait_for(lambda m: m and {t.child_frame_id for t in m[-1].transforms} >= {"floor", "bin", "ramp"})
+        static = self.tf_static.wait_for(
+            lambda m: m and {t.child_frame_id for t in m[-1].transforms} >= {"floor", "bin", "ramp"})
         self.assertTrue(static)
         self.assertNotIn("ball", {t.child_frame_id for t in self.tf_static.msgs[-1].transforms})
 
@@ -101,7 +102,8 @@ class CoreScenario(unittest.TestCase):
             (spawn_request(pose=Pose(position=self._point(1e308, 0, 1))), "pose.xyz (m): must be in [-10000, 10000]"),
             (spawn_request(name="x" * 10000), "10000 characters: at most 128"),
             (spawn_request(name="a//b"), "is not a valid ROS name"),
-            (spawn_request(name="sunk", pose=Pose(position=self._point(2, 2, 0.0))), "would be made 0.100 m inside 'floor'"),
+            (spawn_request(name="sunk", pose=Pose(position=self._point(2, 2, 0.0))),
+             "would be made 0.100 m inside 'floor'"),
         ]
         for req, message in bad:
             with self.assertRaises(rospy.ServiceException) as cm:
@@ -124,7 +126,8 @@ class CoreScenario(unittest.TestCase):
     def test_6_diagnostics_and_markers(self):
         def names(msgs):
             return {s.name for m in msgs for s in m.status}
-        self.assertTrue(self.diag.wait_for(lambda m: {"emulator: core", "emulator: bin_sensor", "emulator: dropper"} <= names(m)))
+        self.assertTrue(self.diag.wait_for(
+            lambda m: {"emulator: core", "emulator: bin_sensor", "emulator: dropper"} <= names(m)))
         core = [s for m in self.diag.msgs for s in m.status if s.name == "emulator: core"][-1]
         keys = {kv.key for kv in core.values}
         reported = {"frame_ms_mean", "overruns", "entities", "devices"}  # names of values, not a timing check

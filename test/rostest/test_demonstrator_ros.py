@@ -43,7 +43,8 @@ class Demonstrator(unittest.TestCase):
         while time.time() < deadline and new_pid == pids["pnf_controller"]:
             time.sleep(1.0)
             try:
-                new_pid = xmlrpc.client.ServerProxy(master.lookupNode("/pnf_controller")).getPid("/test_demonstrator")[2]
+                new_pid = xmlrpc.client.ServerProxy(master.lookupNode("/pnf_controller")).getPid(
+                    "/test_demonstrator")[2]
             except Exception:
                 pass  # not back yet
         self.assertNotEqual(new_pid, pids["pnf_controller"], "the PnF controller did not come back")

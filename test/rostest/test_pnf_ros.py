@@ -71,7 +71,8 @@ class PnfScenario(unittest.TestCase):
         return self.state.msgs[-1]
 
     def wait_state(self, pred, what):
-        self.assertTrue(self.state.wait_for(lambda m: m and pred(m[-1]), timeout=10), what + ": " + str(self.last_state()))
+        self.assertTrue(self.state.wait_for(lambda m: m and pred(m[-1]), timeout=10),
+                        what + ": " + str(self.last_state()))
 
     # -- the scenario: one run from the scene's start, in this order ----------------------
     def test_sixteen_steps_then_bad_commands(self):
@@ -114,7 +115,8 @@ class PnfScenario(unittest.TestCase):
         self.advance(1)
         self.wait_state(lambda s: s.beam_in and not s.releasing, "(14) beam in again")
         # (15) the second trolley meets the beam, (16) and unsubscribes
-        self.step_until(lambda: ("t2", "stop stop_1") in self.trolley_events("unsubscribed"), "(15-16) t2 blocked by the beam")
+        self.step_until(lambda: ("t2", "stop stop_1") in self.trolley_events("unsubscribed"),
+                        "(15-16) t2 blocked by the beam")
         self.wait_state(lambda s: s.holding and s.held_trolley == "t2" and s.releases == 1, "(16) t2 held")
         # final: the first trolley moves on downstream, the second is held at the stop
         moved = self.frames_moving_over(50)
@@ -127,9 +129,11 @@ class PnfScenario(unittest.TestCase):
         self.assertIn("beam is out", r.message)
         self.speed.publish(Float64(data=math.nan))
         self.speed.publish(Float64(data=-1.0))
-        self.step_until(lambda: len([e for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]) >= 2,
+        self.step_until(lambda: len([e for e in self.events.msgs
+                                     if e.event == "bad_command" and e.device == "pnf"]) >= 2,
                         "two bad_command events", max_frames=200, chunk=1)
-        bad = [json.loads(e.fields_json)["error"] for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"]
+        bad = [json.loads(e.fields_json)["error"] for e in self.events.msgs
+               if e.event == "bad_command" and e.device == "pnf"]
         self.assertTrue(bad, "no bad_command event for a NaN speed")
         self.assertIn("speed: must be finite, not nan", bad[0])
         self.assertIn("speed: must be in [0, 10], not -1", bad[1])

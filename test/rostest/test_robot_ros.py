@@ -109,7 +109,8 @@ class RobotCell(unittest.TestCase):
         self.path.recording = False
         self.assertTrue(r.success, r.message)
         end, q_end = lookup(self.tf, BASE, TCP)
-        self.assertLess(np.linalg.norm(end - goal_xyz), 0.0005, "ends %.2f mm off" % (1000 * np.linalg.norm(end - goal_xyz)))
+        self.assertLess(np.linalg.norm(end - goal_xyz), 0.0005,
+                        "ends %.2f mm off" % (1000 * np.linalg.norm(end - goal_xyz)))
         self.assertLess(math.degrees(angle(q, q_end)), 0.1)
         # the path, as /tf showed it frame by frame, stays within 1 mm of the straight line
         pts = np.array(self.path.points)
@@ -134,7 +135,8 @@ class RobotCell(unittest.TestCase):
         r = produce(workpiece_type="bracket")
         self.assertTrue(r.accepted, r.message)
         name = "workpiece_%d" % r.workpiece_id
-        ok = self.events.wait_for(lambda ms: any(m.event == "frozen" and event_fields(m).get("workpiece") == r.workpiece_id for m in ms), 20)
+        ok = self.events.wait_for(
+            lambda ms: any(m.event == "frozen" and event_fields(m).get("workpiece") == r.workpiece_id for m in ms), 20)
         self.assertTrue(ok, "the bracket never came to rest in the tray")
         # frozen into the tray, the workpiece is re-parented on /tf_static, which may come after
         # the event: until then tf has it on its pool body, parked 1000 m below
@@ -164,21 +166,24 @@ class RobotCell(unittest.TestCase):
 
     def test_4_watchdog_stops_the_arm_when_the_motion_controller_dies(self):
         start, q = lookup(self.tf, BASE, TCP)
-        self.move.send_goal(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([-0.15, 0.1, 0.05]), q), speed=0.1))
+        self.move.send_goal(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([-0.15, 0.1, 0.05]), q),
+                                     speed=0.1))
         time.sleep(1.0)  # well into the move
         master = rosgraph.Master("/test_robot_cell")
         api = master.lookupNode("/motion_controller")
         _, _, pid = xmlrpc.client.ServerProxy(api).getPid("/test_robot_cell")
         killed_at = self.clock.now
         os.kill(pid, signal.SIGKILL)
-        ok = self.events.wait_for(lambda ms: any(m.device == "robot_1" and m.event == "protective_stop" for m in ms), 10)
+        ok = self.events.wait_for(
+            lambda ms: any(m.device == "robot_1" and m.event == "protective_stop" for m in ms), 10)
         self.assertTrue(ok, "no protective stop")
         stop = [m for m in self.events.msgs if m.device == "robot_1" and m.event == "protective_stop"][-1]
         # within one control period (8 ms) plus the 50 ms timeout, plus a frame of delivery
         self.assertLess(stop.sim_time - killed_at, 0.008 + 0.05 + 0.016 + 0.02)
         held, _ = lookup(self.tf, BASE, TCP)
         time.sleep(0.5)
-        self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - held), 1e-9, "the arm moved in a protective stop")
+        self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - held), 1e-9,
+                        "the arm moved in a protective stop")
         st = self.status.wait_for(lambda ms: ms and ms[-1].mode == "protective_stop", 5)
         self.assertTrue(st)
         # the controller is respawned; after a reset the arm moves again
@@ -186,7 +191,8 @@ class RobotCell(unittest.TestCase):
         reset = wait_service("/robot_1/reset", Trigger)
         self.assertTrue(reset().success)
         time.sleep(0.5)
-        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, held + np.array([0.0, 0.0, 0.05]), q), speed=0.1))
+        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, held + np.array([0.0, 0.0, 0.05]), q),
+                                   speed=0.1))
         self.assertTrue(r.success, r.message)
         self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - (held + np.array([0, 0, 0.05]))), 0.0005)
 
@@ -200,7 +206,8 @@ class RobotCell(unittest.TestCase):
         self.assertTrue(ok, "a NaN command was not rejected")
         # the other robot still moves
         start, q = lookup(self.tf, BASE, TCP)
-        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([0.0, 0.05, 0.0]), q), speed=0.1))
+        r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([0.0, 0.05, 0.0]), q),
+                                   speed=0.1))
         self.assertTrue(r.success, r.message)
 
 

@@ -88,10 +88,15 @@ class RuntimeFuzz(unittest.TestCase):
     def emulator_interfaces(self):
         master = rosgraph.Master("/runtime_fuzz")
         pubs, subs, srvs = master.getSystemState()
-        mine = lambda nodes: any(n.startswith("/emulator") for n in nodes)
-        services = sorted(s for s, nodes in srvs if mine(nodes) and not s.endswith(("/get_loggers", "/set_logger_level"))
+
+        def mine(nodes):
+            return any(n.startswith("/emulator") for n in nodes)
+
+        services = sorted(s for s, nodes in srvs
+                          if mine(nodes) and not s.endswith(("/get_loggers", "/set_logger_level"))
                           and s not in self.skip)
-        topics = sorted(t for t, nodes in subs if mine(nodes) and t not in ("/clock", "/lockstep") and t not in self.skip)
+        topics = sorted(t for t, nodes in subs
+                        if mine(nodes) and t not in ("/clock", "/lockstep") and t not in self.skip)
         types = dict(master.getTopicTypes())
         return services, [(t, types[t]) for t in topics if t in types]
 
@@ -113,7 +118,8 @@ class RuntimeFuzz(unittest.TestCase):
                     refused += 1  # a refusal is an answer
                 except (genpy.SerializationError, ValueError, TypeError, OverflowError, struct_error()):
                     continue  # not sendable at all: the client refused it, not the emulator
-                self.assertLess(time.time() - t0, 90, "%s took %.0f s (seed %d, call %d)" % (name, time.time() - t0, self.seed, k))
+                self.assertLess(time.time() - t0, 90,
+                                "%s took %.0f s (seed %d, call %d)" % (name, time.time() - t0, self.seed, k))
             self.assert_alive("calls to %s" % name)
         for topic, type_name in topics:
             msg_class = genpy.message.get_message_class(type_name)

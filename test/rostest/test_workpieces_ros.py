@@ -51,7 +51,8 @@ class WorkpiecesScenario(unittest.TestCase):
         self.assertEqual(seq, [("cnc_1", "order_accepted"), ("cnc_1", "order_refused"), ("cnc_1", "order_refused"),
                                ("cnc_1", "machined"), ("workpieces", "created"), ("workpieces", "dynamic"),
                                ("cnc_1", "produced"), ("cnc_1", "dropped"), ("workpieces", "frozen")])
-        frozen = [f for d, e, f in ((m.device, m.event, __import__("json").loads(m.fields_json)) for m in self.events.msgs)
+        frozen = [f for d, e, f in ((m.device, m.event, __import__("json").loads(m.fields_json))
+                                    for m in self.events.msgs)
                   if e == "frozen"][0]
         self.assertEqual(frozen["onto"], "tt_1/box_a")
         self.assertEqual(frozen["why"], "settled")

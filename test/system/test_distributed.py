@@ -82,7 +82,8 @@ def test_the_demonstrator_runs_with_its_controllers_on_another_host(two_hosts, t
         procs.append(start(two_hosts, "plant", ["roslaunch", "production_control", "plant.launch", "out:=" + out],
                            str(tmp_path / "plant.log")))
         time.sleep(3.0)
-        ctl = start(two_hosts, "control", ["roslaunch", "production_control", "control.launch", "robots_host:=" + HOSTS["plant"],
+        ctl = start(two_hosts, "control", ["roslaunch", "production_control", "control.launch",
+                                           "robots_host:=" + HOSTS["plant"],
                                            "max_sim_time:=900", "out:=" + out], str(tmp_path / "control.log"))
         procs.append(ctl)
         end = os.path.join(out, "run_end.json")

@@ -38,7 +38,7 @@ def test_an_overlay_package_adds_a_cpp_and_a_python_device_type(tmp_path):
     ran = bash(overlay + "rosrun emulator emulator src/my_devices/scenes/lamp_and_tally.yaml --no-ros --mode free "
                "--duration 2 --out %s" % out, str(ws), 120)
     assert ran.returncode == 0, ran.stderr
-    events = [json.loads(l) for l in open(out / "events.jsonl")]
+    events = [json.loads(line) for line in open(out / "events.jsonl")]
     blinks = [e for e in events if e["device"] == "lamp" and e["event"] == "blink"]
     assert 7 <= len(blinks) <= 9, blinks  # every 0.25 s for 2 s
     tallies = [e["count"] for e in events if e["device"] == "tally" and e["event"] == "tally"]

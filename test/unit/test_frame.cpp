@@ -30,7 +30,8 @@ class Recorder : public Device {
   void pre_step(const StepInfo& i) override { log("pre", i); }
   void post_step(const StepInfo& i) override { log("post", i); }
   void on_contact(const ContactEvent& e) override {
-    g_log.push_back(std::string(e.kind == ContactEvent::Kind::Begin ? "begin " : "end ") + ctx_->name() + " " + e.other_name);
+    g_log.push_back(std::string(e.kind == ContactEvent::Kind::Begin ? "begin " : "end ") + ctx_->name() + " " +
+                    e.other_name);
   }
   void log(const char* what, const StepInfo& i) {
     char buf[128];
@@ -55,7 +56,9 @@ class Follower : public Device {
  public:
   void configure(DeviceContext& ctx) override {
     const std::string leader = ctx.params().get_string("leader");
-    if (!leader.empty()) g_log.push_back("configure " + ctx.name() + (ctx.find_device<Recorder>(leader) ? " after " : " without ") + leader);
+    if (!leader.empty())
+      g_log.push_back("configure " + ctx.name() + (ctx.find_device<Recorder>(leader) ? " after " : " without ") +
+                      leader);
     const std::string other = ctx.params().get_string("look_for");
     if (!other.empty()) ctx.find_device<Device>(other);
   }
@@ -91,10 +94,11 @@ DeviceRegistry make_registry() {
   r.add(type_of<Recorder>("early_recorder", p, -5));
   r.add(type_of<Faulty>("faulty"));
   r.add(type_of<Meddler>("meddler"));
-  r.add(type_of<Follower>("follower", {ParamSpec{"leader", ParamType::String, "''", "a recorder"}.names_device("recorder"),
-                                       ParamSpec{"peer", ParamType::String, "''", "another follower"}.names_device("follower"),
-                                       {"look_for", ParamType::String, "''", "a device it does not name"}},
-                                -10));
+  r.add(type_of<Follower>("follower",
+                          {ParamSpec{"leader", ParamType::String, "''", "a recorder"}.names_device("recorder"),
+                           ParamSpec{"peer", ParamType::String, "''", "another follower"}.names_device("follower"),
+                           {"look_for", ParamType::String, "''", "a device it does not name"}},
+                          -10));
   return r;
 }
 
@@ -129,11 +133,10 @@ devices:
   emu.world().set_local_pose(emu.world().id_of("cart"), Pose(Vec3(0.2, 0, 0), Quat::Identity()));
   emu.step();
   std::vector<std::string> expect = {
-      "pre b f1 t0.01 dt0.01",  "pre a f1 t0.01 dt0.01",  "pre c f1 t0.01 dt0.01",
-      "post b f1 t0.01 dt0.01", "post a f1 t0.01 dt0.01", "post c f1 t0.01 dt0.01",
-      "pre b f2 t0.02 dt0.01",  "pre a f2 t0.02 dt0.01",  "pre c f2 t0.02 dt0.01",
-      "begin a cart",
-      "post b f2 t0.02 dt0.01", "post a f2 t0.02 dt0.01", "post c f2 t0.02 dt0.01",
+      "pre b f1 t0.01 dt0.01",  "pre a f1 t0.01 dt0.01",  "pre c f1 t0.01 dt0.01",  "post b f1 t0.01 dt0.01",
+      "post a f1 t0.01 dt0.01", "post c f1 t0.01 dt0.01", "pre b f2 t0.02 dt0.01",  "pre a f2 t0.02 dt0.01",
+      "pre c f2 t0.02 dt0.01",  "begin a cart",           "post b f2 t0.02 dt0.01", "post a f2 t0.02 dt0.01",
+      "post c f2 t0.02 dt0.01",
   };
   EXPECT_EQ(g_log, expect);
 }
@@ -141,14 +144,14 @@ devices:
 TEST(Frame, SlowDevicesRunAtTheirRateWithTheirPeriod) {
   g_log.clear();
   DeviceRegistry reg = make_registry();
-  Emulator emu(scene_of("scene: {frame_rate: 100}\ndevices:\n  - {type: recorder, name: slow, rate: 25}\n"), reg, EmulatorOptions());
+  Emulator emu(scene_of("scene: {frame_rate: 100}\ndevices:\n  - {type: recorder, name: slow, rate: 25}\n"), reg,
+               EmulatorOptions());
   emu.configure();
   g_log.clear();
   for (int i = 0; i < 12; ++i) emu.step();
   std::vector<std::string> expect = {
-      "pre slow f4 t0.04 dt0.04",  "post slow f4 t0.04 dt0.04",
-      "pre slow f8 t0.08 dt0.04",  "post slow f8 t0.08 dt0.04",
-      "pre slow f12 t0.12 dt0.04", "post slow f12 t0.12 dt0.04",
+      "pre slow f4 t0.04 dt0.04",  "post slow f4 t0.04 dt0.04", "pre slow f8 t0.08 dt0.04",
+      "post slow f8 t0.08 dt0.04", "pre slow f12 t0.12 dt0.04", "post slow f12 t0.12 dt0.04",
   };
   EXPECT_EQ(g_log, expect);
 }
@@ -178,24 +181,30 @@ TEST(Frame, AFaultStaysWithItsDevice) {
   EXPECT_EQ(recorder_pre, 4);
   std::ifstream ev(out / "events.jsonl");
   std::string all((std::istreambuf_iterator<char>(ev)), std::istreambuf_iterator<char>());
-  EXPECT_NE(all.find(R"({"t":0.02,"frame":2,"device":"f","event":"device_fault","hook":"pre_step","error":"motor driver on fire"})"),
-            std::string::npos) << all;
+  EXPECT_NE(
+      all.find(
+          R"({"t":0.02,"frame":2,"device":"f","event":"device_fault","hook":"pre_step","error":"motor driver on fire"})"),
+      std::string::npos)
+      << all;
   fs::remove_all(out);
 }
 
 TEST(Frame, ConfigureErrorsAreCollectedAndNamed) {
   DeviceRegistry reg = make_registry();
   reg.add_failure("/plugins/libbroken.so", "undefined symbol: foo");
-  Emulator emu(scene_of("devices:\n  - {type: conveyor, name: c1}\n  - {type: recorder, name: r, params: {sens: true}}\n"), reg,
-               EmulatorOptions());
+  Emulator emu(
+      scene_of("devices:\n  - {type: conveyor, name: c1}\n  - {type: recorder, name: r, params: {sens: true}}\n"), reg,
+      EmulatorOptions());
   try {
     emu.configure();
     FAIL();
   } catch (const ConfigError& e) {
     std::string m = e.what();
     EXPECT_NE(m.find(":2: device 'c1': unknown device type 'conveyor'"), std::string::npos) << m;
-    EXPECT_NE(m.find("(a plugin failed to load: /plugins/libbroken.so: undefined symbol: foo)"), std::string::npos) << m;
-    EXPECT_NE(m.find(":3: device 'r': parameter 'sens': unknown parameter (this type takes: sense)"), std::string::npos) << m;
+    EXPECT_NE(m.find("(a plugin failed to load: /plugins/libbroken.so: undefined symbol: foo)"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find(":3: device 'r': parameter 'sens': unknown parameter (this type takes: sense)"), std::string::npos)
+        << m;
   }
 }
 
@@ -231,11 +240,14 @@ TEST(Frame, NamedDevicesAreConfiguredFirst) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of("  - {type: follower, name: f, params: {leader: zz}}\n").find(":2: device 'f': parameter 'leader': no recorder named 'zz' in this scene"),
+  EXPECT_NE(error_of("  - {type: follower, name: f, params: {leader: zz}}\n")
+                .find(":2: device 'f': parameter 'leader': no recorder named 'zz' in this scene"),
             std::string::npos);
-  EXPECT_NE(error_of("  - {type: follower, name: f, params: {leader: g}}\n  - {type: faulty, name: g}\n").find("no recorder named 'g'"),
+  EXPECT_NE(error_of("  - {type: follower, name: f, params: {leader: g}}\n  - {type: faulty, name: g}\n")
+                .find("no recorder named 'g'"),
             std::string::npos);
-  const std::string cycle = error_of("  - {type: follower, name: f, params: {peer: g}}\n  - {type: follower, name: g, params: {peer: f}}\n");
+  const std::string cycle =
+      error_of("  - {type: follower, name: f, params: {peer: g}}\n  - {type: follower, name: g, params: {peer: f}}\n");
   EXPECT_NE(cycle.find("devices name each other in a cycle: f -> g -> f"), std::string::npos) << cycle;
   EXPECT_NE(error_of("  - {type: follower, name: f, params: {look_for: a}}\n  - {type: recorder, name: a}\n")
                 .find("looked for device 'a', which none of its parameters names"),
@@ -246,7 +258,8 @@ TEST(Frame, NamedDevicesAreConfiguredFirst) {
 // there is faulted, and what it did in pre_step stands.
 TEST(Frame, ThePostStepWorldIsReadOnly) {
   DeviceRegistry reg = make_registry();
-  Emulator emu(scene_of("devices:\n  - {type: meddler, name: m}\n  - {type: recorder, name: r}\n"), reg, EmulatorOptions());
+  Emulator emu(scene_of("devices:\n  - {type: meddler, name: m}\n  - {type: recorder, name: r}\n"), reg,
+               EmulatorOptions());
   emu.configure();
   emu.step();
   emu.step();

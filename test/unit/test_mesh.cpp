@@ -11,8 +11,10 @@ using namespace emu;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("emu_mesh_" + std::to_string(::getpid()) + name); }
+fs::path tmp(const std::string& name) {
+  return fs::temp_directory_path() / ("emu_mesh_" + std::to_string(::getpid()) + name);
 }
+}  // namespace
 
 TEST(Mesh, BinaryStl) {
   fs::path p = tmp("b.stl");
@@ -35,7 +37,8 @@ TEST(Mesh, BinaryStl) {
 
 TEST(Mesh, AsciiStlAndObj) {
   fs::path s = tmp("a.stl"), o = tmp("q.obj");
-  std::ofstream(s) << "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+  std::ofstream(s) << "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 "
+                      "0\nendloop\nendfacet\nendsolid t\n";
   std::ofstream(o) << "# a quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1/1 2/2 3/3 4/4\n";
   EXPECT_EQ(load_mesh(s.string())->triangle_count(), 1u);
   auto q = load_mesh(o.string());
@@ -62,7 +65,8 @@ TEST(Mesh, ErrorsNameFileAndLine) {
 }
 
 TEST(Mesh, TessellatedShapesAreClosedAndSized) {
-  for (const Shape& s : {Shape::box(Vec3(1, 2, 3)), Shape::sphere(0.5), Shape::cylinder(0.5, 2), Shape::capsule(0.5, 1)}) {
+  for (const Shape& s :
+       {Shape::box(Vec3(1, 2, 3)), Shape::sphere(0.5), Shape::cylinder(0.5, 2), Shape::capsule(0.5, 1)}) {
     std::vector<float> v;
     std::vector<unsigned> idx;
     tessellate(s, v, idx, 24);
@@ -75,9 +79,10 @@ TEST(Mesh, TessellatedShapesAreClosedAndSized) {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
-    Vec3 expect = s.kind == Shape::Kind::Box ? s.size
-                  : s.kind == Shape::Kind::Sphere ? Vec3(1, 1, 1)
-                  : s.kind == Shape::Kind::Cylinder ? Vec3(1, 1, 2) : Vec3(1, 1, 2);
+    Vec3 expect = s.kind == Shape::Kind::Box        ? s.size
+                  : s.kind == Shape::Kind::Sphere   ? Vec3(1, 1, 1)
+                  : s.kind == Shape::Kind::Cylinder ? Vec3(1, 1, 2)
+                                                    : Vec3(1, 1, 2);
     EXPECT_NEAR((hi - lo).z(), expect.z(), 1e-6) << s.kind_name();
     EXPECT_NEAR((hi - lo).x(), expect.x(), 1e-6) << s.kind_name();
   }

@@ -30,7 +30,8 @@ std::string error_of(const std::string& yaml) {
 }  // namespace
 
 TEST(Params, DefaultsAndValues) {
-  Params p = Params::validate(kSpecs, YAML::Load("{port: 9000, speed: 2, names: [x], track: {a: [1, 2]}}"), kWhere, "dev");
+  Params p =
+      Params::validate(kSpecs, YAML::Load("{port: 9000, speed: 2, names: [x], track: {a: [1, 2]}}"), kWhere, "dev");
   EXPECT_EQ(p.get_int("port"), 9000);
   EXPECT_DOUBLE_EQ(p.get_double("speed"), 2.0);  // an int is a fine double
   EXPECT_EQ(p.get_int("count"), 3);
@@ -59,9 +60,11 @@ TEST(Params, ErrorsNameTheKey) {
 
 TEST(Params, ADeviceRefusingAValueReadsLikeTheValidation) {
   Params p = Params::validate(kSpecs, YAML::Load("{port: 70000,\n speed: -1}"), kWhere, "dev");
-  EXPECT_STREQ(p.invalid("speed", "must be positive").what(), "scene.yaml:2: device 'dev': parameter 'speed': must be positive");
+  EXPECT_STREQ(p.invalid("speed", "must be positive").what(),
+               "scene.yaml:2: device 'dev': parameter 'speed': must be positive");
   // a default points at the device's line
-  EXPECT_STREQ(p.invalid("count", "must be even").what(), "scene.yaml:7: device 'dev': parameter 'count': must be even");
+  EXPECT_STREQ(p.invalid("count", "must be even").what(),
+               "scene.yaml:7: device 'dev': parameter 'count': must be even");
 }
 
 // Issue 14: declared ranges instead of hand-written checks, the same for scenes and requests.
@@ -82,12 +85,16 @@ TEST(Params, DeclaredRangesAreCheckedOnEveryNumberAndShown) {
     return std::string();
   };
   EXPECT_EQ(err("{speed: 7}"), "scene.yaml:1: device 'dev': parameter 'speed': must be in [0, 5], not 7");
-  EXPECT_EQ(err("{size: [1, 0, 1]}"), "scene.yaml:1: device 'dev': parameter 'size': each value must be positive and at most 100, not 0");
-  EXPECT_EQ(err("{gains: [1, 1e308]}"), "scene.yaml:1: device 'dev': parameter 'gains': each value must be in [-1e+09, 1e+09], not 1e+308");
+  EXPECT_EQ(err("{size: [1, 0, 1]}"),
+            "scene.yaml:1: device 'dev': parameter 'size': each value must be positive and at most 100, not 0");
+  EXPECT_EQ(err("{gains: [1, 1e308]}"),
+            "scene.yaml:1: device 'dev': parameter 'gains': each value must be in [-1e+09, 1e+09], not 1e+308");
   EXPECT_EQ(err("{mode: c}"), "scene.yaml:1: device 'dev': parameter 'mode': must be one of a, b, not 'c'");
   EXPECT_EQ(err("{count: 0}"), "scene.yaml:1: device 'dev': parameter 'count': must be >= 1, not 0");
-  EXPECT_NE(err("{speed: }").find("parameter 'speed': no value given (null): write one, or leave the key out for the default (0.2)"),
-            std::string::npos);
+  EXPECT_NE(
+      err("{speed: }")
+          .find("parameter 'speed': no value given (null): write one, or leave the key out for the default (0.2)"),
+      std::string::npos);
   EXPECT_EQ(err("{speed: 5, size: [100, 1, 1], mode: b, count: 9}"), "");
   EXPECT_EQ(specs[0].range_text(), "in [0, 5]");
   EXPECT_EQ(specs[1].range_text(), "in (0, 100]");

@@ -43,7 +43,8 @@ TEST(Rays, HitBoxSphereCylinderAtKnownDistances) {
 TEST(Rays, RotatedAndMovedEntitiesAndIgnore) {
   SteppedWorld w;
   // a plate rotated 90 degrees about y stands up as a wall at x = 3
-  EntityId wall = w.add(shape_entity("wall", Shape::box(Vec3(4, 4, 0.2)), Pose::from_xyz_rpy(Vec3(3, 0, 0), Vec3(0, M_PI / 2, 0))));
+  EntityId wall =
+      w.add(shape_entity("wall", Shape::box(Vec3(4, 4, 0.2)), Pose::from_xyz_rpy(Vec3(3, 0, 0), Vec3(0, M_PI / 2, 0))));
   EntityId cart = w.add(shape_entity("cart", Shape::box(Vec3(0.2, 0.2, 0.2)), at(1, 0, 0), BodyType::Kinematic));
   auto h = w.raycast(Vec3::Zero(), Vec3(1, 0, 0), 100);
   ASSERT_TRUE(h);

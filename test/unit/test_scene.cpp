@@ -18,7 +18,10 @@ struct TempDir {
     fs::create_directories(dir);
   }
   ~TempDir() { fs::remove_all(dir); }
-  static int& counter() { static int c = 0; return c; }
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
   std::string write(const std::string& name, const std::string& text) const {
     std::ofstream(dir / name) << text;
     return (dir / name).string();
@@ -111,13 +114,17 @@ TEST(SceneErrors, NameFileAndLine) {
             "scene.yaml:3: entity 'a': body must be static, kinematic or dynamic, not 'floating'");
   EXPECT_EQ(error_of("entities:\n  - name: a\n    parent: b\n"),
             "scene.yaml:3: entity 'a': parent 'b' is not an entity declared before it");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    shapes:\n      - box: [1, 0, 1]\n"), "scene.yaml:4: box sides (m): must be in [1e-05, 10000], not 0");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    pose: {xyz: [1, .nan, 0]}\n"), "scene.yaml:3: pose.xyz (m): must be finite");
+  EXPECT_EQ(error_of("entities:\n  - name: a\n    shapes:\n      - box: [1, 0, 1]\n"),
+            "scene.yaml:4: box sides (m): must be in [1e-05, 10000], not 0");
+  EXPECT_EQ(error_of("entities:\n  - name: a\n    pose: {xyz: [1, .nan, 0]}\n"),
+            "scene.yaml:3: pose.xyz (m): must be finite");
   EXPECT_EQ(error_of("devices:\n  - type: presence_sensor\n"), "scene.yaml:2: device without a name");
-  EXPECT_EQ(error_of("devices:\n  - {type: x, name: 'bad name'}\n"),
-            "scene.yaml:2: device name 'bad name' is not a valid ROS name (letters, digits and _, each level starting with a "
-            "letter, levels separated by /)");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    body: dynamic\n"), "scene.yaml:2: entity 'a': a dynamic body needs at least one shape");
+  EXPECT_EQ(
+      error_of("devices:\n  - {type: x, name: 'bad name'}\n"),
+      "scene.yaml:2: device name 'bad name' is not a valid ROS name (letters, digits and _, each level starting with a "
+      "letter, levels separated by /)");
+  EXPECT_EQ(error_of("entities:\n  - name: a\n    body: dynamic\n"),
+            "scene.yaml:2: entity 'a': a dynamic body needs at least one shape");
 }
 
 TEST(SceneErrors, YamlSyntaxMissingMeshMissingInclude) {
@@ -158,13 +165,17 @@ TEST(SceneErrors, HugeAndDegenerateNumbersAreRefused) {
     const char* says;
   };
   const Case cases[] = {
-      {"entities:\n  - {name: a, shapes: [{box: [1e308, 0.1, 0.1]}]}\n", "box sides (m): must be in [1e-05, 10000], not 1e+308"},
+      {"entities:\n  - {name: a, shapes: [{box: [1e308, 0.1, 0.1]}]}\n",
+       "box sides (m): must be in [1e-05, 10000], not 1e+308"},
       {"entities:\n  - {name: a, shapes: [{sphere: -1e308}]}\n", "sphere radius (m): must be in"},
-      {"entities:\n  - {name: a, shapes: [{cylinder: {radius: 0.1, length: 1e308}}]}\n", "cylinder.length (m): must be in"},
+      {"entities:\n  - {name: a, shapes: [{cylinder: {radius: 0.1, length: 1e308}}]}\n",
+       "cylinder.length (m): must be in"},
       {"entities:\n  - {name: a, pose: {xyz: [1e308, 0, 0]}}\n", "pose.xyz (m): must be in [-10000, 10000]"},
-      {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], quat: [1e308, 0, 0, 1]}}\n", "pose.quat (x, y, z, w): must be in"},
+      {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], quat: [1e308, 0, 0, 1]}}\n",
+       "pose.quat (x, y, z, w): must be in"},
       {"entities:\n  - {name: a, pose: {xyz: [0, 0, 0], rpy: [0, 0, 90]}}\n", "pose.rpy (rad): must be in"},
-      {"entities:\n  - {name: a, body: dynamic, mass: 1e308, shapes: [{sphere: 0.1}]}\n", "mass (kg): must be in [1e-06, 1e+06]"},
+      {"entities:\n  - {name: a, body: dynamic, mass: 1e308, shapes: [{sphere: 0.1}]}\n",
+       "mass (kg): must be in [1e-06, 1e+06]"},
       {"entities:\n  - {name: a, body: dynamic, mass: 1e-300, shapes: [{sphere: 0.1}]}\n", "mass (kg): must be in"},
       {"regions:\n  - {name: r, size: [-1, 1, 1]}\n", "size: must be in [0, 20000], not -1"},
       {"regions:\n  - {name: r, size: [0, 1, 1]}\n", "size: each side must be positive"},

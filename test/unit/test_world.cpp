@@ -7,7 +7,8 @@ using namespace emu;
 
 namespace {
 
-EntitySpec box(const std::string& name, BodyType body, const Vec3& size, const Pose& pose, const std::string& parent = "") {
+EntitySpec box(const std::string& name, BodyType body, const Vec3& size, const Pose& pose,
+               const std::string& parent = "") {
   EntitySpec s;
   s.name = name;
   s.body = body;
@@ -27,7 +28,8 @@ void run(SteppedWorld& w, int frames, std::uint64_t& frame) {
 
 TEST(World, ParentingComposesPosesAndChildrenFollow) {
   SteppedWorld w;
-  EntityId carrier = w.add(box("carrier", BodyType::Kinematic, Vec3(1, 1, 0.1), Pose::from_xyz_rpy(Vec3(1, 0, 0), Vec3(0, 0, M_PI / 2))));
+  EntityId carrier = w.add(
+      box("carrier", BodyType::Kinematic, Vec3(1, 1, 0.1), Pose::from_xyz_rpy(Vec3(1, 0, 0), Vec3(0, 0, M_PI / 2))));
   EntityId hook = w.add(box("hook", BodyType::Static, Vec3(0.1, 0.1, 0.1), at(0.5, 0, 0), "carrier"));
   EXPECT_NEAR((w.world_pose(hook).p - Vec3(1, 0.5, 0)).norm(), 0, 1e-12);
   w.set_local_pose(carrier, at(3, 0, 0));
@@ -100,7 +102,10 @@ TEST(World, SensorReportsBeginAndEndWithoutPushing) {
     w.step(5, ++frame);
     for (const auto& e : w.take_pair_events()) {
       EXPECT_TRUE((e.a == gate && e.b == crate) || (e.a == crate && e.b == gate));
-      if (e.begin) begin_frame = frame; else end_frame = frame;
+      if (e.begin)
+        begin_frame = frame;
+      else
+        end_frame = frame;
     }
   }
   // it falls through the volume (no contact force) and lands on the floor

@@ -35,11 +35,14 @@ TEST(WorldLimits, WhatOdeWouldAssertOnIsRefusedByName) {
   SteppedWorld w;
   Pose q_huge;
   q_huge.q.coeffs() << 1e308, 0, 0, 1;  // what /spawner/spawn once passed on
-  EXPECT_NE(refusal(w, body("q", Shape::box(Vec3(0.1, 0.1, 0.1)), 1, q_huge)).find("entity 'q': orientation"), std::string::npos);
-  EXPECT_NE(refusal(w, body("s", Shape::box(Vec3(1e308, 0.1, 0.1)))).find("entity 's': a box side must be in"), std::string::npos);
+  EXPECT_NE(refusal(w, body("q", Shape::box(Vec3(0.1, 0.1, 0.1)), 1, q_huge)).find("entity 'q': orientation"),
+            std::string::npos);
+  EXPECT_NE(refusal(w, body("s", Shape::box(Vec3(1e308, 0.1, 0.1)))).find("entity 's': a box side must be in"),
+            std::string::npos);
   EXPECT_NE(refusal(w, body("m", Shape::sphere(0.1), 1e308)).find("entity 'm': mass must be in"), std::string::npos);
   EXPECT_NE(refusal(w, body("t", Shape::sphere(0.1), 1e-300)).find("mass must be in"), std::string::npos);
-  EXPECT_NE(refusal(w, body("x", Shape::sphere(0.1), 1, Pose(Vec3(1e308, 0, 0), Quat::Identity()))).find("beyond the 10000 m"),
+  EXPECT_NE(refusal(w, body("x", Shape::sphere(0.1), 1, Pose(Vec3(1e308, 0, 0), Quat::Identity())))
+                .find("beyond the 10000 m"),
             std::string::npos);
   EXPECT_EQ(w.entity_count(), 0u);
   // and the world works on
@@ -73,7 +76,8 @@ TEST(WorldLimits, DeepestOverlapFindsABodyInsideTheFloor) {
   const World::Overlap o = w.deepest_overlap(sunk);
   EXPECT_NEAR(o.depth, 0.1, 1e-6);
   EXPECT_EQ(o.other, w.id_of("floor"));
-  EntityId resting = w.add(body("resting", Shape::box(Vec3(0.2, 0.2, 0.2)), 1, Pose(Vec3(1, 0, 0.1), Quat::Identity())));
+  EntityId resting =
+      w.add(body("resting", Shape::box(Vec3(0.2, 0.2, 0.2)), 1, Pose(Vec3(1, 0, 0.1), Quat::Identity())));
   EXPECT_LT(w.deepest_overlap(resting).depth, 1e-6);
   EntityId apart = w.add(body("apart", Shape::sphere(0.1), 1, Pose(Vec3(-1, 0, 1), Quat::Identity())));
   EXPECT_EQ(w.deepest_overlap(apart).other, kNoEntity);

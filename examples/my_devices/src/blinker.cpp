@@ -40,6 +40,7 @@ class Blinker final : public emu::Device {
 EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<Blinker>("blinker");
   t.doc = "a lamp that blinks: /<name>/on (std_msgs/Bool, latched), event blink";
-  t.params = {emu::ParamSpec{"period", emu::ParamType::Double, "0.5", "s of sim time between changes"}.above_zero(3600)};
+  t.params = {
+      emu::ParamSpec{"period", emu::ParamType::Double, "0.5", "s of sim time between changes"}.above_zero(3600)};
   registry.add(std::move(t));
 }

@@ -109,8 +109,8 @@ def table(rows, engines, variants, counts):
                 else:
                     line += ["-", "-"]
             lines.append(line)
-    w = [max(len(l[i]) for l in lines) for i in range(len(head))]
-    out = ["  ".join(c.rjust(w[i]) for i, c in enumerate(l)) for l in lines]
+    w = [max(len(row[i]) for row in lines) for i in range(len(head))]
+    out = ["  ".join(c.rjust(w[i]) for i, c in enumerate(row)) for row in lines]
     out.insert(1, "  ".join("-" * x for x in w))
     return "reference engine: %s\n" % ref + "\n".join(out)
 

@@ -24,14 +24,16 @@ TYPES = os.path.join(ROOT, "models", "workpieces", "types.yaml")
 def scene(n, variant, seed, out):
     substeps = int(round(spec.FRAME_DT / spec.PHYSICS_DT))
     lines = [
-        "scene: {name: feeder_compare, frame_rate: %g, substeps: %d, max_contacts: 4, solver_iterations: 20, gravity: [0, 0, %g]}"
+        "scene: {name: feeder_compare, frame_rate: %g, substeps: %d, max_contacts: 4, solver_iterations: 20, "
+        "gravity: [0, 0, %g]}"
         % (1 / spec.FRAME_DT, substeps, spec.GRAVITY),
         "include: [%s]" % TYPES,
         "entities:",
     ]
     for b in fc.static_boxes(variant):
         c, h = b["centre"], b["half"]
-        lines.append("  - {name: %s, pose: {xyz: [%r, %r, %r], rpy: [%r, 0, 0]}, friction: %r, shapes: [{box: [%r, %r, %r]}]}"
+        lines.append("  - {name: %s, pose: {xyz: [%r, %r, %r], rpy: [%r, 0, 0]}, friction: %r, "
+                     "shapes: [{box: [%r, %r, %r]}]}"
                      % (b["name"], c[0], c[1], c[2], b["roll"], b["friction"], 2 * h[0], 2 * h[1], 2 * h[2]))
     d = spec.DIRECTION
     lines += [
@@ -40,7 +42,8 @@ def scene(n, variant, seed, out):
         " direction: [%r, %r, %r], amplitude: %r, frequency: 0, pattern: triangle, start_after: %r}}"
         % (spec.PLATE_LENGTH, spec.PLATE_WIDTH, spec.PLATE_THICKNESS, spec.FRICTION_RING_PLATE, d[0], d[1], d[2],
            spec.AMPLITUDE, spec.SETTLE_TIME),
-        "  - {type: ring_probe, name: probe, params: {n: %d, seed: %d, variant: %s, out: %s}}" % (n, seed, variant, out),
+        "  - {type: ring_probe, name: probe, params: {n: %d, seed: %d, variant: %s, out: %s}}"
+        % (n, seed, variant, out),
     ]
     return "\n".join(lines) + "\n"
 

@@ -99,15 +99,15 @@ def ring_inertia():
     (ring in its x-y plane): eight capsules of uniform density and total mass RING_MASS."""
     m = spec.RING_MASS / spec.RING_CAPSULES
     ia, ip = capsule_inertia(m, spec.RING_CAPSULE_RADIUS, spec.RING_CAPSULE_LENGTH)
-    I = [[0.0] * 3 for _ in range(3)]
+    inertia = [[0.0] * 3 for _ in range(3)]
     for c, u in spec.ring_capsules():
         for i in range(3):
             for j in range(3):
                 d = 1.0 if i == j else 0.0
                 # capsule about its own centre, then parallel axis to the ring's centre
-                I[i][j] += ip * d + (ia - ip) * u[i] * u[j]
-                I[i][j] += m * (sum(x * x for x in c) * d - c[i] * c[j])
-    return (I[0][0], I[1][1], I[2][2])
+                inertia[i][j] += ip * d + (ia - ip) * u[i] * u[j]
+                inertia[i][j] += m * (sum(x * x for x in c) * d - c[i] * c[j])
+    return (inertia[0][0], inertia[1][1], inertia[2][2])
 
 
 # ---------------------------------------------------------------- the plate's motion per step

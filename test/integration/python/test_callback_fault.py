@@ -47,7 +47,8 @@ def plugin_dir(tmp_path_factory):
     d = tmp_path_factory.mktemp("touchy")
     (d / "touchy.cpp").write_text(PLUGIN)
     include = os.path.join(ROOT, "catkin_ws", "src", "emulator", "include")
-    r = subprocess.run(["g++", "-std=c++17", "-shared", "-fPIC", "-O0", "-I", include, "-I", include + "_ros", "-I", "/usr/include/eigen3",
+    r = subprocess.run(["g++", "-std=c++17", "-shared", "-fPIC", "-O0", "-I", include, "-I", include + "_ros",
+                        "-I", "/usr/include/eigen3",
                         str(d / "touchy.cpp"), "-o", str(d / "libtouchy.so")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     return str(d)
@@ -76,7 +77,7 @@ def test_a_throwing_cpp_callback_faults_its_device_alone(tmp_path, plugin_dir):
         if emu.poll() is None:
             emu.kill()
     assert emu.returncode == 0, err
-    events = [json.loads(l) for l in (out / "events.jsonl").read_text().splitlines()]
+    events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
     faults = [e for e in events if e["event"] == "device_fault"]
     assert [(e["device"], e["hook"]) for e in faults] == [("touchy", "ros_callback")], faults
     assert "cannot take a negative poke" in faults[0]["error"]

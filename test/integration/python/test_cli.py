@@ -68,7 +68,7 @@ def test_same_seed_same_event_log(tmp_path):
         assert r.returncode == 0, r.stderr
         logs.append((out / "events.jsonl").read_text())
     assert logs[0] == logs[1]
-    events = [json.loads(l) for l in logs[0].splitlines()]
+    events = [json.loads(line) for line in logs[0].splitlines()]
     assert events[0]["event"] == "start" and events[0]["seed"] == 7
     assert sum(1 for e in events if e["event"] == "presence") >= 6
     assert events[-1] == {"t": 8, "frame": 800, "device": "emulator", "event": "stop", "frames": 800, "overruns": 0}
@@ -85,7 +85,7 @@ def test_sigterm_leaves_complete_logs(tmp_path):
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=30)
     assert p.returncode == 0, err
-    events = [json.loads(l) for l in (out / "events.jsonl").read_text().splitlines()]
+    events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
     assert events[-1]["event"] == "stop"
     rows = (out / "perf.csv").read_text().splitlines()
     assert rows[0] == "frame,sim_time,frame_wall_ms,overruns,entities,moving_entities,devices"
@@ -116,7 +116,8 @@ def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
 def test_start_master_starts_one_on_loopback_and_stops_it(tmp_path):
     port = free_port()
     env = {"ROS_MASTER_URI": "http://127.0.0.1:%d" % port, "ROS_IP": "127.0.0.1", "ROS_HOME": str(tmp_path)}
-    r = run(EXAMPLE, "--start-master", "--mode", "free", "--duration", "2", "--out", str(tmp_path / "o"), env=env, timeout=90)
+    r = run(EXAMPLE, "--start-master", "--mode", "free", "--duration", "2", "--out", str(tmp_path / "o"), env=env,
+            timeout=90)
     assert r.returncode == 0, r.stderr
     assert "started a ROS master at http://127.0.0.1:%d" % port in r.stderr
     # it is gone again: a second run without --start-master finds none

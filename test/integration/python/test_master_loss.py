@@ -63,7 +63,7 @@ def run_until_master_changes(tmp_path, restart):
 
 
 def events_of(out):
-    return [json.loads(l) for l in (out / "events.jsonl").read_text().splitlines()]
+    return [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
 
 
 def test_a_restarted_master_stops_the_emulator_with_a_clear_message(tmp_path):

@@ -30,7 +30,8 @@ def cell(tmp_path):
     scene = tmp_path / "cell.yaml"
     scene.write_text("scene: {frame_rate: 125, substeps: 4}\ndevices:\n" + devices)
     emu = subprocess.Popen([EMULATOR_BIN, str(scene), "--no-ros", "--mode", "realtime", "--duration", "60",
-                            "--out", str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                            "--out", str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
     arms = [Arm("robot_%d" % k, chain, u.UdpRobot("127.0.0.1", ports[k], 6)) for k in range(3)]
@@ -95,7 +96,8 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
     # within 1 mm of the line while the commands keep their rate; a stall of the test process
     # (more than three cycles late) makes the robot skip queued targets and cut a chord in
     # joint space, which is the robot's answer to late commands, not a tracking error
-    assert max(off_line) < (0.001 if late <= 3 * PERIOD else 0.005), (off_line, "latest cycle %.0f ms late" % (1e3 * late))
+    assert max(off_line) < (0.001 if late <= 3 * PERIOD else 0.005), (
+        off_line, "latest cycle %.0f ms late" % (1e3 * late))
     assert max(m.position_error for m in motions) < 0.0005
     assert max(m.angle_error for m in motions) < np.radians(0.1)
     # idle, the commands go on (the watchdog wants them) and the arms stay running and still

@@ -59,7 +59,8 @@ def _tree_mutation(rng, tree):
         return "deleted %s" % "/".join(map(str, path + (key,))), tree
     value = rng.choice(NASTY)
     parent[key] = value
-    return "replaced %s by %r" % ("/".join(map(str, path + (key,))), value if not isinstance(value, str) else value[:20]), tree
+    return "replaced %s by %r" % ("/".join(map(str, path + (key,))),
+                                  value if not isinstance(value, str) else value[:20]), tree
 
 
 # --- mutations of the text --------------------------------------------------------------------
@@ -127,7 +128,8 @@ def run_mutant(models_copy, seed):
                            capture_output=True, text=True, errors="replace", timeout=TIMEOUT_S)
         rc, err = r.returncode, r.stderr
     except subprocess.TimeoutExpired as e:
-        rc, err = "hang", (e.stderr or b"").decode(errors="replace") if isinstance(e.stderr, bytes) else (e.stderr or "")
+        rc, err = "hang", ((e.stderr or b"").decode(errors="replace") if isinstance(e.stderr, bytes)
+                           else (e.stderr or ""))
     finally:
         os.remove(path)
         shutil.rmtree(out, ignore_errors=True)
@@ -149,7 +151,8 @@ def models_copy(tmp_path_factory):
     shutil.copytree(MODELS, root / "models")
     # a mesh that is empty and one of random bytes, for the mesh mutants
     (root / "models" / "workpieces" / "empty.obj").write_text("")
-    (root / "models" / "workpieces" / "noise.stl").write_bytes(bytes(random.Random(7).randrange(256) for _ in range(3000)))
+    (root / "models" / "workpieces" / "noise.stl").write_bytes(
+        bytes(random.Random(7).randrange(256) for _ in range(3000)))
     return str(root / "models")
 
 

@@ -23,7 +23,8 @@ def arm(tmp_path):
         port = free_port(udp=True)
         scene = tmp_path / "arm.yaml"
         scene.write_text("scene: {frame_rate: 125, substeps: 2}\ndevices:\n"
-                         "  - {type: robot, name: arm, params: {urdf: %s, udp_port: %d, watchdog_timeout: 5}}\n" % (URDF, port))
+                         "  - {type: robot, name: arm, params: {urdf: %s, udp_port: %d, watchdog_timeout: 5}}\n"
+                         % (URDF, port))
         emu = subprocess.Popen([EMULATOR_BIN, str(scene), "--no-ros", "--mode", "realtime", "--duration", "60",
                                 "--out", str(tmp_path / "out")], stderr=subprocess.PIPE, text=True)
         time.sleep(0.7)

@@ -27,7 +27,8 @@ struct Rig {
   // A loop of 28 m (rounded corners), the chain at 0.5 m/s, dogs every 2 m, trolleys 0.5 m long.
   explicit Rig(std::vector<double> fronts, double stop_at = 8.0) {
     Network net;
-    int loop = net.add(Segment("loop", {Vec3(5, 0, 3), Vec3(10, 0, 3), Vec3(10, 4, 3), Vec3(0, 4, 3), Vec3(0, 0, 3)}, true, 0.5));
+    int loop = net.add(
+        Segment("loop", {Vec3(5, 0, 3), Vec3(10, 0, 3), Vec3(10, 4, 3), Vec3(0, 4, 3), Vec3(0, 0, 3)}, true, 0.5));
     net.connect(loop, loop);
     line = std::make_unique<Line>(std::move(net), 0.5, 2.0);
     line->set_speed(0.5);
@@ -85,9 +86,9 @@ TEST(PnfLine, TheSixteenStepsOfThePaper) {
   // the first gap (the presence sensor confirms the passage when the trolley has left it too:
   // waiting for the sensor let a trolley that followed closely slip through)
   ASSERT_TRUE(r.run_until([&] { return r.line->stop(r.stop).inserted; }));
-  EXPECT_GE(r.t(0).s - 0.5, 8.0 - 1e-9);  // its rear is past the beam
+  EXPECT_GE(r.t(0).s - 0.5, 8.0 - 1e-9);               // its rear is past the beam
   EXPECT_LT(r.t(0).s - 0.5, 8.0 + 0.5 * 0.01 + 1e-9);  // in the frame it got there
-  EXPECT_LT(r.t(1).s, 8.0);                // the second has not reached the beam yet
+  EXPECT_LT(r.t(1).s, 8.0);                            // the second has not reached the beam yet
   // (15)-(16) the second trolley reaches the beam and unsubscribes
   ASSERT_TRUE(r.run_until([&] { return !r.t(1).subscribed; }));
   EXPECT_DOUBLE_EQ(r.t(1).s, 8.0);

@@ -20,7 +20,8 @@ struct Case {
   std::string str() const {
     return "seed " + std::to_string(seed) + ": " + std::to_string(trolleys) + " trolleys of " + std::to_string(length) +
            " m, dog pitch " + std::to_string(pitch) + ", chain " + std::to_string(speed) + " m/s, frames of " +
-           std::to_string(dt) + " s, sensor from beam + " + std::to_string(sensor_from) + " for " + std::to_string(sensor_length) + " m";
+           std::to_string(dt) + " s, sensor from beam + " + std::to_string(sensor_from) + " for " +
+           std::to_string(sensor_length) + " m";
   }
 };
 
@@ -51,11 +52,13 @@ TEST(PnfLineProperty, EachReleaseLetsExactlyOneTrolleyPastTheBeam) {
     SCOPED_TRACE(c.str());
     // time for a released trolley to clear the beam and the sensor, and for the next to wait for
     // a dog and come up to the beam
-    const double clear_s = (2 * c.length + std::max(0.0, c.sensor_from + c.sensor_length) + 2 * c.pitch + 1.0) / c.speed + 1.0;
+    const double clear_s =
+        (2 * c.length + std::max(0.0, c.sensor_from + c.sensor_length) + 2 * c.pitch + 1.0) / c.speed + 1.0;
     // a loop on whose second leg neither the queue nor the released trolleys wrap round
     const double side = c.trolleys * (c.speed * clear_s + c.length) + 20;
     Network net;
-    const int loop = net.add(Segment("loop", {Vec3(0, 0, 3), Vec3(side, 0, 3), Vec3(side, 10, 3), Vec3(0, 10, 3)}, true, 0.5));
+    const int loop =
+        net.add(Segment("loop", {Vec3(0, 0, 3), Vec3(side, 0, 3), Vec3(side, 10, 3), Vec3(0, 10, 3)}, true, 0.5));
     net.connect(loop, loop);
     Line line(std::move(net), c.length, c.pitch);
     line.set_speed(c.speed);
@@ -80,7 +83,8 @@ TEST(PnfLineProperty, EachReleaseLetsExactlyOneTrolleyPastTheBeam) {
       }
       // never overlapping, order kept: each front at or behind the rear of the one ahead
       for (int i = 1; i < c.trolleys; ++i)
-        ASSERT_LE(front(line, i), front(line, i - 1) - c.length + 1e-6) << "trolley " << i + 1 << " overlaps the one ahead";
+        ASSERT_LE(front(line, i), front(line, i - 1) - c.length + 1e-6)
+            << "trolley " << i + 1 << " overlaps the one ahead";
     };
     for (int released = 1; released <= c.trolleys; ++released) {
       ASSERT_TRUE(line.release_one(stop).ok) << "release " << released;

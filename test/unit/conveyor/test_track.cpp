@@ -50,7 +50,8 @@ TEST(Track, ClosedLoopStartsAtItsFirstPoint) {
   Segment round("loop", {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(10, 4, 0), Vec3(0, 4, 0)}, true, r);
   const double arc_middle = r - r / std::sqrt(2.0);  // its distance from each leg
   EXPECT_NEAR((round.start() - Vec3(arc_middle, arc_middle, 0)).norm(), 0, 0.002);
-  for (double d : {0.5, 3.0, 9.0}) EXPECT_NEAR((round.position(d - r * (1 - M_PI / 4)) - Vec3(d, 0, 0)).norm(), 0, 0.002) << d;
+  for (double d : {0.5, 3.0, 9.0})
+    EXPECT_NEAR((round.position(d - r * (1 - M_PI / 4)) - Vec3(d, 0, 0)).norm(), 0, 0.002) << d;
   EXPECT_NEAR((round.start() - round.end()).norm(), 0, 1e-12);
   // a first point in the middle of a leg: exactly there, the loop's shape unchanged
   Segment mid("loop", {Vec3(5, 0, 0), Vec3(10, 0, 0), Vec3(10, 4, 0), Vec3(0, 4, 0), Vec3(0, 0, 0)}, true, r);
@@ -64,7 +65,8 @@ TEST(Track, ClosedLoopStartsAtItsFirstPoint) {
 TEST(Track, SwitchesAndErrors) {
   Network net;
   int a = net.add(Segment("a", {Vec3(0, 0, 0), Vec3(5, 0, 0)}, false, 0));
-  int b = net.add(Segment("b", {Vec3(5, 0, 0), Vec3(10, 0, 0), Vec3(10, 5, 0), Vec3(0, 5, 0), Vec3(0, 0, 0)}, false, 0));
+  int b =
+      net.add(Segment("b", {Vec3(5, 0, 0), Vec3(10, 0, 0), Vec3(10, 5, 0), Vec3(0, 5, 0), Vec3(0, 0, 0)}, false, 0));
   int c = net.add(Segment("c", {Vec3(5, 0, 0), Vec3(5, 2, 0), Vec3(0, 2, 0), Vec3(0, 0, 0)}, false, 0));
   net.connect(a, b);
   net.connect(a, c);

@@ -37,7 +37,7 @@ TEST(Vibration, SlowerTrianglesAndSinesStayWithinTheAmplitude) {
       top = std::max(top, s);
     }
     EXPECT_NEAR(top, 1.0, 1e-9);
-    EXPECT_NEAR(v.phase_offset(0.05), 1.0, 1e-9);  // half a period: the far pose
+    EXPECT_NEAR(v.phase_offset(0.05), 1.0, 1e-9);   // half a period: the far pose
     EXPECT_NEAR(v.phase_offset(100.0), 0.0, 1e-9);  // whole periods: back at rest, no drift
   }
   Pattern p;

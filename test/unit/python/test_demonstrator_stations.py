@@ -45,7 +45,8 @@ def test_every_taught_pose_is_reachable_with_its_approach(chain, robot, what, xy
     for lift in (0.02, 0.1, 0.15):  # grasp or release height, approach and retreat
         p = np.array(xyz, dtype=float) + [0, 0, lift]
         q, ok, ep, er = solve_ik(chain, tool_down(chain, p), HOME, DampedLeastSquares(), iterations=300)
-        assert ok[0], "%s cannot reach its %s at %s + %.2f m (%.4f m, %.4f rad off)" % (robot, what, xyz, lift, ep[0], er[0])
+        assert ok[0], ("%s cannot reach its %s at %s + %.2f m (%.4f m, %.4f rad off)"
+                       % (robot, what, xyz, lift, ep[0], er[0]))
         for j, v in zip(chain.joints, q[0]):
             assert j.lower + 0.05 < v < j.upper - 0.05, "%s: joint %s at its limit for the %s" % (robot, j.name, what)
         jac = chain.jacobian(q)[0]

@@ -31,7 +31,8 @@ def test_the_summary_of_a_known_run(tmp_path, capsys):
     ev.sort(key=lambda e: e["t"])
     (tmp_path / "events.jsonl").write_text("".join(json.dumps(e) + "\n" for e in ev))
     rows = ["frame,sim_time,frame_wall_ms,overruns,entities,moving_entities,devices"]
-    rows += ["%d,%.2f,%.1f,%d,1,1,1" % (k, k * 1.0, 20.0 if k == 100 else 1.0, 1 if k == 100 else 0) for k in range(1, 101)]
+    rows += ["%d,%.2f,%.1f,%d,1,1,1" % (k, k * 1.0, 20.0 if k == 100 else 1.0, 1 if k == 100 else 0)
+             for k in range(1, 101)]
     (tmp_path / "perf.csv").write_text("\n".join(rows) + "\n")
     (tmp_path / "run_end.json").write_text(json.dumps({"why": "orders done", "status": {"total": 2, "done": 2}}))
     summarize_run.main(str(tmp_path))

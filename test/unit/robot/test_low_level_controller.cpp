@@ -79,7 +79,8 @@ TEST(LowLevelController, HugeTargetsAreClampedNotDropped) {
   std::string why;
   for (double huge : {1e308, -1e308, 1e20}) {
     for (int i = 0; i < 20; ++i) {  // streamed, so that the watchdog does not stop it
-      ASSERT_EQ(c.command(std::vector<double>(6, huge), why), LowLevelController::Verdict::Clamped) << huge << ": " << why;
+      ASSERT_EQ(c.command(std::vector<double>(6, huge), why), LowLevelController::Verdict::Clamped)
+          << huge << ": " << why;
       c.step(0.01);
     }
     for (double q : c.positions()) EXPECT_TRUE(std::isfinite(q) && std::abs(q) <= JointServo::kUnlimitedBound) << q;

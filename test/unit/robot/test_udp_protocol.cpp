@@ -18,8 +18,8 @@ TEST(UdpProtocol, CommandLayoutIsTheDocumentedOne) {
   EXPECT_EQ(b.size(), 80u);
   const std::uint8_t magic[4] = {'E', 'R', 'M', 'C'};
   EXPECT_EQ(std::memcmp(b.data(), magic, 4), 0);
-  EXPECT_EQ(b[4], 1);   // version, little-endian
-  EXPECT_EQ(b[6], 6);   // joints
+  EXPECT_EQ(b[4], 1);     // version, little-endian
+  EXPECT_EQ(b[6], 6);     // joints
   EXPECT_EQ(b[8], 0x04);  // sequence, least significant byte first
   EXPECT_EQ(b[11], 0x01);
   double d;

@@ -102,7 +102,8 @@ class Follower:
     def plan_from_here(self, req, obstacles):
         x, y, yaw = self.wait_for_pose()
         pr = PlanPathRequest(start=Pose2D(x, y, yaw), goal=req.goal, goal_region=req.region, length=self.length,
-                             width=self.width, differential=self.drive_kind == "differential", time_limit=2.0, obstacles=obstacles)
+                             width=self.width, differential=self.drive_kind == "differential", time_limit=2.0,
+                             obstacles=obstacles)
         return self.plan(pr)
 
     def go(self, req):

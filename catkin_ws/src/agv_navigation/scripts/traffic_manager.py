@@ -48,7 +48,8 @@ class TrafficManager:
         for i in range(nu + 1):
             for j in range(nv + 1):
                 u, v = -hl + 2 * hl * i / nu, -hw + 2 * hw * j / nv
-                out.add((int(math.floor((x + c * u - s * v) / self.cell)), int(math.floor((y + s * u + c * v) / self.cell))))
+                out.add((int(math.floor((x + c * u - s * v) / self.cell)),
+                         int(math.floor((y + s * u + c * v) / self.cell))))
         return out
 
     def free_for(self, agv, cells):
@@ -57,7 +58,8 @@ class TrafficManager:
     def on_reserve(self, req):
         cells = set()
         for p in req.path.poses:
-            cells |= self.footprint_cells(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation), req.length, req.width)
+            cells |= self.footprint_cells(p.pose.position.x, p.pose.position.y, yaw_of(p.pose.orientation),
+                                          req.length, req.width)
         timeout = req.timeout or 120.0
         with self.cv:
             self.ticket += 1
@@ -78,7 +80,8 @@ class TrafficManager:
                     self.queue.remove(me)
                     self.cv.notify_all()
                     holders = sorted({self.held[c] for c in cells if self.held.get(c, req.agv) != req.agv})
-                    return ReserveResponse(granted=False, message="timed out waiting for cells held by %s" % ", ".join(holders))
+                    return ReserveResponse(granted=False,
+                                           message="timed out waiting for cells held by %s" % ", ".join(holders))
                 self.cv.wait(0.1)
 
     def on_release(self, req):

@@ -80,7 +80,8 @@ bool FloorGrid::footprint_free(double x, double y, double yaw, double length, do
     // off the map is occupied: only the distance transform's inside is trusted
     const double c = clearance_at(x, y);
     const double outer = std::hypot(hl, hw) + resolution;  // the whole footprint fits in this circle
-    if (c > outer && x - outer > min_x() && y - outer > min_y() && x + outer < max_x() && y + outer < max_y()) return true;
+    if (c > outer && x - outer > min_x() && y - outer > min_y() && x + outer < max_x() && y + outer < max_y())
+      return true;
     if (c < std::min(hl, hw) - resolution) return false;  // something is inside it
   }
   const double c = std::cos(yaw), s = std::sin(yaw);

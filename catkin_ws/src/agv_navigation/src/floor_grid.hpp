@@ -17,7 +17,7 @@ struct FloorGrid {
   int width = 0, height = 0;
   std::vector<std::int8_t> cells;  // 0 free, 100 occupied, -1 unknown (treated as occupied)
 
-  std::vector<float> clearance;   // m to the nearest occupied cell (after prepare())
+  std::vector<float> clearance;  // m to the nearest occupied cell (after prepare())
 
   // Computes `clearance` (a chamfer distance transform): most footprint checks then need one
   // lookup, not one per cell the footprint covers.

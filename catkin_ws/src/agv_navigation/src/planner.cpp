@@ -27,8 +27,9 @@ PlanResult plan(const FloorGrid& grid, const PlanRequest& r) {
     out.message = "the goal pose is in collision (or off the map)";
     return out;
   }
-  ob::StateSpacePtr space = r.differential ? ob::StateSpacePtr(std::make_shared<ob::ReedsSheppStateSpace>(r.turning_radius))
-                                           : ob::StateSpacePtr(std::make_shared<ob::SE2StateSpace>());
+  ob::StateSpacePtr space = r.differential
+                                ? ob::StateSpacePtr(std::make_shared<ob::ReedsSheppStateSpace>(r.turning_radius))
+                                : ob::StateSpacePtr(std::make_shared<ob::SE2StateSpace>());
   ob::RealVectorBounds bounds(2);
   bounds.setLow(0, grid.min_x());
   bounds.setLow(1, grid.min_y());

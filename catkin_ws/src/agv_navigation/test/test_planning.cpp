@@ -28,9 +28,9 @@ FloorGrid walled_floor() {
 TEST(Planning, FootprintAgainstTheGrid) {
   FloorGrid g = walled_floor();
   EXPECT_TRUE(g.footprint_free(2, 2, 0, 0.9, 0.6, 0.05));
-  EXPECT_FALSE(g.footprint_free(4.4, 2, 0, 0.9, 0.6, 0.05));      // its front is in the wall (x 4.8)
+  EXPECT_FALSE(g.footprint_free(4.4, 2, 0, 0.9, 0.6, 0.05));        // its front is in the wall (x 4.8)
   EXPECT_TRUE(g.footprint_free(4.4, 2, M_PI / 2, 0.9, 0.6, 0.05));  // turned, it fits
-  EXPECT_FALSE(g.footprint_free(0.2, 2, 0, 0.9, 0.6, 0.05));      // off the map
+  EXPECT_FALSE(g.footprint_free(0.2, 2, 0, 0.9, 0.6, 0.05));        // off the map
 }
 
 TEST(Planning, AroundTheWallThroughTheGap) {
@@ -65,7 +65,8 @@ TEST(Planning, TheDistanceTransformAgreesWithTheFullCheck) {
   std::uniform_real_distribution<double> ux(0, 10), uy(0, 6), uyaw(-M_PI, M_PI);
   for (int i = 0; i < 5000; ++i) {
     const double x = ux(rng), y = uy(rng), yaw = uyaw(rng);
-    ASSERT_EQ(g.footprint_free(x, y, yaw, 0.9, 0.6, 0.05), raw.footprint_free(x, y, yaw, 0.9, 0.6, 0.05)) << x << " " << y;
+    ASSERT_EQ(g.footprint_free(x, y, yaw, 0.9, 0.6, 0.05), raw.footprint_free(x, y, yaw, 0.9, 0.6, 0.05))
+        << x << " " << y;
   }
 }
 
@@ -104,8 +105,8 @@ TEST(Planning, AroundAMarkedRectangle) {
 TEST(Planning, RectanglesOverlap) {
   const Rect agv{0, 0, 0, 0.9, 0.6};
   EXPECT_TRUE(overlap(agv, Rect{0.6, 0, 0, 0.4, 0.4}));
-  EXPECT_FALSE(overlap(agv, Rect{0.7, 0, 0, 0.4, 0.4}));           // 0.05 m in front of it
-  EXPECT_FALSE(overlap(agv, Rect{0, 0.55, 0, 0.4, 0.4}));          // beside it
+  EXPECT_FALSE(overlap(agv, Rect{0.7, 0, 0, 0.4, 0.4}));                             // 0.05 m in front of it
+  EXPECT_FALSE(overlap(agv, Rect{0, 0.55, 0, 0.4, 0.4}));                            // beside it
   EXPECT_TRUE(overlap(Rect{0, 0, M_PI / 2, 0.9, 0.6}, Rect{0, 0.55, 0, 0.4, 0.4}));  // turned, it reaches
   // corner to corner: apart along the diagonal although the bounding boxes overlap
   EXPECT_FALSE(overlap(Rect{0, 0, M_PI / 4, 1, 1}, Rect{0.9, 0.9, 0, 0.5, 0.5}));

@@ -11,10 +11,12 @@ from production_control.msg import Load
 from production_control.srv import Deliver, Fetch
 from std_msgs.msg import String
 
-from production_control.plant import Arm, Peer, Latest, Reservations, find, matrix_pose, pose_matrix, stations, yaw_matrix
+from production_control.plant import (Arm, Peer, Latest, Reservations, find, matrix_pose, pose_matrix, stations,
+                                      yaw_matrix)
 
 GRASP_ABOVE = 0.025    # the tcp above a workpiece's origin when it grasps: fingertips 1 cm clear
-RELEASE_ABOVE = 0.024  # and when it lets go on an AGV: 1 mm into the plate, so it freezes there at once, exactly where the layout says
+# and when it lets go on an AGV: 1 mm into the plate, so it freezes there at once, exactly where the layout says
+RELEASE_ABOVE = 0.024
 
 
 class Loader:
@@ -59,13 +61,15 @@ class Loader:
                     break
                 p = w.pose.position
                 slot = np.array(self.cfg["layout_slots_base"][k])
-                names.append(self.arm.pick_place([p.x, p.y, p.z + GRASP_ABOVE], slot + [0, 0, RELEASE_ABOVE], approach=0.2))
+                names.append(self.arm.pick_place([p.x, p.y, p.z + GRASP_ABOVE], slot + [0, 0, RELEASE_ABOVE],
+                                                 approach=0.2))
                 # the slot in the AGV's frame, from where its localizer says it stands
                 t = np.eye(4)
                 t[:3, 3] = slot
                 slots.append(matrix_pose(np.linalg.inv(pose_matrix(agv_pose)) @ self.base @ t))
         self.emptied.publish(String(data=batch.workpieces[0] if batch.workpieces else ""))
-        r = self.deliver(Load(agv=agv, workpiece_type=kind, workpieces=names, order_ids=list(batch.order_ids), slots=slots))
+        r = self.deliver(Load(agv=agv, workpiece_type=kind, workpieces=names, order_ids=list(batch.order_ids),
+                              slots=slots))
         if not r.accepted:
             raise RuntimeError("%s: dispatcher refused the load: %s" % (self.cell, r.message))
         rospy.loginfo("%s: %s loaded with %s", self.cell, agv, names)

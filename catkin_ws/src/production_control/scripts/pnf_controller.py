@@ -56,7 +56,8 @@ class PnfController:
         if at != trolley:
             if self.flow.is_filled(trolley):  # repeated: the first call was done, by this or a killed predecessor
                 return SendOnResponse(True, "%s was already sent on from %s" % (trolley, stop))
-            return SendOnResponse(False, "send_on at %s: %s is not held there (held: %s)" % (stop, trolley, at or "none"))
+            return SendOnResponse(False, "send_on at %s: %s is not held there (held: %s)"
+                                  % (stop, trolley, at or "none"))
         self.flow.fill(trolley)
         r = self.let_go(stop, trolley)
         return SendOnResponse(r.success, r.message)

@@ -49,8 +49,9 @@ class Unloader:
                     # it; that state reaches this node a moment later than the controller
                     rospy.sleep(SETTLE)
                     stop = self.stop.msg
-                    if self.empty.msg.data == carrier and stop.holding and not stop.releasing and stop.held_trolley == carrier \
-                            and self.presence.wait(lambda p: p.data, timeout=2.0):
+                    if (self.empty.msg.data == carrier and stop.holding and not stop.releasing
+                            and stop.held_trolley == carrier
+                            and self.presence.wait(lambda p: p.data, timeout=2.0)):
                         break
                     self.res.release(self.cfg["stop"])
                     rospy.sleep(0.2)

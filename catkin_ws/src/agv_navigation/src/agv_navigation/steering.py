@@ -49,7 +49,9 @@ def legs(path):
 
 def nearest_ahead(points, progress, x, y):
     """The index of the path point nearest (x, y), searching forward from `progress`."""
-    dist = lambda i: math.hypot(points[i][0] - x, points[i][1] - y)
+    def dist(i):
+        return math.hypot(points[i][0] - x, points[i][1] - y)
+
     while progress + 1 < len(points) and dist(progress + 1) <= dist(progress):
         progress += 1
     return progress

@@ -21,9 +21,9 @@ class WorkpieceManager;
 
 // Passed by value to every hook. Devices never read the wall clock for emulation logic.
 struct StepInfo {
-  double sim_time;     // sim time at the end of this frame (s)
-  double dt;           // time since this device's previous call (its period, or the frame's)
-  std::uint64_t frame; // frame number, from 1
+  double sim_time;      // sim time at the end of this frame (s)
+  double dt;            // time since this device's previous call (its period, or the frame's)
+  std::uint64_t frame;  // frame number, from 1
 };
 
 class DeviceContext {
@@ -31,16 +31,16 @@ class DeviceContext {
   virtual ~DeviceContext() = default;
   virtual const std::string& name() const = 0;
   virtual const Params& params() const = 0;
-  virtual const Pose& pose() const = 0;             // the device's pose in the world
-  virtual const std::string& parent() const = 0;    // entity the device is mounted on, or ""
-  virtual const SourceLoc& where() const = 0;       // the scene line that declared it
-  virtual const std::string& out_dir() const = 0;   // the run's output folder (--out), "" without one
+  virtual const Pose& pose() const = 0;            // the device's pose in the world
+  virtual const std::string& parent() const = 0;   // entity the device is mounted on, or ""
+  virtual const SourceLoc& where() const = 0;      // the scene line that declared it
+  virtual const std::string& out_dir() const = 0;  // the run's output folder (--out), "" without one
   virtual World& world() = 0;
   virtual WorkpieceManager& workpieces() = 0;
   virtual void event(const std::string& what, const JsonFields& fields = {}) = 0;
   virtual void event_json(const std::string& what, const std::string& fields_json) = 0;  // fields as a JSON object
-  virtual std::mt19937_64& rng() = 0;               // seeded from --seed and the device name
-  virtual void listen_contacts(EntityId id) = 0;    // deliver its contact begin/end to on_contact
+  virtual std::mt19937_64& rng() = 0;             // seeded from --seed and the device name
+  virtual void listen_contacts(EntityId id) = 0;  // deliver its contact begin/end to on_contact
   // What a part outside the core gives this device, found by its type: the ROS bridge gives a
   // node handle (use emu::ros_node from "emulator/ros.hpp"). nullptr when no part gives one
   // (without ROS: unit and integration tests, --no-ros). The core holds these without knowing them.
@@ -83,11 +83,11 @@ class Device {
 //   t.params = {{"size", ParamType::Vec3, "[0.1, 0.1, 0.1]", "extents (m)"}};
 //   registry.add(std::move(t));
 struct DeviceType {
-  std::string name;                 // the `type:` of a scene device
-  std::string doc;                  // one line
+  std::string name;  // the `type:` of a scene device
+  std::string doc;   // one line
   std::vector<ParamSpec> params;
-  int priority = 0;                 // lower runs first in each phase; ties in scene order
-  std::string origin;               // set by the loader: the plugin file or Python module that provides it
+  int priority = 0;    // lower runs first in each phase; ties in scene order
+  std::string origin;  // set by the loader: the plugin file or Python module that provides it
   std::function<std::unique_ptr<Device>()> create;
 
   template <class T>
@@ -118,6 +118,6 @@ class DeviceRegistry {
 // A plugin library defines exactly one registration function with this macro:
 //   EMULATOR_REGISTER_DEVICES(registry) { registry.add({...}); }
 #define EMULATOR_PLUGIN_ABI 2  // 2: DeviceContext::facility and find_device (no ros())
-#define EMULATOR_REGISTER_DEVICES(reg)                                           \
-  extern "C" int emulator_plugin_abi() { return EMULATOR_PLUGIN_ABI; }           \
+#define EMULATOR_REGISTER_DEVICES(reg)                                 \
+  extern "C" int emulator_plugin_abi() { return EMULATOR_PLUGIN_ABI; } \
   extern "C" void emulator_register_devices(::emu::DeviceRegistry& reg)

@@ -23,8 +23,8 @@ namespace emu {
 class FrameHooks {
  public:
   virtual ~FrameHooks() = default;
-  virtual void deliver() {}                       // phase 1: queued messages and calls
-  virtual void publish(const StepInfo&) {}        // phase 6
+  virtual void deliver() {}                 // phase 1: queued messages and calls
+  virtual void publish(const StepInfo&) {}  // phase 6
   // A facility of `type` for the device (DeviceContext::facility), or nullptr if this part gives
   // none of that type; asked once per device and type, and owned by the part. The ROS bridge
   // gives a ROS node handle whose callbacks run as the device's hooks do: a callback that throws
@@ -37,8 +37,8 @@ struct DeviceState;  // one configured device, with its bookkeeping
 struct EmulatorOptions {
   unsigned long seed = 0;
   bool seed_given = false;
-  bool keep_going = false;   // devices that fail to configure are faulted instead of fatal
-  std::string out_dir;       // "" : no output files
+  bool keep_going = false;  // devices that fail to configure are faulted instead of fatal
+  std::string out_dir;      // "" : no output files
   // Asked between entities and devices while configuring: true stops the start (Interrupted).
   std::function<bool()> interrupted;
 };
@@ -50,7 +50,7 @@ class Interrupted : public std::runtime_error {
 };
 
 struct FrameStats {
-  double last_ms = 0;        // wall time of the last frame's work
+  double last_ms = 0;  // wall time of the last frame's work
   double max_ms = 0;
   double sum_ms = 0;
   std::uint64_t frames = 0;
@@ -102,7 +102,8 @@ class Emulator {
   void dispatch_contacts();
   void mark_faulted(DeviceState& d, const std::string& hook, const std::string& why);
   // configure(), in its steps
-  std::unique_ptr<DeviceState> make_device(const DeviceSpec& spec, unsigned long seed, std::vector<std::string>& errors);
+  std::unique_ptr<DeviceState> make_device(const DeviceSpec& spec, unsigned long seed,
+                                           std::vector<std::string>& errors);
   void link_needs(std::vector<std::string>& errors);
   void configure_device(DeviceState& d, std::vector<std::string>& errors);
   void throw_if_errors(const std::vector<std::string>& errors) const;

@@ -5,8 +5,8 @@
 // lockstep acks after each of its cycles: "my work for sim time `done` is sent; my next cycle is
 // at done + period". The emulator then starts no frame at or after the earliest such next cycle
 // until that client acks again: each client wakes for every one of its cycles less than a frame
-// late (as in realtime), however long it computed. A client that has not acked for `drop_after_s` of wall time is dropped (a
-// killed or hung controller must not freeze the plant); its next ack makes it a client again.
+// late (as in realtime), however long it computed. A client that has not acked for `drop_after_s` of wall time is
+// dropped (a killed or hung controller must not freeze the plant); its next ack makes it a client again.
 #pragma once
 #include <condition_variable>
 #include <limits>

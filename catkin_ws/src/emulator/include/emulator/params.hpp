@@ -37,11 +37,29 @@ struct ParamSpec {
   bool required() const { return default_yaml.empty(); }
 
   // Declared at registration, e.g. {"speed", ParamType::Double, "0.2", "m/s"}.in(0, 5).
-  ParamSpec& in(double lo, double hi) { min = lo; max = hi; return *this; }
-  ParamSpec& at_least(double lo) { min = lo; return *this; }
-  ParamSpec& above_zero(double hi = kDefaultParamBound) { positive = true; min = 0; max = hi; return *this; }
-  ParamSpec& one_of(std::vector<std::string> allowed) { choices = std::move(allowed); return *this; }
-  ParamSpec& names_device(std::string type) { device_type = std::move(type); return *this; }
+  ParamSpec& in(double lo, double hi) {
+    min = lo;
+    max = hi;
+    return *this;
+  }
+  ParamSpec& at_least(double lo) {
+    min = lo;
+    return *this;
+  }
+  ParamSpec& above_zero(double hi = kDefaultParamBound) {
+    positive = true;
+    min = 0;
+    max = hi;
+    return *this;
+  }
+  ParamSpec& one_of(std::vector<std::string> allowed) {
+    choices = std::move(allowed);
+    return *this;
+  }
+  ParamSpec& names_device(std::string type) {
+    device_type = std::move(type);
+    return *this;
+  }
   // "in [0, 5]", "> 0", "one of a, b": what --list-devices shows and errors quote. "" for none.
   std::string range_text() const;
   // Why `v` is out of the declared range, or "" when it is in.
@@ -49,8 +67,8 @@ struct ParamSpec {
   std::string check_choice(const std::string& s) const;
 };
 
-using ParamValue = std::variant<bool, long, double, std::string, Vec3, std::vector<double>,
-                                std::vector<std::string>, YAML::Node>;
+using ParamValue =
+    std::variant<bool, long, double, std::string, Vec3, std::vector<double>, std::vector<std::string>, YAML::Node>;
 
 // Where a piece of scene text came from, for error messages.
 struct SourceLoc {
@@ -68,8 +86,8 @@ class Params {
  public:
   // Validates `given` (a YAML map, may be null) against `specs`; throws ConfigError naming
   // `where`, `device` and the key on an unknown key, a wrong type or a missing required key.
-  static Params validate(const std::vector<ParamSpec>& specs, const YAML::Node& given,
-                         const SourceLoc& where, const std::string& device);
+  static Params validate(const std::vector<ParamSpec>& specs, const YAML::Node& given, const SourceLoc& where,
+                         const std::string& device);
 
   bool has(const std::string& key) const { return values_.count(key) > 0; }
   bool get_bool(const std::string& k) const { return std::get<bool>(at(k)); }
@@ -78,7 +96,9 @@ class Params {
   const std::string& get_string(const std::string& k) const { return std::get<std::string>(at(k)); }
   const Vec3& get_vec3(const std::string& k) const { return std::get<Vec3>(at(k)); }
   const std::vector<double>& get_list(const std::string& k) const { return std::get<std::vector<double>>(at(k)); }
-  const std::vector<std::string>& get_strings(const std::string& k) const { return std::get<std::vector<std::string>>(at(k)); }
+  const std::vector<std::string>& get_strings(const std::string& k) const {
+    return std::get<std::vector<std::string>>(at(k));
+  }
   const YAML::Node& get_yaml(const std::string& k) const { return std::get<YAML::Node>(at(k)); }
   const ParamValue& at(const std::string& key) const;
   const std::map<std::string, ParamValue>& all() const { return values_; }

@@ -15,12 +15,12 @@ namespace emu {
 
 struct SceneSettings {
   std::string name = "scene";
-  double frame_rate = 100;     // frames per second of sim time
-  int substeps = 5;            // physics steps per frame
-  double tf_rate = 50;         // /tf publications per second of sim time (0: every frame)
-  double diagnostics_rate = 1; // /diagnostics publications per second of sim time
-  unsigned long seed = 0;      // overridden by --seed
-  PhysicsSettings physics;     // physics_dt is derived: 1 / (frame_rate * substeps)
+  double frame_rate = 100;      // frames per second of sim time
+  int substeps = 5;             // physics steps per frame
+  double tf_rate = 50;          // /tf publications per second of sim time (0: every frame)
+  double diagnostics_rate = 1;  // /diagnostics publications per second of sim time
+  unsigned long seed = 0;       // overridden by --seed
+  PhysicsSettings physics;      // physics_dt is derived: 1 / (frame_rate * substeps)
   WorkpieceSettings workpieces;
   double frame_period() const { return 1.0 / frame_rate; }
 };
@@ -28,10 +28,10 @@ struct SceneSettings {
 struct DeviceSpec {
   std::string type;
   std::string name;
-  std::string parent;     // entity it is mounted on ("" = world)
-  Pose pose;              // relative to the parent
-  double rate = 0;        // Hz of sim time; 0 = every frame
-  YAML::Node params;      // validated against the type's declared parameters when created
+  std::string parent;  // entity it is mounted on ("" = world)
+  Pose pose;           // relative to the parent
+  double rate = 0;     // Hz of sim time; 0 = every frame
+  YAML::Node params;   // validated against the type's declared parameters when created
   SourceLoc where;
 };
 
@@ -43,7 +43,7 @@ struct Scene {
   std::vector<DeviceSpec> devices;
   std::vector<WorkpieceType> workpiece_types;
   std::vector<SourceLoc> workpiece_where;
-  std::vector<std::string> files;       // the scene file and every include, absolute
+  std::vector<std::string> files;         // the scene file and every include, absolute
   std::vector<std::string> python_paths;  // extra directories for Python devices (scene key)
   std::vector<std::string> warnings;      // legal but probably not meant ("file: why")
 };

@@ -10,9 +10,9 @@ namespace emu {
 
 // A triangle mesh in its own frame (metres), shared between entities that use the same file.
 struct TriMesh {
-  std::string source;                 // file it came from, for messages
-  std::vector<float> vertices;        // x,y,z per vertex
-  std::vector<unsigned> indices;      // three per triangle
+  std::string source;             // file it came from, for messages
+  std::vector<float> vertices;    // x,y,z per vertex
+  std::vector<unsigned> indices;  // three per triangle
   size_t triangle_count() const { return indices.size() / 3; }
   size_t vertex_count() const { return vertices.size() / 3; }
   Vec3 vertex(size_t i) const { return Vec3(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]); }
@@ -26,11 +26,11 @@ std::shared_ptr<TriMesh> load_mesh(const std::string& path, double scale = 1.0);
 struct Shape {
   enum class Kind { Box, Sphere, Cylinder, Capsule, Mesh };
   Kind kind = Kind::Box;
-  Vec3 size = Vec3(1, 1, 1);   // Box: full extents
-  double radius = 0.5;         // Sphere, Cylinder, Capsule
-  double length = 1.0;         // Cylinder, Capsule: along local z (capsule: without the caps)
+  Vec3 size = Vec3(1, 1, 1);  // Box: full extents
+  double radius = 0.5;        // Sphere, Cylinder, Capsule
+  double length = 1.0;        // Cylinder, Capsule: along local z (capsule: without the caps)
   std::shared_ptr<TriMesh> mesh;
-  Pose offset;                 // relative to the entity frame
+  Pose offset;  // relative to the entity frame
 
   static Shape box(const Vec3& size, const Pose& offset = Pose());
   static Shape sphere(double r, const Pose& offset = Pose());

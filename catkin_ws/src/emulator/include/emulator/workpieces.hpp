@@ -19,12 +19,12 @@ namespace emu {
 
 struct WorkpieceType {
   std::string name;
-  std::vector<Shape> skin;   // visual geometry
-  std::vector<Shape> body;   // collision compound (convex shapes)
+  std::vector<Shape> skin;  // visual geometry
+  std::vector<Shape> body;  // collision compound (convex shapes)
   double mass = 0.2;
   Material material;
   std::string color = "orange";
-  int pool = 4;              // bodies made at start; more are made on demand
+  int pool = 4;  // bodies made at start; more are made on demand
   // false: never frozen for being still (parts that live in bulk and keep moving, such as the
   // O-rings on a vibrating feeder); still frozen when released in collision or onto a gripper.
   bool settle = true;

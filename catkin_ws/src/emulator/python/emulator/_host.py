@@ -50,7 +50,8 @@ def discover(dirs):
                 continue
             modname = "emulator_devices." + entry
             try:
-                spec = importlib.util.spec_from_file_location(modname, init, submodule_search_locations=[os.path.join(d, entry)])
+                spec = importlib.util.spec_from_file_location(modname, init,
+                                                              submodule_search_locations=[os.path.join(d, entry)])
                 mod = importlib.util.module_from_spec(spec)
                 sys.modules[modname] = mod
                 spec.loader.exec_module(mod)
@@ -66,7 +67,8 @@ def discover(dirs):
                 failures.append((init, msg))
                 continue
             classes = [c for c in vars(mod).values()
-                       if inspect.isclass(c) and issubclass(c, Device) and c is not Device and c.__module__.startswith(modname)]
+                       if inspect.isclass(c) and issubclass(c, Device) and c is not Device
+                       and c.__module__.startswith(modname)]
             if not classes:
                 failures.append((init, "defines no subclass of emulator.Device"))
             records = []

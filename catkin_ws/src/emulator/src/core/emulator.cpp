@@ -22,7 +22,8 @@ std::uint64_t stable_hash(const std::string& s) {
 void DeviceRegistry::add(DeviceType type) {
   auto f = types_.find(type.name);
   if (f != types_.end())
-    throw ConfigError("device type '" + type.name + "' is provided twice: by " + f->second.origin + " and by " + type.origin);
+    throw ConfigError("device type '" + type.name + "' is provided twice: by " + f->second.origin + " and by " +
+                      type.origin);
   const std::string name = type.name;
   types_.emplace(name, std::move(type));
 }
@@ -47,15 +48,15 @@ struct DeviceState final : DeviceContext {
   Params params_;
   Pose world_pose;
   std::mt19937_64 rng_;
-  std::map<std::type_index, void*> facilities;    // asked of the hooks once per type
-  std::map<std::string, DeviceState*> needs;      // the devices its parameters name
+  std::map<std::type_index, void*> facilities;  // asked of the hooks once per type
+  std::map<std::string, DeviceState*> needs;    // the devices its parameters name
   bool is_faulted = false;
   std::string fault_reason;
   std::uint64_t calls = 0;
   double busy_ms = 0;
-  double period = 0;        // 0: every frame
-  double next_due = 0;      // sim time of the next call
-  double last_call = 0;     // sim time of the previous call
+  double period = 0;     // 0: every frame
+  double next_due = 0;   // sim time of the next call
+  double last_call = 0;  // sim time of the previous call
 
   const std::string& name() const override { return spec.name; }
   const Params& params() const override { return params_; }
@@ -65,7 +66,9 @@ struct DeviceState final : DeviceContext {
   const std::string& out_dir() const override { return emu->options_.out_dir; }
   World& world() override { return *emu->world_; }
   WorkpieceManager& workpieces() override { return *emu->workpieces_; }
-  void event(const std::string& what, const JsonFields& fields) override { emu->events_.write(spec.name, what, fields); }
+  void event(const std::string& what, const JsonFields& fields) override {
+    emu->events_.write(spec.name, what, fields);
+  }
   void event_json(const std::string& what, const std::string& fields_json) override {
     emu->events_.write_json(spec.name, what, fields_json);
   }
@@ -77,7 +80,8 @@ struct DeviceState final : DeviceContext {
   }
   void* find_facility(const std::type_info& type) override {
     auto [it, fresh] = facilities.try_emplace(std::type_index(type), nullptr);
-    for (size_t i = 0; fresh && !it->second && i < emu->hooks_.size(); ++i) it->second = emu->hooks_[i]->facility(*this, type);
+    for (size_t i = 0; fresh && !it->second && i < emu->hooks_.size(); ++i)
+      it->second = emu->hooks_[i]->facility(*this, type);
     return it->second;
   }
   Device* find_device_any(const std::string& name) override {
@@ -145,8 +149,11 @@ void Emulator::configure() {
   }
   events_.set_time(0, 0);
   events_.write("emulator", "start",
-                JsonFields().add("scene", scene_.settings.name).add("seed", long(seed))
-                    .add("frame_rate", scene_.settings.frame_rate).add("substeps", scene_.settings.substeps));
+                JsonFields()
+                    .add("scene", scene_.settings.name)
+                    .add("seed", long(seed))
+                    .add("frame_rate", scene_.settings.frame_rate)
+                    .add("substeps", scene_.settings.substeps));
 
   // Create every device first, so all errors are reported together.
   std::vector<std::string> errors;
@@ -177,14 +184,16 @@ void Emulator::throw_if_errors(const std::vector<std::string>& errors) const {
   throw ConfigError(all);
 }
 
-std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsigned long seed, std::vector<std::string>& errors) {
+std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsigned long seed,
+                                                   std::vector<std::string>& errors) {
   auto d = std::make_unique<DeviceState>();
   d->emu = this;
   d->spec = spec;
   d->type = registry_.find(spec.type);
   if (!d->type) {
     std::string msg = spec.where.str() + ": device '" + spec.name + "': unknown device type '" + spec.type + "'";
-    for (const auto& [origin, why] : registry_.failures()) msg += "\n  (a plugin failed to load: " + origin + ": " + why + ")";
+    for (const auto& [origin, why] : registry_.failures())
+      msg += "\n  (a plugin failed to load: " + origin + ": " + why + ")";
     msg += "\n  run with --list-devices to see the types that are available";
     errors.push_back(msg);
     return nullptr;
@@ -239,7 +248,8 @@ void Emulator::link_needs(std::vector<std::string>& errors) {
   for (auto& d : devices_) {
     std::string path;
     if (cyclic(d.get(), path)) {
-      errors.push_back(d->spec.where.str() + ": device '" + d->spec.name + "': devices name each other in a cycle: " + path);
+      errors.push_back(d->spec.where.str() + ": device '" + d->spec.name +
+                       "': devices name each other in a cycle: " + path);
       return;
     }
   }
@@ -269,7 +279,8 @@ void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors
   } catch (const ConfigError& e) {
     fail(e.what(), e.what());  // a device's own configuration error names its file and line already
   } catch (const std::exception& e) {
-    fail(d.spec.where.str() + ": device '" + d.spec.name + "' (" + d.spec.type + "): configure failed: " + e.what(), e.what());
+    fail(d.spec.where.str() + ": device '" + d.spec.name + "' (" + d.spec.type + "): configure failed: " + e.what(),
+         e.what());
   }
 }
 

@@ -103,9 +103,12 @@ std::shared_ptr<TriMesh> load_mesh(const std::string& path, double scale) {
   m->source = path;
   std::string ext = path.size() > 4 ? path.substr(path.size() - 4) : "";
   for (auto& c : ext) c = static_cast<char>(std::tolower(c));
-  if (ext == ".stl") load_stl(path, data, scale, *m);
-  else if (ext == ".obj") load_obj(path, data, scale, *m);
-  else throw mesh_error(path, 0, "unknown mesh format (use .stl or .obj)");
+  if (ext == ".stl")
+    load_stl(path, data, scale, *m);
+  else if (ext == ".obj")
+    load_obj(path, data, scale, *m);
+  else
+    throw mesh_error(path, 0, "unknown mesh format (use .stl or .obj)");
   if (m->triangle_count() == 0) throw mesh_error(path, 0, "mesh has no triangles");
   return m;
 }

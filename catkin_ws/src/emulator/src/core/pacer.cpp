@@ -9,18 +9,25 @@
 namespace emu {
 
 bool parse_pace_mode(const std::string& s, PaceMode& out) {
-  if (s == "realtime") out = PaceMode::Realtime;
-  else if (s == "free") out = PaceMode::Free;
-  else if (s == "step") out = PaceMode::Step;
-  else return false;
+  if (s == "realtime")
+    out = PaceMode::Realtime;
+  else if (s == "free")
+    out = PaceMode::Free;
+  else if (s == "step")
+    out = PaceMode::Step;
+  else
+    return false;
   return true;
 }
 
 const char* pace_mode_name(PaceMode m) {
   switch (m) {
-    case PaceMode::Realtime: return "realtime";
-    case PaceMode::Free: return "free";
-    case PaceMode::Step: return "step";
+    case PaceMode::Realtime:
+      return "realtime";
+    case PaceMode::Free:
+      return "free";
+    case PaceMode::Step:
+      return "step";
   }
   return "?";
 }
@@ -60,8 +67,8 @@ std::string Pacer::refuse_step(std::uint64_t n) const {
            " mode: step runs frames only in step mode or while paused (call pause first)";
   const double max_frames = kMaxStepSeconds / emu_.frame_period();
   if (double(n) > max_frames)
-    return "frames " + std::to_string(n) + " is more than one hour of sim time (" + std::to_string(std::uint64_t(max_frames)) +
-           " frames at this scene's frame rate): ask for fewer";
+    return "frames " + std::to_string(n) + " is more than one hour of sim time (" +
+           std::to_string(std::uint64_t(max_frames)) + " frames at this scene's frame rate): ask for fewer";
   return "";
 }
 
@@ -111,7 +118,7 @@ bool Pacer::wait_for_lockstep() {
 
 void Pacer::run(double duration) {
   const std::int64_t period_ns = std::int64_t(emu_.frame_period() / factor_ * 1e9);
-  std::int64_t anchor = 0;          // wall time of frame `anchor_frame`'s scheduled start
+  std::int64_t anchor = 0;  // wall time of frame `anchor_frame`'s scheduled start
   std::uint64_t anchor_frame = 0;
   auto finished = [&] { return stop_ || (duration > 0 && emu_.sim_time() >= duration - 1e-9); };
   while (!finished()) {
@@ -122,8 +129,10 @@ void Pacer::run(double duration) {
       if (requested) --steps_wanted_;
     }
     if (!requested && paused_) {
-      if (idle_) idle_(0.001);
-      else std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      if (idle_)
+        idle_(0.001);
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       continue;
     }
     if (mode_ == PaceMode::Realtime && !requested) {

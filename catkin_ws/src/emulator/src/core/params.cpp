@@ -11,14 +11,22 @@ namespace emu {
 
 const char* param_type_name(ParamType t) {
   switch (t) {
-    case ParamType::Bool: return "bool";
-    case ParamType::Int: return "int";
-    case ParamType::Double: return "double";
-    case ParamType::String: return "string";
-    case ParamType::Vec3: return "vec3";
-    case ParamType::DoubleList: return "list of double";
-    case ParamType::StringList: return "list of string";
-    case ParamType::Yaml: return "yaml";
+    case ParamType::Bool:
+      return "bool";
+    case ParamType::Int:
+      return "int";
+    case ParamType::Double:
+      return "double";
+    case ParamType::String:
+      return "string";
+    case ParamType::Vec3:
+      return "vec3";
+    case ParamType::DoubleList:
+      return "list of double";
+    case ParamType::StringList:
+      return "list of string";
+    case ParamType::Yaml:
+      return "yaml";
   }
   return "?";
 }
@@ -55,7 +63,9 @@ std::string ParamSpec::range_text() const {
 
 std::string ParamSpec::check_number(double v) const {
   if (!std::isfinite(v)) return "must be finite, not " + num(v);
-  if (positive && !(v > 0)) return "must be positive" + std::string(max < kDefaultParamBound ? " and at most " + num(max) : "") + ", not " + num(v);
+  if (positive && !(v > 0))
+    return "must be positive" + std::string(max < kDefaultParamBound ? " and at most " + num(max) : "") + ", not " +
+           num(v);
   if (v < min || v > max) {
     const std::string r = range_text();
     return (r.empty() ? "must be in [" + num(min) + ", " + num(max) + "]" : "must be " + r) + ", not " + num(v);
@@ -127,7 +137,10 @@ ParamValue convert_type(const ParamSpec& s, const YAML::Node& n, std::string& wh
         std::vector<std::string> v;
         ok = true;
         for (const auto& e : n) {
-          if (!e.IsScalar()) { ok = false; break; }
+          if (!e.IsScalar()) {
+            ok = false;
+            break;
+          }
           v.push_back(e.Scalar());
         }
         if (ok) return v;
@@ -152,19 +165,25 @@ ParamValue convert(const ParamSpec& s, const YAML::Node& n) {
     const std::string bad = s.check_choice(x);
     if (!bad.empty()) throw ConfigError(bad);
   };
-  if (auto* i = std::get_if<long>(&v)) number(double(*i), "");
-  else if (auto* d = std::get_if<double>(&v)) number(*d, "");
-  else if (auto* x = std::get_if<Vec3>(&v)) for (int k = 0; k < 3; ++k) number((*x)[k], "each value ");
-  else if (auto* l = std::get_if<std::vector<double>>(&v)) for (double e : *l) number(e, "each value ");
-  else if (auto* str = std::get_if<std::string>(&v)) choice(*str);
-  else if (auto* sl = std::get_if<std::vector<std::string>>(&v)) for (const auto& e : *sl) choice(e);
+  if (auto* i = std::get_if<long>(&v))
+    number(double(*i), "");
+  else if (auto* d = std::get_if<double>(&v))
+    number(*d, "");
+  else if (auto* x = std::get_if<Vec3>(&v))
+    for (int k = 0; k < 3; ++k) number((*x)[k], "each value ");
+  else if (auto* l = std::get_if<std::vector<double>>(&v))
+    for (double e : *l) number(e, "each value ");
+  else if (auto* str = std::get_if<std::string>(&v))
+    choice(*str);
+  else if (auto* sl = std::get_if<std::vector<std::string>>(&v))
+    for (const auto& e : *sl) choice(e);
   return v;
 }
 
 }  // namespace
 
-Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& given,
-                        const SourceLoc& where, const std::string& device) {
+Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& given, const SourceLoc& where,
+                        const std::string& device) {
   Params p;
   p.device_where_ = where;
   p.device_ = device;
@@ -195,8 +214,9 @@ Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& g
     if (found && found.IsNull()) {
       // `key:` with nothing after it is a value left out by mistake, not a wish for the default
       const SourceLoc null_at = loc_of(found, where.file);
-      fail(null_at.line ? null_at : where, s.name, "no value given (null): write one, or leave the key out for the default" +
-                                                  (s.required() ? std::string() : " (" + s.default_yaml + ")"));
+      fail(null_at.line ? null_at : where, s.name,
+           "no value given (null): write one, or leave the key out for the default" +
+               (s.required() ? std::string() : " (" + s.default_yaml + ")"));
     } else if (found) {
       v = found;
       at = loc_of(v, where.file);
@@ -234,8 +254,7 @@ std::string Params::check(const std::string& key, const std::string& value) cons
 
 const ParamValue& Params::at(const std::string& key) const {
   auto it = values_.find(key);
-  if (it == values_.end())
-    throw ConfigError("device '" + device_ + "': no parameter '" + key + "' was declared");
+  if (it == values_.end()) throw ConfigError("device '" + device_ + "': no parameter '" + key + "' was declared");
   return it->second;
 }
 

@@ -34,7 +34,8 @@ std::vector<std::string> native_plugin_dirs() {
   // the node's own: beside it (lib/emulator/plugins in a devel and an install space alike)
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec && fs::is_directory(exe.parent_path() / "plugins", ec)) dirs.push_back((exe.parent_path() / "plugins").string());
+  if (!ec && fs::is_directory(exe.parent_path() / "plugins", ec))
+    dirs.push_back((exe.parent_path() / "plugins").string());
 #ifdef EMULATOR_PLUGIN_DIR
   dirs.push_back(EMULATOR_PLUGIN_DIR);
 #endif

@@ -23,8 +23,7 @@ Vec3 Pose::rpy() const {
 std::string Pose::str() const {
   char buf[160];
   Vec3 a = rpy();
-  std::snprintf(buf, sizeof buf, "xyz [%.4f %.4f %.4f] rpy [%.4f %.4f %.4f]", p.x(), p.y(), p.z(),
-                a.x(), a.y(), a.z());
+  std::snprintf(buf, sizeof buf, "xyz [%.4f %.4f %.4f] rpy [%.4f %.4f %.4f]", p.x(), p.y(), p.z(), a.x(), a.y(), a.z());
   return buf;
 }
 

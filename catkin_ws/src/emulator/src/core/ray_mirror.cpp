@@ -21,11 +21,11 @@ void add_triangles(RTCDevice dev, RTCScene scene, const Shape& s) {
   std::vector<unsigned> idx;
   tessellate(s, v, idx, 32);
   RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), v.size() / 3));
+  float* vb = static_cast<float*>(
+      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), v.size() / 3));
   std::copy(v.begin(), v.end(), vb);
-  unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                3 * sizeof(unsigned), idx.size() / 3));
+  unsigned* ib = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), idx.size() / 3));
   std::copy(idx.begin(), idx.end(), ib);
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);
@@ -35,9 +35,11 @@ void add_triangles(RTCDevice dev, RTCScene scene, const Shape& s) {
 void add_sphere(RTCDevice dev, RTCScene scene, const Shape& s) {
   // Exact spheres: Embree's point geometry, one point with its radius.
   RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-  float* p = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                                         4 * sizeof(float), 1));
-  p[0] = float(s.offset.p.x()); p[1] = float(s.offset.p.y()); p[2] = float(s.offset.p.z());
+  float* p = static_cast<float*>(
+      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+  p[0] = float(s.offset.p.x());
+  p[1] = float(s.offset.p.y());
+  p[2] = float(s.offset.p.z());
   p[3] = float(s.radius);
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);
@@ -57,8 +59,12 @@ std::optional<RayHit> intersect(RTCScene top, const Vec3& origin, const Vec3& di
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
-    rh.ray.org_x = float(origin.x()); rh.ray.org_y = float(origin.y()); rh.ray.org_z = float(origin.z());
-    rh.ray.dir_x = float(dir.x()); rh.ray.dir_y = float(dir.y()); rh.ray.dir_z = float(dir.z());
+    rh.ray.org_x = float(origin.x());
+    rh.ray.org_y = float(origin.y());
+    rh.ray.org_z = float(origin.z());
+    rh.ray.dir_x = float(dir.x());
+    rh.ray.dir_y = float(dir.y());
+    rh.ray.dir_z = float(dir.z());
     rh.ray.tnear = float(start);
     rh.ray.tfar = float(max_distance);
     rh.ray.mask = 0xffffffffu;
@@ -118,14 +124,16 @@ class FrozenRays final : public RayView {
 
   std::vector<std::optional<RayHit>> raycast_batch(const std::vector<Vec3>& origins, const std::vector<Vec3>& dirs,
                                                    double max_distance) const override {
-    if (origins.size() != dirs.size()) throw std::invalid_argument("raycast_batch: origins and directions differ in count");
+    if (origins.size() != dirs.size())
+      throw std::invalid_argument("raycast_batch: origins and directions differ in count");
     std::vector<std::optional<RayHit>> out(origins.size());
     auto entity_of = [this](unsigned inst) -> std::pair<EntityId, const Pose*> {
       auto f = by_geom_.find(inst);
       return f == by_geom_.end() ? std::pair<EntityId, const Pose*>{kNoEntity, nullptr}
                                  : std::pair<EntityId, const Pose*>{f->second.first, &f->second.second};
     };
-    for (size_t i = 0; i < origins.size(); ++i) out[i] = intersect(top_, origins[i], dirs[i], max_distance, kNoEntity, entity_of);
+    for (size_t i = 0; i < origins.size(); ++i)
+      out[i] = intersect(top_, origins[i], dirs[i], max_distance, kNoEntity, entity_of);
     return out;
   }
 
@@ -158,8 +166,10 @@ void RayMirror::add(EntityId id, const std::vector<Shape>& shapes, const Pose& w
   // Robust: a ray through the shared edge of two triangles must not slip between them.
   rtcSetSceneFlags(it.proto, RTC_SCENE_FLAG_ROBUST);
   for (const auto& s : shapes) {
-    if (s.kind == Shape::Kind::Sphere) add_sphere(device_, it.proto, s);
-    else add_triangles(device_, it.proto, s);
+    if (s.kind == Shape::Kind::Sphere)
+      add_sphere(device_, it.proto, s);
+    else
+      add_triangles(device_, it.proto, s);
   }
   rtcCommitScene(it.proto);
   it.instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);

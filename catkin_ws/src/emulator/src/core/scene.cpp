@@ -46,12 +46,13 @@ std::string num(double v) {
 }
 
 // Every number of a scene is finite and within the plausible range of what it is.
-double get_double(const YAML::Node& n, const SourceLoc& at, const std::string& what,
-                  double lo = -kDefaultParamBound, double hi = kDefaultParamBound) {
+double get_double(const YAML::Node& n, const SourceLoc& at, const std::string& what, double lo = -kDefaultParamBound,
+                  double hi = kDefaultParamBound) {
   double v;
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(loc_of(n, at.file), what + ": expected a number");
   if (!std::isfinite(v)) fail(loc_of(n, at.file), what + ": must be finite");
-  if (v < lo || v > hi) fail(loc_of(n, at.file), what + ": must be in [" + num(lo) + ", " + num(hi) + "], not " + num(v));
+  if (v < lo || v > hi)
+    fail(loc_of(n, at.file), what + ": must be in [" + num(lo) + ", " + num(hi) + "], not " + num(v));
   return v;
 }
 
@@ -72,7 +73,8 @@ long get_whole(const YAML::Node& n, const SourceLoc& at, const std::string& what
   // its own range, not the default bound of numbers (a seed may be larger)
   const double v = get_double(n, at, what, -std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   if (v != std::floor(v) || v < double(lo) || v > double(hi))
-    fail(loc_of(n, at.file), what + ": expected a whole number " + std::to_string(lo) + ".." + std::to_string(hi) + ", not " + num(v));
+    fail(loc_of(n, at.file),
+         what + ": expected a whole number " + std::to_string(lo) + ".." + std::to_string(hi) + ", not " + num(v));
   return long(v);
 }
 
@@ -94,9 +96,12 @@ std::string get_name(const YAML::Node& n, const SourceLoc& at, const std::string
   static const std::regex ok("[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*");
   std::string s = get_string(n, at, what);
   if (s.size() > kMaxNameLength)
-    fail(loc_of(n, at.file), what + " of " + std::to_string(s.size()) + " characters: at most " + std::to_string(kMaxNameLength));
+    fail(loc_of(n, at.file),
+         what + " of " + std::to_string(s.size()) + " characters: at most " + std::to_string(kMaxNameLength));
   if (!std::regex_match(s, ok))
-    fail(loc_of(n, at.file), what + " '" + s + "' is not a valid ROS name (letters, digits and _, each level starting with a letter, levels separated by /)");
+    fail(loc_of(n, at.file), what + " '" + s +
+                                 "' is not a valid ROS name (letters, digits and _, each level starting with a letter, "
+                                 "levels separated by /)");
   return s;
 }
 
@@ -112,7 +117,8 @@ void get_material(const YAML::Node& n, const SourceLoc& at, const std::string& w
   if (n["friction"]) m.friction = get_double(n["friction"], at, what + ": friction", 0, SceneLimits::max_friction);
   if (n["restitution"]) m.restitution = get_double(n["restitution"], at, what + ": restitution", 0, 1);
   if (n["rolling_friction"])
-    m.rolling_friction = get_double(n["rolling_friction"], at, what + ": rolling_friction (m)", 0, SceneLimits::max_rolling_friction);
+    m.rolling_friction =
+        get_double(n["rolling_friction"], at, what + ": rolling_friction (m)", 0, SceneLimits::max_rolling_friction);
 }
 
 struct Loader {
@@ -151,7 +157,8 @@ struct Loader {
       open_files.erase(file);
       return;
     }
-    check_keys(root, at, "scene file", {"scene", "include", "python_paths", "entities", "regions", "devices", "workpiece_types"});
+    check_keys(root, at, "scene file",
+               {"scene", "include", "python_paths", "entities", "regions", "devices", "workpiece_types"});
     const std::string dir = abs.parent_path().string();
     if (root["scene"]) {
       if (!top) fail(loc_of(root["scene"], file), "scene settings belong in the top scene file, not in an include");
@@ -166,7 +173,8 @@ struct Loader {
     }
     if (auto pp = root["python_paths"]) {
       if (!pp.IsSequence()) fail(loc_of(pp, file), "python_paths must be a list of directories");
-      for (const auto& p : pp) scene.python_paths.push_back((fs::path(dir) / get_string(p, at, "python_paths")).string());
+      for (const auto& p : pp)
+        scene.python_paths.push_back((fs::path(dir) / get_string(p, at, "python_paths")).string());
     }
     if (auto es = root["entities"]) {
       if (!es.IsSequence()) fail(loc_of(es, file), "entities must be a list");
@@ -189,23 +197,27 @@ struct Loader {
 
   void settings(const YAML::Node& n, const std::string& file) {
     SourceLoc at = loc_of(n, file);
-    check_keys(n, at, "scene", {"name", "frame_rate", "substeps", "gravity", "tf_rate", "diagnostics_rate",
-                                "seed", "erp", "cfm", "max_contacts", "solver_iterations", "auto_disable", "static_extent",
-                                "settle_speed", "settle_spin", "settle_time", "freeze_workpieces", "max_bodies"});
+    check_keys(n, at, "scene",
+               {"name", "frame_rate", "substeps", "gravity", "tf_rate", "diagnostics_rate", "seed", "erp", "cfm",
+                "max_contacts", "solver_iterations", "auto_disable", "static_extent", "settle_speed", "settle_spin",
+                "settle_time", "freeze_workpieces", "max_bodies"});
     auto& s = scene.settings;
     if (n["name"]) s.name = get_string(n["name"], at, "scene.name");
     if (n["frame_rate"]) s.frame_rate = get_positive(n["frame_rate"], at, "scene.frame_rate", 10000);
     if (n["substeps"]) s.substeps = int(get_whole(n["substeps"], at, "scene.substeps", 1, 1000));
     if (n["gravity"]) s.physics.gravity = parse_vec3(n["gravity"], at, "scene.gravity", -1000, 1000);
     if (n["tf_rate"]) s.tf_rate = get_double(n["tf_rate"], at, "scene.tf_rate (0: every frame)", 0, 10000);
-    if (n["diagnostics_rate"]) s.diagnostics_rate = get_positive(n["diagnostics_rate"], at, "scene.diagnostics_rate", 1000);
+    if (n["diagnostics_rate"])
+      s.diagnostics_rate = get_positive(n["diagnostics_rate"], at, "scene.diagnostics_rate", 1000);
     if (n["seed"]) s.seed = static_cast<unsigned long>(get_whole(n["seed"], at, "scene.seed", 0, (1L << 53)));
     if (n["erp"]) s.physics.erp = get_positive(n["erp"], at, "scene.erp", 1);
     if (n["cfm"]) s.physics.cfm = get_positive(n["cfm"], at, "scene.cfm", 1);
     if (n["max_contacts"]) s.physics.max_contacts = int(get_whole(n["max_contacts"], at, "scene.max_contacts", 1, 64));
-    if (n["solver_iterations"]) s.physics.solver_iterations = int(get_whole(n["solver_iterations"], at, "scene.solver_iterations", 1, 1000));
+    if (n["solver_iterations"])
+      s.physics.solver_iterations = int(get_whole(n["solver_iterations"], at, "scene.solver_iterations", 1, 1000));
     if (n["auto_disable"]) s.physics.auto_disable = get_bool(n["auto_disable"], at, "scene.auto_disable");
-    if (n["static_extent"]) s.physics.static_extent = get_positive(n["static_extent"], at, "scene.static_extent", SceneLimits::coordinate);
+    if (n["static_extent"])
+      s.physics.static_extent = get_positive(n["static_extent"], at, "scene.static_extent", SceneLimits::coordinate);
     if (n["settle_speed"]) s.workpieces.settle_speed = get_positive(n["settle_speed"], at, "scene.settle_speed", 100);
     if (n["settle_spin"]) s.workpieces.settle_spin = get_positive(n["settle_spin"], at, "scene.settle_spin", 1000);
     if (n["settle_time"]) s.workpieces.settle_time = get_positive(n["settle_time"], at, "scene.settle_time", 3600);
@@ -219,21 +231,25 @@ struct Loader {
     EntitySpec e = parse_entity(n, at, dir);
     if (!entity_names.insert(e.name).second) fail(loc_of(n["name"], file), "duplicate entity name '" + e.name + "'");
     if (!e.parent.empty() && !entity_names.count(e.parent))
-      fail(loc_of(n["parent"], file), "entity '" + e.name + "': parent '" + e.parent + "' is not an entity declared before it");
+      fail(loc_of(n["parent"], file),
+           "entity '" + e.name + "': parent '" + e.parent + "' is not an entity declared before it");
     scene.entities.push_back(e);
     scene.entity_where.push_back(at);
   }
 
   void workpiece_type(const YAML::Node& n, const std::string& file, const std::string& dir) {
     SourceLoc at = loc_of(n, file);
-    check_keys(n, at, "workpiece type", {"name", "mass", "friction", "restitution", "rolling_friction", "color", "pool", "settle", "skin", "body"});
+    check_keys(
+        n, at, "workpiece type",
+        {"name", "mass", "friction", "restitution", "rolling_friction", "color", "pool", "settle", "skin", "body"});
     if (!n["name"]) fail(at, "workpiece type without a name");
     WorkpieceType t;
     t.name = get_name(n["name"], at, "workpiece type name");
     for (const auto& o : scene.workpiece_types)
       if (o.name == t.name) fail(loc_of(n["name"], file), "duplicate workpiece type '" + t.name + "'");
     const std::string what = "workpiece type '" + t.name + "'";
-    if (n["mass"]) t.mass = get_double(n["mass"], at, what + ": mass (kg)", SceneLimits::min_mass, SceneLimits::max_mass);
+    if (n["mass"])
+      t.mass = get_double(n["mass"], at, what + ": mass (kg)", SceneLimits::min_mass, SceneLimits::max_mass);
     get_material(n, at, what, t.material);
     if (n["color"]) t.color = get_string(n["color"], at, what + ": color");
     if (n["pool"]) t.pool = int(get_whole(n["pool"], at, what + ": pool", 0, 1000000));
@@ -248,7 +264,8 @@ struct Loader {
     shapes("skin", t.skin);
     if (t.body.empty()) fail(at, what + ": needs body: a list of convex shapes (box, sphere, cylinder, capsule)");
     for (const auto& s : t.body)
-      if (s.kind == Shape::Kind::Mesh) fail(at, what + ": body shapes must be convex primitives; give the mesh as skin");
+      if (s.kind == Shape::Kind::Mesh)
+        fail(at, what + ": body shapes must be convex primitives; give the mesh as skin");
     scene.workpiece_types.push_back(t);
     scene.workpiece_where.push_back(at);
   }
@@ -263,7 +280,8 @@ struct Loader {
     if (n["pose"]) r.pose = parse_pose(n["pose"], loc_of(n["pose"], file));
     if (n["size"]) {
       r.size = parse_vec3(n["size"], at, "region '" + r.name + "': size", 0, 2 * SceneLimits::coordinate);
-      if ((r.size.array() <= 0).any()) fail(loc_of(n["size"], file), "region '" + r.name + "': size: each side must be positive");
+      if ((r.size.array() <= 0).any())
+        fail(loc_of(n["size"], file), "region '" + r.name + "': size: each side must be positive");
     }
     if (n["tags"]) r.tags = get_tags(n["tags"], at);
     scene.regions.push_back(r);
@@ -304,7 +322,8 @@ long parse_whole(const YAML::Node& n, const SourceLoc& where, const std::string&
 
 Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what, double lo, double hi) {
   if (!n.IsSequence() || n.size() != 3) fail(loc_of(n, where.file), what + ": expected [x, y, z]");
-  return Vec3(get_double(n[0], where, what, lo, hi), get_double(n[1], where, what, lo, hi), get_double(n[2], where, what, lo, hi));
+  return Vec3(get_double(n[0], where, what, lo, hi), get_double(n[1], where, what, lo, hi),
+              get_double(n[2], where, what, lo, hi));
 }
 
 Vec3 parse_vec3(const YAML::Node& n, const SourceLoc& where, const std::string& what) {
@@ -324,7 +343,8 @@ void reject_duplicate_keys(const YAML::Node& n, const std::string& file) {
       auto [it, fresh] = seen.emplace(k, kv.first);
       if (!fresh)
         fail(loc_of(kv.first, file), "duplicate key '" + k + "' (first at line " +
-                                         std::to_string(loc_of(it->second, file).line) + "): YAML would keep only one of them");
+                                         std::to_string(loc_of(it->second, file).line) +
+                                         "): YAML would keep only one of them");
     } else if (!kv.first.IsNull()) {
       fail(loc_of(kv.first, file), "a key must be a plain name, not a list or a map");
     }
@@ -350,7 +370,8 @@ Pose parse_pose(const YAML::Node& n, const SourceLoc& where) {
       fail(loc_of(q, where.file), "pose.quat: cannot be normalized (norm " + num(norm) + ")");
     return Pose(xyz, Quat(quat.coeffs() / norm));
   }
-  Vec3 rpy = n["rpy"] ? parse_vec3(n["rpy"], where, "pose.rpy (rad)", -SceneLimits::angle, SceneLimits::angle) : Vec3::Zero();
+  Vec3 rpy =
+      n["rpy"] ? parse_vec3(n["rpy"], where, "pose.rpy (rad)", -SceneLimits::angle, SceneLimits::angle) : Vec3::Zero();
   return Pose::from_xyz_rpy(xyz, rpy);
 }
 
@@ -374,7 +395,8 @@ Shape parse_shape(const YAML::Node& n, const SourceLoc& where, const std::string
     if (!v["radius"] || !v["length"]) fail(at, kind + ": needs radius and length");
     r = get_size(v["radius"], at, kind + ".radius (m)");
     // a capsule of length 0 is a sphere; a cylinder needs a length
-    l = get_double(v["length"], at, kind + ".length (m)", kind == "capsule" ? 0 : SceneLimits::min_size, SceneLimits::max_size);
+    l = get_double(v["length"], at, kind + ".length (m)", kind == "capsule" ? 0 : SceneLimits::min_size,
+                   SceneLimits::max_size);
   };
   if (kind == "box") {
     return Shape::box(parse_vec3(v, at, "box sides (m)", SceneLimits::min_size, SceneLimits::max_size), off);
@@ -404,8 +426,9 @@ Shape parse_shape(const YAML::Node& n, const SourceLoc& where, const std::string
 
 EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::string& dir) {
   const std::string& file = at.file;
-  check_keys(n, at, "entity", {"name", "parent", "pose", "body", "shapes", "mass", "friction", "restitution",
-                               "rolling_friction", "sensor", "contact_events", "tags"});
+  check_keys(n, at, "entity",
+             {"name", "parent", "pose", "body", "shapes", "mass", "friction", "restitution", "rolling_friction",
+              "sensor", "contact_events", "tags"});
   if (!n["name"]) fail(at, "entity without a name");
   EntitySpec e;
   e.name = get_name(n["name"], at, "entity name");
@@ -414,7 +437,8 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
   if (n["pose"]) e.pose = parse_pose(n["pose"], loc_of(n["pose"], file));
   if (n["body"]) {
     std::string b = get_string(n["body"], at, what + ": body");
-    if (!parse_body_type(b, e.body)) fail(loc_of(n["body"], file), what + ": body must be static, kinematic or dynamic, not '" + b + "'");
+    if (!parse_body_type(b, e.body))
+      fail(loc_of(n["body"], file), what + ": body must be static, kinematic or dynamic, not '" + b + "'");
   }
   if (n["mass"]) e.mass = get_double(n["mass"], at, what + ": mass (kg)", SceneLimits::min_mass, SceneLimits::max_mass);
   get_material(n, at, what, e.material);
@@ -434,7 +458,8 @@ Scene load_scene(const std::string& path) {
   Loader l;
   l.load(path, true, SourceLoc{path, 0});
   if (l.scene.entities.empty() && l.scene.devices.empty())
-    l.scene.warnings.push_back(l.scene.files.front() + ": the scene has no entities and no devices: nothing will happen");
+    l.scene.warnings.push_back(l.scene.files.front() +
+                               ": the scene has no entities and no devices: nothing will happen");
   return std::move(l.scene);
 }
 

@@ -5,38 +5,69 @@
 namespace emu {
 
 Shape Shape::box(const Vec3& size, const Pose& offset) {
-  Shape s; s.kind = Kind::Box; s.size = size; s.offset = offset; return s;
+  Shape s;
+  s.kind = Kind::Box;
+  s.size = size;
+  s.offset = offset;
+  return s;
 }
 Shape Shape::sphere(double r, const Pose& offset) {
-  Shape s; s.kind = Kind::Sphere; s.radius = r; s.offset = offset; return s;
+  Shape s;
+  s.kind = Kind::Sphere;
+  s.radius = r;
+  s.offset = offset;
+  return s;
 }
 Shape Shape::cylinder(double r, double len, const Pose& offset) {
-  Shape s; s.kind = Kind::Cylinder; s.radius = r; s.length = len; s.offset = offset; return s;
+  Shape s;
+  s.kind = Kind::Cylinder;
+  s.radius = r;
+  s.length = len;
+  s.offset = offset;
+  return s;
 }
 Shape Shape::capsule(double r, double len, const Pose& offset) {
-  Shape s; s.kind = Kind::Capsule; s.radius = r; s.length = len; s.offset = offset; return s;
+  Shape s;
+  s.kind = Kind::Capsule;
+  s.radius = r;
+  s.length = len;
+  s.offset = offset;
+  return s;
 }
 Shape Shape::from_mesh(std::shared_ptr<TriMesh> m, const Pose& offset) {
-  Shape s; s.kind = Kind::Mesh; s.mesh = std::move(m); s.offset = offset; return s;
+  Shape s;
+  s.kind = Kind::Mesh;
+  s.mesh = std::move(m);
+  s.offset = offset;
+  return s;
 }
 
 const char* Shape::kind_name() const {
   switch (kind) {
-    case Kind::Box: return "box";
-    case Kind::Sphere: return "sphere";
-    case Kind::Cylinder: return "cylinder";
-    case Kind::Capsule: return "capsule";
-    case Kind::Mesh: return "mesh";
+    case Kind::Box:
+      return "box";
+    case Kind::Sphere:
+      return "sphere";
+    case Kind::Cylinder:
+      return "cylinder";
+    case Kind::Capsule:
+      return "capsule";
+    case Kind::Mesh:
+      return "mesh";
   }
   return "?";
 }
 
 double Shape::volume() const {
   switch (kind) {
-    case Kind::Box: return size.prod();
-    case Kind::Sphere: return 4.0 / 3.0 * M_PI * radius * radius * radius;
-    case Kind::Cylinder: return M_PI * radius * radius * length;
-    case Kind::Capsule: return M_PI * radius * radius * (length + 4.0 / 3.0 * radius);
+    case Kind::Box:
+      return size.prod();
+    case Kind::Sphere:
+      return 4.0 / 3.0 * M_PI * radius * radius * radius;
+    case Kind::Cylinder:
+      return M_PI * radius * radius * length;
+    case Kind::Capsule:
+      return M_PI * radius * radius * (length + 4.0 / 3.0 * radius);
     case Kind::Mesh: {
       Vec3 lo, hi;
       mesh->bounds(lo, hi);
@@ -49,10 +80,18 @@ double Shape::volume() const {
 double Shape::bounding_radius() const {
   double own = 0;  // about the shape's own origin
   switch (kind) {
-    case Kind::Box: own = size.norm() / 2; break;
-    case Kind::Sphere: own = radius; break;
-    case Kind::Cylinder: own = std::hypot(radius, length / 2); break;
-    case Kind::Capsule: own = radius + length / 2; break;
+    case Kind::Box:
+      own = size.norm() / 2;
+      break;
+    case Kind::Sphere:
+      own = radius;
+      break;
+    case Kind::Cylinder:
+      own = std::hypot(radius, length / 2);
+      break;
+    case Kind::Capsule:
+      own = radius + length / 2;
+      break;
     case Kind::Mesh:
       for (size_t i = 0; i < mesh->vertex_count(); ++i) own = std::max(own, mesh->vertex(i).norm());
       break;
@@ -71,10 +110,16 @@ struct Builder {
       : v(v_), idx(i_), off(o), base(static_cast<unsigned>(v_.size() / 3)) {}
   unsigned vert(const Vec3& local) {
     Vec3 w = off * local;
-    v.push_back(float(w.x())); v.push_back(float(w.y())); v.push_back(float(w.z()));
+    v.push_back(float(w.x()));
+    v.push_back(float(w.y()));
+    v.push_back(float(w.z()));
     return static_cast<unsigned>(v.size() / 3 - 1);
   }
-  void tri(unsigned a, unsigned b, unsigned c) { idx.push_back(a); idx.push_back(b); idx.push_back(c); }
+  void tri(unsigned a, unsigned b, unsigned c) {
+    idx.push_back(a);
+    idx.push_back(b);
+    idx.push_back(c);
+  }
 };
 
 // A surface of revolution around z: rings of (radius, z) from bottom to top, closed at the poles
@@ -100,7 +145,10 @@ void lathe(Builder& b, const std::vector<std::pair<double, double>>& profile, in
     unsigned c = b.vert(Vec3(0, 0, z));
     for (int i = 0; i < seg; ++i) {
       int j = (i + 1) % seg;
-      if (up) b.tri(c, ring[i], ring[j]); else b.tri(c, ring[j], ring[i]);
+      if (up)
+        b.tri(c, ring[i], ring[j]);
+      else
+        b.tri(c, ring[j], ring[i]);
     }
   };
   if (profile.front().first > 1e-9) cap(rings.front(), profile.front().second, false);

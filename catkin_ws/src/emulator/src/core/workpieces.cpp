@@ -13,9 +13,12 @@ const Pose kParked(Vec3(0, 0, -1000), Quat::Identity());  // where free bodies w
 
 const char* workpiece_state_name(WorkpieceManager::State s) {
   switch (s) {
-    case WorkpieceManager::State::Waiting: return "waiting";
-    case WorkpieceManager::State::Dynamic: return "dynamic";
-    case WorkpieceManager::State::Frozen: return "frozen";
+    case WorkpieceManager::State::Waiting:
+      return "waiting";
+    case WorkpieceManager::State::Dynamic:
+      return "dynamic";
+    case WorkpieceManager::State::Frozen:
+      return "frozen";
   }
   return "?";
 }
@@ -43,7 +46,7 @@ void WorkpieceManager::add_body(const WorkpieceType& t) {
   b.shapes = t.body;
   b.mass = t.mass;
   b.material = t.material;
-  b.visible = false;        // the skin is what is seen
+  b.visible = false;  // the skin is what is seen
   // So that its support is known when it settles. Types that never settle skip it: a pile of
   // O-rings would otherwise book every ring-ring contact of every physics step.
   b.contact_events = t.settle;
@@ -78,7 +81,7 @@ EntityId WorkpieceManager::make_skin(const Workpiece& w, const Pose& world_pose,
   const WorkpieceType& t = types_.at(w.type);
   EntitySpec s;
   s.name = skin_name(w.id);
-  s.body = BodyType::Static;  // relative to its parent: the body that moves it, or its support
+  s.body = BodyType::Static;                    // relative to its parent: the body that moves it, or its support
   s.visual = t.skin.empty() ? t.body : t.skin;  // no skin given: it looks like its body
   if (with_collision) {
     s.shapes = t.body;
@@ -106,7 +109,8 @@ std::uint32_t WorkpieceManager::create(const std::string& type_name, const Pose&
   // (2)-(3) a new skin comes to existence where it was ordered
   w.skin = make_skin(w, pose, kNoEntity, false);
   by_entity_[w.skin] = w.id;
-  events_.write("workpieces", "created", JsonFields().add("workpiece", long(w.id)).add("type", type_name).add("by", by));
+  events_.write("workpieces", "created",
+                JsonFields().add("workpiece", long(w.id)).add("type", type_name).add("by", by));
   auto& ref = pieces_[w.id] = w;
   active_.insert(w.id);
   // (4) the skin reports to the manager, which has the pool attach a body
@@ -120,8 +124,11 @@ void WorkpieceManager::attach(Workpiece& w) {
   if (pool.free.empty()) {
     if (int(pool.all.size()) >= settings_.max_bodies) {
       // said once: update() tries again only when a body is free
-      events_.write("workpieces", "waiting", JsonFields().add("workpiece", long(w.id)).add("type", w.type)
-                                                 .add("why", "all " + std::to_string(settings_.max_bodies) + " bodies in use (max_bodies)"));
+      events_.write("workpieces", "waiting",
+                    JsonFields()
+                        .add("workpiece", long(w.id))
+                        .add("type", w.type)
+                        .add("why", "all " + std::to_string(settings_.max_bodies) + " bodies in use (max_bodies)"));
       set_state(w, State::Waiting);
       return;  // it waits where it is; update() tries again when a body comes back
     }
@@ -153,7 +160,8 @@ void WorkpieceManager::attach(Workpiece& w) {
   by_entity_[body] = w.id;
   set_state(w, State::Dynamic);
   w.still_for = 0;
-  events_.write("workpieces", "dynamic", JsonFields().add("workpiece", long(w.id)).add("body", world_.get(body)->name()));
+  events_.write("workpieces", "dynamic",
+                JsonFields().add("workpiece", long(w.id)).add("body", world_.get(body)->name()));
 }
 
 EntityId WorkpieceManager::support_of(const Workpiece& w) const {
@@ -183,8 +191,9 @@ void WorkpieceManager::freeze_onto(Workpiece& w, EntityId onto, const char* why)
   by_entity_[w.skin] = w.id;
   w.support = onto;
   set_state(w, State::Frozen);
-  events_.write("workpieces", "frozen", JsonFields().add("workpiece", long(w.id)).add("onto", onto ? world_.get(onto)->name() : "world")
-                                            .add("why", why));
+  events_.write(
+      "workpieces", "frozen",
+      JsonFields().add("workpiece", long(w.id)).add("onto", onto ? world_.get(onto)->name() : "world").add("why", why));
 }
 
 void WorkpieceManager::freeze(std::uint32_t id, EntityId onto) {
@@ -230,16 +239,16 @@ void WorkpieceManager::update(double dt) {
     for (std::uint32_t id : active) {
       Workpiece& w = pieces_.at(id);
       if (w.state != State::Dynamic || !types_.at(w.type).settle) continue;
-      const bool still = !world_.is_awake(w.body) ||
-                         (world_.linear_velocity(w.body).norm() < settings_.settle_speed &&
-                          world_.angular_velocity(w.body).norm() < settings_.settle_spin);
+      const bool still = !world_.is_awake(w.body) || (world_.linear_velocity(w.body).norm() < settings_.settle_speed &&
+                                                      world_.angular_velocity(w.body).norm() < settings_.settle_spin);
       w.still_for = still ? w.still_for + dt : 0;
       if (w.still_for >= settings_.settle_time) freeze_onto(w, support_of(w), "settled");
     }
   }
   for (std::uint32_t id : active) {
     auto f = pieces_.find(id);
-    if (f != pieces_.end() && f->second.state == State::Waiting && !pools_[f->second.type].free.empty()) attach(f->second);
+    if (f != pieces_.end() && f->second.state == State::Waiting && !pools_[f->second.type].free.empty())
+      attach(f->second);
   }
 }
 
@@ -291,8 +300,10 @@ void WorkpieceManager::on_remove(EntityId e) {
 
 void WorkpieceManager::set_state(Workpiece& w, State s) {
   w.state = s;
-  if (s == State::Frozen) active_.erase(w.id);
-  else active_.insert(w.id);
+  if (s == State::Frozen)
+    active_.erase(w.id);
+  else
+    active_.insert(w.id);
 }
 
 const WorkpieceManager::Workpiece* WorkpieceManager::get(std::uint32_t id) const {

@@ -147,7 +147,7 @@ void PythonHost::start() {
     // first; the source tree's is the fallback (tests run without a sourced workspace)
     path.append(EMULATOR_PYTHON_PACKAGE_DIR);
     path.append(EMULATOR_DEVEL_PYTHON_DIR);  // generated messages (emulator_msgs)
-    py::module_::import("_emulator_core");  // registers the World and DeviceHandle types
+    py::module_::import("_emulator_core");   // registers the World and DeviceHandle types
     py::module_::import("emulator._host");
   }
   saved_thread_ = PyEval_SaveThread();

@@ -53,12 +53,18 @@ CliOptions parse_cli(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
       return argv[++i];
     };
-    if (a == "--help" || a == "-h") o.help = true;
-    else if (a == "--list-devices") o.list_devices = true;
-    else if (a == "--markdown") o.markdown = true;
-    else if (a == "--start-master") o.start_master = true;
-    else if (a == "--no-ros") o.no_ros = true;
-    else if (a == "--keep-going") o.keep_going = true;
+    if (a == "--help" || a == "-h")
+      o.help = true;
+    else if (a == "--list-devices")
+      o.list_devices = true;
+    else if (a == "--markdown")
+      o.markdown = true;
+    else if (a == "--start-master")
+      o.start_master = true;
+    else if (a == "--no-ros")
+      o.no_ros = true;
+    else if (a == "--keep-going")
+      o.keep_going = true;
     else if (a == "--mode") {
       std::string m = value();
       if (!parse_pace_mode(m, o.mode)) throw std::invalid_argument("--mode: '" + m + "' is not realtime, free or step");
@@ -75,7 +81,8 @@ CliOptions parse_cli(int argc, char** argv) {
     } else if (a == "--duration") {
       o.duration = number(a, value());
       if (o.duration < 0) throw std::invalid_argument("--duration must not be negative");
-    } else if (a == "--out") o.out_dir = value();
+    } else if (a == "--out")
+      o.out_dir = value();
     else if (a == "--seed") {
       double s = number(a, value());
       if (s < 0 || s != std::floor(s)) throw std::invalid_argument("--seed must be a whole number >= 0");
@@ -84,14 +91,20 @@ CliOptions parse_cli(int argc, char** argv) {
     } else if (a == "--tf-rate") {
       o.tf_rate = number(a, value());
       if (o.tf_rate < 0) throw std::invalid_argument("--tf-rate must not be negative");
-    } else if (a == "--python-path") o.python_paths.push_back(value());
-    else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos) continue;  // ROS remaps (roslaunch)
-    else if (a.rfind("--", 0) == 0) throw std::invalid_argument("unknown option " + a + " (see --help)");
-    else if (o.scene.empty()) o.scene = a;
-    else throw std::invalid_argument("more than one scene given: '" + o.scene + "' and '" + a + "'");
+    } else if (a == "--python-path")
+      o.python_paths.push_back(value());
+    else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos)
+      continue;  // ROS remaps (roslaunch)
+    else if (a.rfind("--", 0) == 0)
+      throw std::invalid_argument("unknown option " + a + " (see --help)");
+    else if (o.scene.empty())
+      o.scene = a;
+    else
+      throw std::invalid_argument("more than one scene given: '" + o.scene + "' and '" + a + "'");
   }
   if (!o.help && !o.list_devices && o.scene.empty()) throw std::invalid_argument("no scene file given (see --help)");
-  if (o.no_ros && o.mode == PaceMode::Step) throw std::invalid_argument("--mode step needs ROS (the ~step service); drop --no-ros");
+  if (o.no_ros && o.mode == PaceMode::Step)
+    throw std::invalid_argument("--mode step needs ROS (the ~step service); drop --no-ros");
   if (o.lockstep_wait > 0 && o.no_ros)
     throw std::invalid_argument("--lockstep-wait needs ROS (lockstep clients ack on /lockstep); drop --no-ros");
   return o;

@@ -11,18 +11,18 @@ struct CliOptions {
   std::string scene;
   PaceMode mode = PaceMode::Realtime;
   double rate_factor = 1.0;
-  double duration = 0;       // sim seconds; 0: until stopped
+  double duration = 0;  // sim seconds; 0: until stopped
   std::string out_dir;
   unsigned long seed = 0;
   bool seed_given = false;
-  double tf_rate = -1;       // <0: the scene's
+  double tf_rate = -1;            // <0: the scene's
   std::size_t lockstep_wait = 0;  // free mode: lockstep clients to wait for before the first frame
   double lockstep_drop = 5.0;     // wall s of silence after which a lockstep client is dropped
   bool start_master = false;
   bool no_ros = false;
   bool keep_going = false;
   bool list_devices = false;
-  bool markdown = false;     // --list-devices as the READMEs' tables
+  bool markdown = false;  // --list-devices as the READMEs' tables
   bool help = false;
   std::vector<std::string> python_paths;
 };

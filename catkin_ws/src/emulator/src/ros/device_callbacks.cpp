@@ -7,7 +7,8 @@ namespace {
 
 class IsolatedCallback final : public ros::CallbackInterface {
  public:
-  IsolatedCallback(ros::CallbackInterfacePtr inner, DeviceContext& device) : inner_(std::move(inner)), device_(device) {}
+  IsolatedCallback(ros::CallbackInterfacePtr inner, DeviceContext& device)
+      : inner_(std::move(inner)), device_(device) {}
   CallResult call() override {
     if (device_.faulted()) return Success;  // dropped, as its hooks are no longer called
     try {

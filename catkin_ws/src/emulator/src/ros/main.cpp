@@ -162,7 +162,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "[emulator] --lockstep-wait ignored: only free mode waits for lockstep clients\n");
       }
     }
-    std::fprintf(stderr, "[emulator] scene '%s': %zu entities, %zu devices, %s mode, %.0f Hz frames x %d substeps%s%s\n",
+    std::fprintf(stderr,
+                 "[emulator] scene '%s': %zu entities, %zu devices, %s mode, %.0f Hz frames x %d substeps%s%s\n",
                  scene.settings.name.c_str(), emulator.world().entity_count(), emulator.device_count(),
                  emu::pace_mode_name(opt.mode), scene.settings.frame_rate, scene.settings.substeps,
                  opt.out_dir.empty() ? "" : ", output in ", opt.out_dir.c_str());

@@ -25,8 +25,8 @@ bool ensure_master(bool start_master, std::string& message, pid_t& child) {
   const std::string uri = ros::master::getURI();
   if (ros::master::check()) return true;
   if (!start_master) {
-    message = "no ROS master is reachable at " + uri +
-              ": start one (roscore), set ROS_MASTER_URI, or pass --start-master";
+    message =
+        "no ROS master is reachable at " + uri + ": start one (roscore), set ROS_MASTER_URI, or pass --start-master";
     return false;
   }
   std::smatch m;
@@ -54,7 +54,8 @@ bool ensure_master(bool start_master, std::string& message, pid_t& child) {
       return false;
     }
     if (ros::master::check()) {
-      std::fprintf(stderr, "[emulator] started a ROS master at %s (pid %d); it stops with the emulator\n", uri.c_str(), int(child));
+      std::fprintf(stderr, "[emulator] started a ROS master at %s (pid %d); it stops with the emulator\n", uri.c_str(),
+                   int(child));
       return true;
     }
   }

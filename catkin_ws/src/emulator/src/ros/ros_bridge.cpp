@@ -17,9 +17,7 @@
 namespace emu {
 namespace {
 
-double wall_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double wall_now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 geometry_msgs::TransformStamped transform_of(const World& w, const Entity& e, const ros::Time& stamp) {
   geometry_msgs::TransformStamped t;
@@ -32,16 +30,18 @@ geometry_msgs::TransformStamped transform_of(const World& w, const Entity& e, co
 
 std_msgs::ColorRGBA color_of(const std::map<std::string, std::string>& tags, BodyType body, bool sensor) {
   static const std::map<std::string, std::array<float, 3>> named = {
-      {"red", {0.8f, 0.1f, 0.1f}},   {"green", {0.1f, 0.7f, 0.2f}}, {"blue", {0.1f, 0.3f, 0.8f}},
+      {"red", {0.8f, 0.1f, 0.1f}},    {"green", {0.1f, 0.7f, 0.2f}},   {"blue", {0.1f, 0.3f, 0.8f}},
       {"yellow", {0.9f, 0.8f, 0.1f}}, {"orange", {0.95f, 0.5f, 0.1f}}, {"grey", {0.5f, 0.5f, 0.5f}},
-      {"gray", {0.5f, 0.5f, 0.5f}},  {"white", {0.9f, 0.9f, 0.9f}}, {"black", {0.1f, 0.1f, 0.1f}}};
+      {"gray", {0.5f, 0.5f, 0.5f}},   {"white", {0.9f, 0.9f, 0.9f}},   {"black", {0.1f, 0.1f, 0.1f}}};
   std_msgs::ColorRGBA c;
-  std::array<float, 3> rgb = body == BodyType::Dynamic ? std::array<float, 3>{0.9f, 0.5f, 0.1f}
+  std::array<float, 3> rgb = body == BodyType::Dynamic     ? std::array<float, 3>{0.9f, 0.5f, 0.1f}
                              : body == BodyType::Kinematic ? std::array<float, 3>{0.2f, 0.4f, 0.8f}
                                                            : std::array<float, 3>{0.6f, 0.6f, 0.6f};
   auto f = tags.find("color");
   if (f != tags.end() && named.count(f->second)) rgb = named.at(f->second);
-  c.r = rgb[0]; c.g = rgb[1]; c.b = rgb[2];
+  c.r = rgb[0];
+  c.g = rgb[1];
+  c.b = rgb[2];
   c.a = sensor ? 0.25f : 1.0f;
   return c;
 }
@@ -237,7 +237,9 @@ void RosBridge::publish_markers() {
       switch (s.kind) {
         case Shape::Kind::Box:
           m.type = visualization_msgs::Marker::CUBE;
-          m.scale.x = s.size.x(); m.scale.y = s.size.y(); m.scale.z = s.size.z();
+          m.scale.x = s.size.x();
+          m.scale.y = s.size.y();
+          m.scale.z = s.size.z();
           break;
         case Shape::Kind::Sphere:
           m.type = visualization_msgs::Marker::SPHERE;
@@ -258,7 +260,9 @@ void RosBridge::publish_markers() {
           tessellate(s, v, ix);
           for (unsigned i : ix) {
             geometry_msgs::Point p;
-            p.x = v[3 * i]; p.y = v[3 * i + 1]; p.z = v[3 * i + 2];
+            p.x = v[3 * i];
+            p.y = v[3 * i + 1];
+            p.z = v[3 * i + 2];
             m.points.push_back(p);
           }
           break;
@@ -276,7 +280,9 @@ void RosBridge::publish_markers() {
     m.type = visualization_msgs::Marker::CUBE;
     m.action = visualization_msgs::Marker::ADD;
     m.pose = to_msg(r.pose);
-    m.scale.x = r.size.x(); m.scale.y = r.size.y(); m.scale.z = r.size.z();
+    m.scale.x = r.size.x();
+    m.scale.y = r.size.y();
+    m.scale.z = r.size.z();
     m.color = color_of(r.tags, BodyType::Static, true);
     m.text = r.name;
     arr.markers.push_back(m);
@@ -303,7 +309,9 @@ void RosBridge::publish_diagnostics(const StepInfo& info) {
   core.level = DiagnosticStatus::OK;
   core.message = "running";
   const double frames = double(info.frame - last_diag_frame_);
-  const double rtf = (last_diag_wall_ > 0 && wall > last_diag_wall_) ? (info.sim_time - last_diag_time_) / (wall - last_diag_wall_) : 0;
+  const double rtf = (last_diag_wall_ > 0 && wall > last_diag_wall_)
+                         ? (info.sim_time - last_diag_time_) / (wall - last_diag_wall_)
+                         : 0;
   core.values.push_back(kv("frame", std::to_string(info.frame)));
   core.values.push_back(kv("sim_time", std::to_string(info.sim_time)));
   core.values.push_back(kv("frame_ms_last", std::to_string(st.last_ms)));

@@ -23,7 +23,7 @@ class RosBridge final : public FrameHooks {
  public:
   RosBridge(Emulator& emu, BridgeOptions opts);
   ~RosBridge() override;
-  void attach(Pacer& pacer);    // control services need the pacer
+  void attach(Pacer& pacer);  // control services need the pacer
   // Free mode: acks on /lockstep (emulator_msgs/LockstepAck) feed `lockstep`, on the control
   // thread, so they arrive while the sim thread waits for them.
   void attach_lockstep(Lockstep& lockstep);

@@ -1,1 +1,2 @@
-"""Robot motion control outside the emulator: kinematics, interpolation, the UDP robot link, the joint data controller."""
+"""Robot motion control outside the emulator: kinematics, interpolation, the UDP robot link, the joint data
+controller."""

@@ -260,7 +260,8 @@ class JointDataController:
                     if m.cancelled:
                         m.finish(False, "%s: cancelled, stopped on the way" % arm.name)
                     else:
-                        m.finish(True, "%s: arrived (%.2e m, %.2e rad off)" % (arm.name, m.position_error, m.angle_error))
+                        m.finish(True, "%s: arrived (%.2e m, %.2e rad off)"
+                                 % (arm.name, m.position_error, m.angle_error))
                     continue
             if now - m.t0 > m.move.duration + self.settle_timeout:
                 q = np.array(state.positions) if state is not None else arm.q_cmd

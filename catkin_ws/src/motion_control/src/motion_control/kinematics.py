@@ -233,14 +233,14 @@ def spd_solve(a, b):
 
     Cholesky and two substitutions vectorised over the robots: numpy's batched solve calls
     LAPACK once per matrix and is ten times slower for a fleet of 6x6 systems."""
-    l = np.linalg.cholesky(a)
+    chol = np.linalg.cholesky(a)
     n = b.shape[1]
     y = np.empty_like(b)
     for i in range(n):
-        y[:, i] = (b[:, i] - np.einsum("rk,rk->r", l[:, i, :i], y[:, :i])) / l[:, i, i]
+        y[:, i] = (b[:, i] - np.einsum("rk,rk->r", chol[:, i, :i], y[:, :i])) / chol[:, i, i]
     x = np.empty_like(b)
     for i in reversed(range(n)):
-        x[:, i] = (y[:, i] - np.einsum("rk,rk->r", l[:, i + 1:, i], x[:, i + 1:])) / l[:, i, i]
+        x[:, i] = (y[:, i] - np.einsum("rk,rk->r", chol[:, i + 1:, i], x[:, i + 1:])) / chol[:, i, i]
     return x
 
 

@@ -19,7 +19,8 @@ def held(look):
 class CarrierFlow:
     def __init__(self, stops, filled=(), on_the_way=None):
         self.stops = list(stops)
-        self.downstream = {s: (self.stops[i + 1] if i + 1 < len(self.stops) else None) for i, s in enumerate(self.stops)}
+        self.downstream = {s: (self.stops[i + 1] if i + 1 < len(self.stops) else None)
+                           for i, s in enumerate(self.stops)}
         self.filled = set(filled)
         self.on_the_way = {s: list((on_the_way or {}).get(s, [])) for s in self.stops}
         self.lock = threading.Lock()

@@ -8,7 +8,8 @@ import numpy as np
 import rospy
 import yaml
 from geometry_msgs.msg import PoseStamped
-from motion_control.pose_msgs import matrix_to_pose as matrix_pose, pose_to_matrix as pose_matrix  # noqa: F401 (re-exported)
+from motion_control.pose_msgs import (  # noqa: F401 (re-exported)
+    matrix_to_pose as matrix_pose, pose_to_matrix as pose_matrix)
 
 
 def load_yaml(path):

@@ -31,7 +31,8 @@ class RingProbe(Device):
         self.ctx = ctx
         p = ctx.params
         self.n = p["n"]
-        self.ids = [ctx.workpieces.create("o_ring", list(xyz), list(q)) for xyz, q in spec.initial_poses(self.n, p["seed"])]
+        self.ids = [ctx.workpieces.create("o_ring", list(xyz), list(q))
+                    for xyz, q in spec.initial_poses(self.n, p["seed"])]
         self.penetrated = set()
         self.start = None
         self.wall = 0.0
@@ -71,9 +72,11 @@ class RingProbe(Device):
                "physics_dt": spec.PHYSICS_DT, "steps": steps, "wall_s": round(self.wall, 6),
                "ms_per_step": round(self.wall / steps * 1000, 6),
                "real_time_factor": round(spec.VIBRATE_TIME / self.wall, 6),
-               "forward_speed": round(sum(e[0] - s[0] for s, e in zip(self.start, end)) / self.n / spec.VIBRATE_TIME, 6),
+               "forward_speed": round(sum(e[0] - s[0] for s, e in zip(self.start, end))
+                                      / self.n / spec.VIBRATE_TIME, 6),
                "penetrated_fraction": round(len(self.penetrated) / self.n, 6),
-               "on_plate_end": sum(1 for p in end if p[2] > PENETRATION_Z and 0 <= p[0] <= spec.PLATE_LENGTH and abs(p[1]) <= half_w)}
+               "on_plate_end": sum(1 for p in end
+                                   if p[2] > PENETRATION_Z and 0 <= p[0] <= spec.PLATE_LENGTH and abs(p[1]) <= half_w)}
         assert tuple(row) == spec.RESULT_FIELDS
         with open(self.ctx.params["out"], "w") as f:
             json.dump(row, f)

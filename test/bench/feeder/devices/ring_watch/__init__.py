@@ -32,7 +32,8 @@ class RingWatch(Device):
         for i in wp.ids("o_ring"):
             self.seen.add(i)
             x, y, z = w.pose(wp.info(i)["entity"])[0]
-            if self.x0 < x < self.x0 + p["length"] and abs(y) < p["width"] / 2 and p["top"] - 0.05 < z < p["top"] - 0.001:
+            if (self.x0 < x < self.x0 + p["length"] and abs(y) < p["width"] / 2
+                    and p["top"] - 0.05 < z < p["top"] - 0.001):
                 self.under.add(i)
 
     def shutdown(self):
