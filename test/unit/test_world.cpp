@@ -175,25 +175,29 @@ TEST(World, KinematicVelocityMovesItAndCarriesWhatRestsOnIt) {
 namespace {
 // A kinematic plate with `crates` crates settled on it, and other kinematic boxes so that the
 // kinematic space is larger or smaller than the dynamic one (ODE's pair order depends on it).
-EntityId plate_with_crates(SteppedWorld& w, int crates, std::vector<EntityId>& ids) {
-  const EntityId plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
-  for (int k = 0; k < 3 - crates + 1; ++k)
-    w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
-  for (int i = 0; i < crates; ++i)
-    ids.push_back(w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
-  return plate;
-}
+struct PlateWithCrates {
+  SteppedWorld w;
+  std::vector<EntityId> ids;
+  EntityId plate;
+  std::uint64_t frame = 0;
+  explicit PlateWithCrates(int crates) {
+    plate = w.add(box("plate", BodyType::Kinematic, Vec3(4, 2, 0.1), at(0, 0, 0.5)));
+    for (int k = 0; k < 3 - crates + 1; ++k)
+      w.add(box("other_plate_" + std::to_string(k), BodyType::Kinematic, Vec3(0.1, 0.1, 0.1), at(10 + k, 0, 0)));
+    for (int i = 0; i < crates; ++i)
+      ids.push_back(
+          w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2), at(-1 + i, 0, 0.65))));
+    run(w, 30, frame);
+  }
+};
 }  // namespace
 
 TEST(World, KinematicVelocityLiftsWhatRestsOnIt) {
   // The normal part of a kinematic surface's velocity: a rising plate carries its load up at its
   // own speed (not by penetrating it once a frame), whichever way round ODE hands the pair over.
   for (int crates : {3, 1}) {
-    SteppedWorld w;
-    std::vector<EntityId> ids;
-    const EntityId plate = plate_with_crates(w, crates, ids);
-    std::uint64_t frame = 0;
-    run(w, 30, frame);
+    PlateWithCrates rig(crates);
+    auto& [w, ids, plate, frame] = rig;
     const double gap0 = w.world_pose(ids[0]).p.z() - w.world_pose(plate).p.z();
     w.set_velocity(plate, Vec3(0, 0, 0.2), Vec3::Zero());
     run(w, 10, frame);
@@ -208,11 +212,8 @@ TEST(World, SurfaceMotionHoldsWhicheverSpaceIsLarger) {
   // ODE hands the pair over in an order that depends on which broad-phase space is larger:
   // the drag must be right both ways.
   for (int crates : {3, 1}) {
-    SteppedWorld w;
-    std::vector<EntityId> ids;
-    const EntityId plate = plate_with_crates(w, crates, ids);
-    std::uint64_t frame = 0;
-    run(w, 30, frame);
+    PlateWithCrates rig(crates);
+    auto& [w, ids, plate, frame] = rig;
     std::vector<double> x0;
     for (EntityId id : ids) x0.push_back(w.world_pose(id).p.x());
     w.set_velocity(plate, Vec3(0, 0.4, 0), Vec3::Zero());
