@@ -1,6 +1,8 @@
 """Small helpers for rostest nodes: wait on topics by wall time (the emulator owns sim time)."""
+import re
 import threading
 import time
+import unittest
 
 import rospy
 
@@ -67,3 +69,16 @@ def angle_between(q1, q2):
     import math
     d = abs(sum(a * b for a, b in zip(q1, q2)))
     return 2 * math.acos(min(1.0, d))
+
+
+class Scenario(unittest.TestCase):
+    """The steps of one emulator run, in order: the methods step_1_..., step_2_..., ... (ordered
+    by their number, not as text) run by one test, each seeing what those before it left. A
+    failing step is reported by its name and the next steps still run."""
+
+    def test_scenario(self):
+        steps = sorted((m for m in dir(self) if re.match(r"step_\d+_", m)), key=lambda m: int(m.split("_")[1]))
+        self.assertTrue(steps, "a scenario without steps")
+        for name in steps:
+            with self.subTest(step=name):
+                getattr(self, name)()

@@ -2,7 +2,6 @@
 """rostest: the AGV's velocity controller and localizer as a controller sees them."""
 import math
 import time
-import unittest
 
 import rospy
 import rostest
@@ -11,14 +10,14 @@ from geometry_msgs.msg import PoseStamped, Twist, Vector3
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from ros_helpers import Collector, wait_events
+from ros_helpers import Collector, Scenario, wait_events
 
 
 def yaw_of(q):
     return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
-class AgvLowLevel(unittest.TestCase):
+class AgvLowLevel(Scenario):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("agv_test")
@@ -37,7 +36,7 @@ class AgvLowLevel(unittest.TestCase):
             self.cmd.publish(Twist(linear=Vector3(vx, vy, 0), angular=Vector3(0, 0, wz)))
             time.sleep(1.0 / rate)
 
-    def test_1_docked_at_start_then_drives_within_limits_and_stops_on_timeout(self):
+    def step_1_docked_at_start_then_drives_within_limits_and_stops_on_timeout(self):
         self.assertTrue(self.docked.wait_for(lambda m: m and m[-1].data == "buffer_1", 10),
                         [m.data for m in self.docked.msgs])
         self.drive(-5.0, 0, 0, 3.0)  # beyond the 1 m/s limit: clamped (backwards, away from the pillar)
@@ -55,7 +54,7 @@ class AgvLowLevel(unittest.TestCase):
         time.sleep(0.5)
         self.assertAlmostEqual(self.pose.msgs[-1].pose.position.x, x1, places=9)  # it stands
 
-    def test_2_nan_is_rejected_and_it_stops(self):
+    def step_2_nan_is_rejected_and_it_stops(self):
         self.drive(0.3, 0, 0, 1.0)
         self.assertGreater(abs(self.odom.msgs[-1].twist.twist.linear.x), 0.1)
         self.cmd.publish(Twist(linear=Vector3(float("nan"), 0, 0)))

@@ -1,7 +1,6 @@
 #!/usr/bin/python3
 """rostest: the emulator on the example scene, seen only through ROS (as a controller would)."""
 import math
-import unittest
 
 import rospy
 import rostest
@@ -13,7 +12,7 @@ from std_msgs.msg import Bool, Int32
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from ros_helpers import Collector, wait_service
+from ros_helpers import Collector, Scenario, wait_service
 
 
 def spawn_request(**kw):
@@ -25,7 +24,7 @@ def spawn_request(**kw):
     return req
 
 
-class CoreScenario(unittest.TestCase):
+class CoreScenario(Scenario):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("core_scenario_test")
@@ -47,10 +46,10 @@ class CoreScenario(unittest.TestCase):
         self.assertTrue(self.clock.wait_for(lambda m: m[-1].clock.to_sec() > t0 + 0.1),
                         "/clock did not advance past %.2f" % t0)
 
-    def test_1_clock_advances(self):
+    def step_1_clock_advances(self):
         self.assert_clock_advances()
 
-    def test_2_tf_carries_moving_entities(self):
+    def step_2_tf_carries_moving_entities(self):
         def frames(msgs):
             return {(t.header.frame_id, t.child_frame_id) for m in msgs for t in m.transforms}
         # the ball rolls, the dropper's boxes fall
@@ -61,7 +60,7 @@ class CoreScenario(unittest.TestCase):
         self.assertTrue(static)
         self.assertNotIn("ball", {t.child_frame_id for t in self.tf_static.msgs[-1].transforms})
 
-    def test_3_presence_toggles_when_a_box_falls_in(self):
+    def step_3_presence_toggles_when_a_box_falls_in(self):
         # latched: the state now on connecting; then True when a dropped box lands in the bin and
         # False when it is removed again
         def toggled(msgs):
@@ -70,7 +69,7 @@ class CoreScenario(unittest.TestCase):
         self.assertTrue(self.presence.wait_for(lambda m: len(m) > 0), "nothing latched on /bin_sensor/presence")
         self.assertTrue(self.presence.wait_for(toggled, timeout=60), [x.data for x in self.presence.msgs])
 
-    def test_4_spawn_service_makes_a_falling_body(self):
+    def step_4_spawn_service_makes_a_falling_body(self):
         r = self.spawn(spawn_request(name="crate", pose=Pose(position=self._point(2, 2, 1.0))))
         self.assertTrue(r.success)
         self.assertEqual(r.name, "crate")
@@ -86,7 +85,7 @@ class CoreScenario(unittest.TestCase):
         self.assertTrue(self.remove(name="crate").success)
         self.assertTrue(count.wait_for(lambda m: m[-1].data == 0))
 
-    def test_5_bad_calls_get_errors_and_the_emulator_runs_on(self):
+    def step_5_bad_calls_get_errors_and_the_emulator_runs_on(self):
         bad = [
             (spawn_request(pose=Pose(position=self._point(math.nan, 0, 1))), "NaN"),
             (spawn_request(shape="cone"), "shape: must be one of box, capsule, cylinder, sphere, not 'cone'"),
@@ -123,7 +122,7 @@ class CoreScenario(unittest.TestCase):
         self.assertTrue(r.success)
         self.remove(name="after_errors")
 
-    def test_6_diagnostics_and_markers(self):
+    def step_6_diagnostics_and_markers(self):
         def names(msgs):
             return {s.name for m in msgs for s in m.status}
         self.assertTrue(self.diag.wait_for(

@@ -6,7 +6,6 @@ import math
 import os
 import signal
 import time
-import unittest
 import xmlrpc.client
 
 import actionlib
@@ -24,7 +23,7 @@ from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from ros_helpers import Collector, event_fields, wait_service
+from ros_helpers import Collector, Scenario, event_fields, wait_service
 
 BASE = "robot_1/base_link"
 TCP = "robot_1/tcp"
@@ -76,7 +75,7 @@ def pose_goal(frame, xyz, q):
     return p
 
 
-class RobotCell(unittest.TestCase):
+class RobotCell(Scenario):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_robot_cell")
@@ -99,7 +98,7 @@ class RobotCell(unittest.TestCase):
     def events_of(self, device, name):
         return [event_fields(m) for m in self.events.msgs if m.device == device and m.event == name]
 
-    def test_1_linear_move_is_accurate_and_straight(self):
+    def step_1_linear_move_is_accurate_and_straight(self):
         start, q = lookup(self.tf, BASE, TCP)
         goal_xyz = start + np.array([0.12, -0.10, -0.08])
         self.path.points = []
@@ -121,7 +120,7 @@ class RobotCell(unittest.TestCase):
         along = (pts - start) @ d
         self.assertGreater(along.max(), np.linalg.norm(goal_xyz - start) - 0.001)
 
-    def test_2_joint_states_and_tf_agree_through_robot_state_publisher(self):
+    def step_2_joint_states_and_tf_agree_through_robot_state_publisher(self):
         # robot_state_publisher builds the tree from the URDF the emulator published and the
         # joint_states it sends; the emulator's own /tf must match it link by link
         for link in ("upper_arm_link", "forearm_link", "wrist_3_link", "tcp"):
@@ -130,7 +129,7 @@ class RobotCell(unittest.TestCase):
             self.assertLess(np.linalg.norm(mine - theirs), 1e-4, link)
             self.assertLess(angle(qm, qt), 1e-3, link)
 
-    def test_3_pick_from_the_tray_and_place_on_the_table(self):
+    def step_3_pick_from_the_tray_and_place_on_the_table(self):
         produce = wait_service("/tray_1_feed/produce", Produce)
         r = produce(workpiece_type="bracket")
         self.assertTrue(r.accepted, r.message)
@@ -164,7 +163,7 @@ class RobotCell(unittest.TestCase):
         self.assertTrue(held)
         self.assertEqual(self.events_of("robot_1", "collision"), [])
 
-    def test_4_watchdog_stops_the_arm_when_the_motion_controller_dies(self):
+    def step_4_watchdog_stops_the_arm_when_the_motion_controller_dies(self):
         start, q = lookup(self.tf, BASE, TCP)
         self.move.send_goal(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([-0.15, 0.1, 0.05]), q),
                                      speed=0.1))
@@ -196,7 +195,7 @@ class RobotCell(unittest.TestCase):
         self.assertTrue(r.success, r.message)
         self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - (held + np.array([0, 0, 0.05]))), 0.0005)
 
-    def test_5_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
+    def step_5_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
         pub = rospy.Publisher("/robot_2/joint_command", JointTrajectoryPoint, queue_size=1, latch=True)
         status = Collector("/robot_2/status", RobotStatus)
         time.sleep(0.5)

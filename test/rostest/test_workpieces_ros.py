@@ -4,7 +4,6 @@
 requests get clear answers."""
 import math
 import time
-import unittest
 
 import rospy
 import rostest
@@ -13,10 +12,10 @@ from emulator_msgs.msg import Event, MachineState, TurntableState
 from emulator_msgs.srv import Locate, Produce
 from std_srvs.srv import Trigger
 
-from ros_helpers import Collector, angle_between, wait_events, wait_service, world_pose
+from ros_helpers import Collector, Scenario, angle_between, wait_events, wait_service, world_pose
 
 
-class WorkpiecesScenario(unittest.TestCase):
+class WorkpiecesScenario(Scenario):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("workpieces_test")
@@ -29,7 +28,7 @@ class WorkpiecesScenario(unittest.TestCase):
         cls.tf = tf2_ros.Buffer()
         cls.listener = tf2_ros.TransformListener(cls.tf)
 
-    def test_1_order_machining_drop_settle_freeze(self):
+    def step_1_order_machining_drop_settle_freeze(self):
         self.assertTrue(self.cnc.wait_for(lambda m: m and m[-1].state == "idle"))
         # (1) an order reaches the producer (the CNC machine)
         r = self.produce(workpiece_type="bracket", order_id="order-1")
@@ -61,7 +60,7 @@ class WorkpiecesScenario(unittest.TestCase):
         self.assertGreater(xyz[0], 0.2)  # in box_a, at the machine
         self.assertLess(xyz[2], 0.6)
 
-    def test_2_turntable_brings_it_to_the_robot_and_the_camera_sees_it(self):
+    def step_2_turntable_brings_it_to_the_robot_and_the_camera_sees_it(self):
         r = self.rotate()
         self.assertTrue(r.success, r.message)
         again = self.rotate()
@@ -90,7 +89,7 @@ class WorkpiecesScenario(unittest.TestCase):
         self.assertLess(abs(rel.workpieces[0].pose.position.z), 0.1)
         self.assertEqual(len(self.locate(workpiece_type="plate", frame="world").workpieces), 0)
 
-    def test_3_bad_locate_requests(self):
+    def step_3_bad_locate_requests(self):
         r = self.locate(workpiece_type="", frame="nowhere")
         self.assertFalse(r.success)
         self.assertIn("unknown frame 'nowhere'", r.message)
