@@ -26,6 +26,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(robot_unit_tests robot_controller gtest_main)
   target_compile_definitions(robot_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
 
+  file(GLOB floor_map_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/floor_map/test_*.cpp")
+  catkin_add_gtest(floor_map_unit_tests ${floor_map_sources})
+  target_link_libraries(floor_map_unit_tests floor_raster gtest_main)
+
   file(GLOB feeder_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/feeder/test_*.cpp")
   catkin_add_gtest(feeder_unit_tests ${feeder_sources})
   target_link_libraries(feeder_unit_tests feeder_vibration gtest_main)

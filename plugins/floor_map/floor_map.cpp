@@ -5,46 +5,15 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 
-#include <cmath>
-
 #include "emulator/device.hpp"
 #include "emulator/ros.hpp"
 #include "emulator/ros_conversions.hpp"
 #include "emulator/world.hpp"
+#include "raster.hpp"
 
 namespace {
 
 using namespace emu;
-
-// The world-frame bounding box of a shape (conservative for rotated shapes).
-void shape_bounds(const Pose& entity, const Shape& s, Vec3& lo, Vec3& hi) {
-  Vec3 half = Vec3::Zero();
-  switch (s.kind) {
-    case Shape::Kind::Box:
-      half = s.size / 2;
-      break;
-    case Shape::Kind::Sphere:
-      half = Vec3::Constant(s.radius);
-      break;
-    case Shape::Kind::Cylinder:
-      half = Vec3(s.radius, s.radius, s.length / 2);
-      break;
-    case Shape::Kind::Capsule:
-      half = Vec3(s.radius, s.radius, s.length / 2 + s.radius);
-      break;
-    case Shape::Kind::Mesh: {
-      Vec3 a, b;
-      s.mesh->bounds(a, b);
-      half = (b - a).cwiseAbs() / 2 + (a + b).cwiseAbs() / 2;
-      break;
-    }
-  }
-  const Pose w = entity * s.offset;
-  const Eigen::Matrix3d r = w.q.toRotationMatrix().cwiseAbs();
-  const Vec3 e = r * half;
-  lo = w.p - e;
-  hi = w.p + e;
-}
 
 class FloorMap final : public Device {
  public:
@@ -58,31 +27,17 @@ class FloorMap final : public Device {
     if ((b[2] - b[0]) / res * ((b[3] - b[1]) / res) > 1e8)
       throw p.invalid("resolution",
                       "the map would have more than 10^8 cells: coarsen the resolution or shrink the bounds");
+    const floor_map::Grid grid = floor_map::rasterize(ctx.world(), b[0], b[1], b[2], b[3], res, band[0], band[1]);
     nav_msgs::OccupancyGrid g;
     g.header.frame_id = "world";
     g.info.resolution = float(res);
-    g.info.width = unsigned(std::ceil((b[2] - b[0]) / res));
-    g.info.height = unsigned(std::ceil((b[3] - b[1]) / res));
+    g.info.width = grid.width;
+    g.info.height = grid.height;
     g.info.origin.position.x = b[0];
     g.info.origin.position.y = b[1];
     g.info.origin.orientation.w = 1;
-    g.data.assign(size_t(g.info.width) * g.info.height, 0);
-    size_t obstacles = 0;
-    ctx.world().for_each([&](const Entity& e) {
-      if (!e.static_chain || e.spec.sensor) return;  // what never moves is the map
-      for (const Shape& s : e.spec.shapes) {
-        Vec3 lo, hi;
-        shape_bounds(e.world, s, lo, hi);
-        if (hi.z() < band[0] || lo.z() > band[1]) continue;  // the floor, or overhead
-        ++obstacles;
-        const int x0 = std::max(0, int(std::floor((lo.x() - b[0]) / res))),
-                  x1 = std::min(int(g.info.width) - 1, int(std::floor((hi.x() - b[0]) / res)));
-        const int y0 = std::max(0, int(std::floor((lo.y() - b[1]) / res))),
-                  y1 = std::min(int(g.info.height) - 1, int(std::floor((hi.y() - b[1]) / res)));
-        for (int y = y0; y <= y1; ++y)
-          for (int x = x0; x <= x1; ++x) g.data[size_t(y) * g.info.width + x] = 100;
-      }
-    });
+    g.data = grid.cells;
+    const std::size_t obstacles = grid.obstacle_shapes;
     ctx.event("map", JsonFields()
                          .add("width", long(g.info.width))
                          .add("height", long(g.info.height))
