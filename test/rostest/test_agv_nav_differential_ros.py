@@ -4,12 +4,9 @@ trip round the pillar and the same docking, and the AGV never moved sideways."""
 import math
 
 import rostest
+from agv_navigation.steering import yaw_of
 
 from test_agv_nav_ros import AgvNavigation
-
-
-def yaw_of(q):
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
 class AgvNavigationDifferential(AgvNavigation):

@@ -25,11 +25,7 @@ from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequ
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
 from std_msgs.msg import Bool, String
 
-from agv_navigation.steering import trip, wrap
-
-
-def yaw_of(q):
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+from agv_navigation.steering import trip, wrap, yaw_of
 
 
 class Follower:

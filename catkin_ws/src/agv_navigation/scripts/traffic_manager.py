@@ -21,9 +21,7 @@ from emulator_msgs.msg import Footprint
 from emulator_msgs.srv import Parked, ParkedResponse, Release, ReleaseResponse, Reserve, ReserveResponse
 from geometry_msgs.msg import Pose2D
 
-
-def yaw_of(q):
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+from agv_navigation.steering import yaw_of
 
 
 class TrafficManager:

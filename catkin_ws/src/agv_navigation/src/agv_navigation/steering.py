@@ -16,6 +16,11 @@ def wrap(a):
     return math.atan2(math.sin(a), math.cos(a))
 
 
+def yaw_of(q):
+    """The yaw of a geometry_msgs quaternion (or anything with x, y, z, w)."""
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
 def clamp(v, m):
     return max(-m, min(m, v))
 

@@ -257,21 +257,17 @@ void Emulator::link_needs(std::vector<std::string>& errors) {
 
 void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors) {
   if (d.is_faulted) return;  // named a device that is not there
-  for (auto& [name, other] : d.needs)
-    if (other->is_faulted) {
-      const std::string why = "needs '" + name + "', which failed to configure";
-      errors.push_back(d.spec.where.str() + ": device '" + d.spec.name + "': " + why);
-      d.is_faulted = true;
-      d.fault_reason = why;
-      events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
-      return;
-    }
   auto fail = [&](const std::string& msg, const std::string& why) {
     errors.push_back(msg);
     d.is_faulted = true;
     d.fault_reason = why;
     events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
   };
+  for (auto& [name, other] : d.needs)
+    if (other->is_faulted) {
+      const std::string why = "needs '" + name + "', which failed to configure";
+      return fail(d.spec.where.str() + ": device '" + d.spec.name + "': " + why, why);
+    }
   try {
     d.device = d.type->create();
     d.device->configure(d);

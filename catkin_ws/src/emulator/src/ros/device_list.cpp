@@ -7,9 +7,11 @@ namespace {
 
 std::string format(const char* fmt, const std::string& a, const std::string& b, const std::string& c,
                    const std::string& d) {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf, fmt, a.c_str(), b.c_str(), c.c_str(), d.c_str());
-  return buf;
+  // sized first: a long doc line must not be cut
+  const int n = std::snprintf(nullptr, 0, fmt, a.c_str(), b.c_str(), c.c_str(), d.c_str());
+  std::string out(std::size_t(n > 0 ? n : 0), '\0');
+  std::snprintf(out.data(), out.size() + 1, fmt, a.c_str(), b.c_str(), c.c_str(), d.c_str());
+  return out;
 }
 
 // A table cell: a '|' inside would end it.
