@@ -127,11 +127,14 @@ class PnfScenario(unittest.TestCase):
         r = self.release_empty()
         self.assertFalse(r.success)
         self.assertIn("beam is out", r.message)
+
+        def bad_count():
+            return len([e for e in self.events.msgs if e.event == "bad_command" and e.device == "pnf"])
+        # one at a time: the publisher's queue holds one, so a second sent at once can replace the first
         self.speed.publish(Float64(data=math.nan))
+        self.step_until(lambda: bad_count() >= 1, "a bad_command event for a NaN speed", max_frames=200, chunk=1)
         self.speed.publish(Float64(data=-1.0))
-        self.step_until(lambda: len([e for e in self.events.msgs
-                                     if e.event == "bad_command" and e.device == "pnf"]) >= 2,
-                        "two bad_command events", max_frames=200, chunk=1)
+        self.step_until(lambda: bad_count() >= 2, "a bad_command event for a negative speed", max_frames=200, chunk=1)
         bad = [json.loads(e.fields_json)["error"] for e in self.events.msgs
                if e.event == "bad_command" and e.device == "pnf"]
         self.assertTrue(bad, "no bad_command event for a NaN speed")
