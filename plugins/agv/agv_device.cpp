@@ -40,13 +40,7 @@ class Agv final : public Device {
   void configure(DeviceContext& ctx) override {
     ctx_ = &ctx;
     const Params& p = ctx.params();
-    drive_ = std::make_unique<Drive>(limits_of(p));
-    const Pose start = ctx.pose();
-    x_ = start.p.x();
-    y_ = start.p.y();
-    z_ = start.p.z();
-    yaw_ = start.rpy().z();
-    odom_ = {x_, y_, yaw_};
+    start_run();
     footprint_ = p.get_vec3("footprint");
     behaviour_ = p.get_string("behaviour");
     for (const auto& n : p.get_strings("bumper_ignore")) ignore_.insert(n);
@@ -85,6 +79,7 @@ class Agv final : public Device {
     now_ = info.sim_time;
     if (behaviour_ != "none") behave(info);
     if (!touching_.empty()) drive_->halt();  // a pressed bumper holds the drive: nothing moves it
+    if (drive_failed_) drive_->halt();       // commands are taken; the wheels do not turn
     const double ox = x_, oy = y_, oyaw = yaw_;
     drive_->step(now_, info.dt, x_, y_, yaw_);
     if (drive_->timed_out() && !timed_out_logged_ && had_command_) {
@@ -120,11 +115,17 @@ class Agv final : public Device {
   }
 
   void reset() override {
-    const Pose start = ctx_->pose();
-    x_ = start.p.x();
-    y_ = start.p.y();
-    yaw_ = start.rpy().z();
-    drive_->halt();
+    start_run();
+    ctx_->world().set_local_pose(body_, pose());
+    publish_bumper();
+    publish_docked();
+  }
+
+  void set_fault(const std::string& fault, bool active, const Params& p) override {
+    if (fault == "drive_failure") drive_failed_ = active;
+    if (fault == "localizer_dropout") localizer_lost_ = active;
+    if (fault == "localizer_offset")
+      localizer_bias_ = active ? Vec3(p.get_double("dx"), p.get_double("dy"), p.get_double("dyaw")) : Vec3::Zero();
   }
 
   void diagnostics(DiagnosticValues& out) const override {
@@ -137,6 +138,23 @@ class Agv final : public Device {
   }
 
  private:
+  // What a run begins with, at configure and at reset: at its scene pose, still, nothing felt.
+  void start_run() {
+    drive_ = std::make_unique<Drive>(limits_of(ctx_->params()));
+    const Pose start = ctx_->pose();
+    x_ = start.p.x();
+    y_ = start.p.y();
+    z_ = start.p.z();
+    yaw_ = start.rpy().z();
+    odom_ = {x_, y_, yaw_};
+    now_ = next_turn_ = wander_wz_ = next_pose_ = 0;
+    history_.clear();
+    touching_.clear();
+    docked_.clear();
+    last_error_.clear();
+    had_command_ = timed_out_logged_ = clamped_logged_ = false;
+  }
+
   Pose pose() const { return Pose(Vec3(x_, y_, z_), Quat(Eigen::AngleAxisd(yaw_, Vec3::UnitZ()))); }
 
   void on_cmd(const geometry_msgs::Twist& m) {
@@ -223,8 +241,11 @@ class Agv final : public Device {
     geometry_msgs::PoseStamped ps;
     ps.header.stamp = ros::Time(t);
     ps.header.frame_id = "world";
+    px += localizer_bias_.x();
+    py += localizer_bias_.y();
+    pyaw += localizer_bias_.z();
     ps.pose = to_msg(Pose(Vec3(px, py, z_), Quat(Eigen::AngleAxisd(pyaw, Vec3::UnitZ()))));
-    pose_pub_.publish(ps);
+    if (!localizer_lost_) pose_pub_.publish(ps);
     nav_msgs::Odometry od;
     od.header = ps.header;
     od.header.frame_id = ctx_->name() + "/odom";
@@ -287,6 +308,8 @@ class Agv final : public Device {
   std::set<std::string> touching_, ignore_;
   std::string docked_, last_error_;
   bool had_command_ = false, timed_out_logged_ = false, clamped_logged_ = false;
+  bool drive_failed_ = false, localizer_lost_ = false;  // faults
+  Vec3 localizer_bias_ = Vec3::Zero();                  // x, y (m), yaw (rad)
   ros::Subscriber cmd_sub_;
   ros::Publisher pose_pub_, odom_pub_, bumper_pub_, docked_pub_;
 };
@@ -329,6 +352,15 @@ EMULATOR_REGISTER_DEVICES(registry) {
         {"ros", ParamType::Bool, "true", "false: no ROS interfaces (internally controlled fleets)"},
         {"bumper_ignore", ParamType::StringList, "[]", "entities the bumper does not feel"},
         {"color", ParamType::String, "yellow", "for pictures"},
+    };
+    t.faults = {
+        {"drive_failure", "commands are accepted, the AGV does not move (odometry and pose say so)", {}},
+        {"localizer_dropout", "no /<name>/pose messages (odometry goes on)", {}},
+        {"localizer_offset",
+         "/<name>/pose is off by a bias",
+         {emu::ParamSpec{"dx", ParamType::Double, "0.1", "m, in the world's x"}.in(-100, 100),
+          emu::ParamSpec{"dy", ParamType::Double, "0", "m, in the world's y"}.in(-100, 100),
+          emu::ParamSpec{"dyaw", ParamType::Double, "0", "rad"}.in(-3.2, 3.2)}},
     };
     registry.add(std::move(t));
   }

@@ -18,6 +18,7 @@
 #include "emulator/device.hpp"
 #include "emulator/ros.hpp"
 #include "emulator/scene.hpp"
+#include "emulator/sensor_faults.hpp"
 #include "emulator/world.hpp"
 #include "line.hpp"
 
@@ -78,14 +79,21 @@ class Chain final : public emu::Device {
   }
 
   void pre_step(const StepInfo& info) override {
-    line_->step(info.dt);
-    emu::World& w = ctx_->world();
-    const auto& ts = line_->trolleys();
-    for (size_t i = 0; i < ts.size(); ++i) {
-      if (!ts[i].moved) continue;
-      const auto [seg, s] = line_->centre(ts[i]);
-      w.set_local_pose(entities_[i], line_->network().segment(seg).pose(s));
-    }
+    line_->step(stopped_ ? 0.0 : info.dt);  // stopped: the chain stands, stops and sensors still work
+    place_trolleys(false);
+  }
+
+  // The whole line goes back: its trolleys, and the stops, sensors and diverters on it (their
+  // devices, reset after the chain, do again what they did at configure).
+  void reset() override {
+    line_->reset();
+    line_->set_speed(ctx_->params().get_double("speed"));
+    place_trolleys(true);
+    publish_speed();
+  }
+
+  void set_fault(const std::string& fault, bool active, const emu::Params&) override {
+    if (fault == "stopped") stopped_ = active;
   }
 
   Line& line() { return *line_; }
@@ -116,7 +124,18 @@ class Chain final : public emu::Device {
     ctx_->event("speed", JsonFields().add("value", v));
     publish_speed();
   }
+  void place_trolleys(bool all) {
+    emu::World& w = ctx_->world();
+    const auto& ts = line_->trolleys();
+    for (size_t i = 0; i < ts.size(); ++i) {
+      if (!all && !ts[i].moved) continue;
+      const auto [seg, s] = line_->centre(ts[i]);
+      w.set_local_pose(entities_[i], line_->network().segment(seg).pose(s));
+    }
+  }
+
   void publish_speed() {
+    if (!speed_pub_) return;
     std_msgs::Float64 m;
     m.data = line_->speed();
     speed_pub_.publish(m);
@@ -262,6 +281,7 @@ class Chain final : public emu::Device {
   ros::Publisher speed_pub_;
   ros::Subscriber speed_sub_;
   std::string last_error_;
+  bool stopped_ = false;  // the fault: the drive stands, whatever speed it is set to
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -349,6 +369,18 @@ class StopDevice final : public emu::Device {
     state_pub_.publish(m);
   }
 
+  void reset() override {
+    line_->reset_stop(stop_);
+    if (ctx_->params().get_bool("start_blocked")) line_->block(stop_, true);
+    line_->stop(stop_).changed = true;  // said again
+    beam_shown_in_ = true;
+    ctx_->world().set_local_pose(beam_, beam_in_pose_);  // where it was made; pre_step moves it on
+  }
+
+  void set_fault(const std::string& fault, bool active, const emu::Params&) override {
+    if (fault == "beam_jammed") line_->jam(stop_, active);
+  }
+
   void diagnostics(emu::DiagnosticValues& out) const override {
     Stop& st = line_->stop(stop_);
     out.emplace_back("beam_in", st.inserted ? "true" : "false");
@@ -367,14 +399,21 @@ class StopDevice final : public emu::Device {
 };
 
 // ---------------------------------------------------------------------------------------------
+// What it reports goes through its faults: stuck, it says one thing whatever the zone holds
+// (the line's own presence events are held back meanwhile); in a dropout it says nothing. The
+// stop's beam does not depend on it (it drops in behind a released trolley by the trolley's
+// position), so a stuck sensor lies to whoever reads it, and lets no trolley through.
 class PresenceDevice final : public emu::Device {
  public:
   void configure(DeviceContext& ctx) override {
+    ctx_ = &ctx;
     line_ = &line_of(ctx);
     const int seg = segment_of(ctx, *line_);
+    EventFn said = [this](const std::string& what, const JsonFields& f) {
+      if (what != "presence" || !faulted()) ctx_->event(what, f);
+    };
     try {
-      zone_ = line_->add_zone(ctx.name(), seg, ctx.params().get_double("at"), ctx.params().get_double("length"),
-                              events_of(ctx));
+      zone_ = line_->add_zone(ctx.name(), seg, ctx.params().get_double("at"), ctx.params().get_double("length"), said);
     } catch (const TrackError& e) {
       throw ctx.params().error("at", e.what());
     }
@@ -386,20 +425,40 @@ class PresenceDevice final : public emu::Device {
   }
   void post_step(const StepInfo&) override {
     Zone& z = line_->zone(zone_);
-    if (!z.changed) return;
-    z.changed = false;
+    if (faults_.silent()) return;
+    const bool now = faults_.reading(z.occupied);
+    if (!z.changed && now == reported_) return;
+    if (now != reported_ && fault_changed_)  // the line did not say it: a fault began or ended
+      ctx_->event("presence", JsonFields().add("value", now).add("trolley", "").add("fault", faulted()));
+    z.changed = fault_changed_ = false;
+    reported_ = now;
     if (!pub_) return;
     std_msgs::Bool m;
-    m.data = z.occupied;
+    m.data = now;
     pub_.publish(m);
   }
+  void reset() override {
+    line_->reset_zone(zone_);  // changed: said again at the next frame
+    reported_ = false;
+    fault_changed_ = false;
+  }
+  void set_fault(const std::string& fault, bool active, const emu::Params&) override {
+    faults_.set(fault, active);
+    fault_changed_ = true;
+  }
   void diagnostics(emu::DiagnosticValues& out) const override {
-    out.emplace_back("present", line_->zone(zone_).occupied ? "true" : "false");
+    out.emplace_back("present", reported_ ? "true" : "false");
   }
 
  private:
+  bool faulted() const { return faults_.silent() || faults_.reading(false) != faults_.reading(true); }
+
+  DeviceContext* ctx_ = nullptr;
   Line* line_ = nullptr;
   int zone_ = -1;
+  bool reported_ = false;  // what it said last
+  bool fault_changed_ = false;
+  emu::SensorFaults faults_;
   ros::Publisher pub_;
 };
 
@@ -414,11 +473,8 @@ class DiverterDevice final : public emu::Device {
     } catch (const TrackError& e) {
       throw ctx.params().error("segment", e.what());
     }
-    const std::string route = ctx.params().get_string("route");
-    if (!route.empty()) {
-      Result r = line_->set_route(div_, route);
-      if (!r.ok) throw ctx.params().error("route", r.message);
-    }
+    ctx_ = &ctx;
+    route_at_start();
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       pub_ = nh->advertise<std_msgs::String>("route", 1, true);
       srv_ = nh->advertiseService<emulator_msgs::SetRoute::Request, emulator_msgs::SetRoute::Response>(
@@ -433,13 +489,26 @@ class DiverterDevice final : public emu::Device {
     }
   }
 
+  void reset() override {
+    line_->reset_diverter(div_);
+    route_at_start();
+    if (pub_) publish();
+  }
+
  private:
+  void route_at_start() {
+    const std::string route = ctx_->params().get_string("route");
+    if (route.empty()) return;
+    Result r = line_->set_route(div_, route);
+    if (!r.ok) throw ctx_->params().error("route", r.message);
+  }
   void publish() {
     const Diverter& d = line_->diverter(div_);
     std_msgs::String m;
     m.data = line_->network().segment(line_->network().next(d.seg)[d.route]).name();
     pub_.publish(m);
   }
+  DeviceContext* ctx_ = nullptr;
   Line* line_ = nullptr;
   int div_ = -1;
   ros::Publisher pub_;
@@ -474,6 +543,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
                        "m: each hook a 4 mm pin out of the carrier's +y face (0: a bare frame)"}
             .in(0, 10),
     };
+    t.faults = {{"stopped", "the chain drive stands still (set_speed is taken; no trolley moves)", {}}};
     registry.add(std::move(t));
   }
   {
@@ -489,6 +559,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
             .names_device("pnf_presence_sensor"),
         {"start_blocked", ParamType::Bool, "false", "beam in at start"},
     };
+    t.faults = {{"beam_jammed", "block and release_one are accepted, the beam does not move", {}}};
     registry.add(std::move(t));
   }
   {
@@ -503,6 +574,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(
             emu::SceneLimits::coordinate),
     };
+    t.faults = emu::SensorFaults::declared();
     registry.add(std::move(t));
   }
   {

@@ -42,10 +42,29 @@ int Line::add_trolley(const std::string& name, int seg, double front) {
   t.seg = seg;
   t.s = front;
   trolleys_.push_back(t);
+  initial_trolleys_.push_back(t);
   const int id = int(trolleys_.size()) - 1;
-  auto pos = std::upper_bound(dq.begin(), dq.end(), front, [&](double s, int o) { return s < trolleys_[o].s; });
-  dq.insert(pos, id);
+  place_on_segment(id);
   return id;
+}
+
+void Line::place_on_segment(int id) {
+  auto& dq = on_seg_[trolleys_[id].seg];
+  auto pos =
+      std::upper_bound(dq.begin(), dq.end(), trolleys_[id].s, [&](double s, int o) { return s < trolleys_[o].s; });
+  dq.insert(pos, id);
+}
+
+void Line::reset() {
+  trolleys_ = initial_trolleys_;
+  for (auto& dq : on_seg_) dq.clear();
+  for (int i = 0; i < int(trolleys_.size()); ++i) place_on_segment(i);
+  stops_ = initial_stops_;
+  zones_ = initial_zones_;
+  diverters_ = initial_diverters_;
+  chain_s_ = 0;
+  speed_step_ = 0;
+  done_.clear();
 }
 
 int Line::add_stop(const std::string& name, int seg, double at, EventFn emit) {
@@ -58,6 +77,7 @@ int Line::add_stop(const std::string& name, int seg, double at, EventFn emit) {
   s.at = at;
   s.emit = std::move(emit);
   stops_.push_back(s);
+  initial_stops_.push_back(s);
   stops_on_[seg].push_back(int(stops_.size()) - 1);
   return int(stops_.size()) - 1;
 }
@@ -74,6 +94,7 @@ int Line::add_zone(const std::string& name, int seg, double from, double length,
   z.to = from + length;
   z.emit = std::move(emit);
   zones_.push_back(z);
+  initial_zones_.push_back(z);
   return int(zones_.size()) - 1;
 }
 
@@ -88,6 +109,7 @@ int Line::add_diverter(const std::string& name, int seg, EventFn emit) {
   d.seg = seg;
   d.emit = std::move(emit);
   diverters_.push_back(d);
+  initial_diverters_.push_back(d);
   diverter_of_[seg] = int(diverters_.size()) - 1;
   return diverter_of_[seg];
 }
@@ -139,6 +161,10 @@ bool Line::straddles(const Stop& st) const {
 
 Result Line::block(int si, bool insert) {
   Stop& st = stops_.at(si);
+  if (st.jammed) {
+    if (st.emit) st.emit("block", emu::JsonFields().add("beam", insert ? "in" : "out").add("jammed", true));
+    return {true, insert ? "beam in" : "beam out"};  // as the actuator was told; it does not move
+  }
   st.changed = true;
   st.releasing = -1;  // an explicit command ends a release in progress
   if (!insert) {
@@ -165,6 +191,10 @@ Result Line::release_one(int si) {
   if (!st.inserted)
     return {false, "stop '" + st.name + "': the beam is out, so nothing is held to release (block first)"};
   if (st.held < 0) return {false, "stop '" + st.name + "': no trolley is held at the beam"};
+  if (st.jammed) {
+    if (st.emit) st.emit("release_one", emu::JsonFields().add("trolley", trolleys_[st.held].name).add("jammed", true));
+    return {true, "releasing trolley '" + trolleys_[st.held].name + "'"};
+  }
   st.inserted = false;
   st.releasing = st.held;
   st.released_seen = false;
@@ -398,7 +428,7 @@ void Line::update_stops() {
         st.changed = true;
       }
     }
-    if (st.pending_insert && !straddles(st)) {
+    if (st.pending_insert && !st.jammed && !straddles(st)) {
       st.pending_insert = false;
       st.inserted = true;
       st.changed = true;

@@ -41,6 +41,7 @@ struct Stop {
   bool released_seen = false;   // the zone has seen the released trolley
   bool beam_returning = false;  // the released trolley's rear is past: the beam drops in behind it
   int zone = -1;                // the presence zone that says "fully past"
+  bool jammed = false;          // a fault: commands are taken, the beam stays where it is
   unsigned releases = 0;
   bool changed = true;
   EventFn emit;
@@ -77,8 +78,18 @@ class Line {
   int add_zone(const std::string& name, int seg, double from, double length, EventFn emit);
   int add_diverter(const std::string& name, int seg, EventFn emit);
   void set_trolley_events(EventFn emit) { trolley_emit_ = std::move(emit); }
-  void link_zone(int stop, int zone) { stops_.at(stop).zone = zone; }
+  void link_zone(int stop, int zone) { stops_.at(stop).zone = zone, initial_stops_.at(stop).zone = zone; }
   int find_zone(const std::string& name) const;  // -1 if none
+
+  // Back to the state the line was built in (every trolley where add_trolley put it, stops,
+  // zones and diverters as added, the chain at travel 0); what configure did after adding (a
+  // stop blocked at start, a route) is for their devices to do again.
+  void reset();
+  void reset_stop(int i) { stops_.at(i) = initial_stops_.at(i); }
+  void reset_zone(int i) { zones_.at(i) = initial_zones_.at(i); }
+  void reset_diverter(int i) { diverters_.at(i) = initial_diverters_.at(i); }
+  // A fault of a stop's actuator: block and release_one are accepted, the beam does not move.
+  void jam(int stop, bool jammed) { stops_.at(stop).jammed = jammed; }
 
   Result set_speed(double v);
   double speed() const { return speed_; }
@@ -132,7 +143,12 @@ class Line {
   std::vector<Stop> stops_;
   std::vector<Zone> zones_;
   std::vector<Diverter> diverters_;
-  std::vector<char> done_;  // per trolley: processed in this step
+  std::vector<Trolley> initial_trolleys_;  // as added: what reset() goes back to
+  std::vector<Stop> initial_stops_;
+  std::vector<Zone> initial_zones_;
+  std::vector<Diverter> initial_diverters_;
+  void place_on_segment(int id);  // into its segment's list, by the front's position
+  std::vector<char> done_;        // per trolley: processed in this step
   EventFn trolley_emit_;
 };
 

@@ -29,11 +29,9 @@ class Feeder final : public Device {
     Vec3 dir = p.get_vec3("direction");
     if (!(dir.norm() > 1e-9)) throw p.invalid("direction", "must not be zero");
     vib_.direction = dir.normalized();
-    vib_.amplitude = p.get_double("amplitude");
     parse_pattern(p.get_string("pattern"), vib_.pattern);  // one of its declared choices
-    vib_.frequency = p.get_double("frequency");
     start_after_ = p.get_double("start_after");
-    enabled_ = p.get_bool("enabled");
+    start_run();
 
     World& w = ctx.world();
     base_ = ctx.pose();
@@ -65,8 +63,8 @@ class Feeder final : public Device {
 
   void pre_step(const StepInfo& info) override {
     if (vib_.frequency == 0) vib_.frequency = 0.5 / info.dt;  // toggle every frame, as the paper's
-    const double t1 = info.sim_time, t0 = t1 - info.dt;
-    const bool on = enabled_ && t0 >= start_after_ - 1e-9 && vib_.amplitude > 0;
+    const double t1 = info.run_time, t0 = t1 - info.dt;       // start_after counts from the run's start
+    const bool on = enabled_ && !stopped_ && t0 >= start_after_ - 1e-9 && vib_.amplitude > 0;
     World& w = ctx_->world();
     if (!on) {
       if (moving_) {
@@ -86,6 +84,17 @@ class Feeder final : public Device {
     w.set_velocity(plate_, q * vib_.velocity(a, b), Vec3::Zero());
   }
 
+  void reset() override {
+    start_run();
+    ctx_->world().set_velocity(plate_, Vec3::Zero(), Vec3::Zero());
+    ctx_->world().set_local_pose(plate_, base_);
+    publish();
+  }
+
+  void set_fault(const std::string& fault, bool active, const Params&) override {
+    if (fault == "stopped") stopped_ = active;
+  }
+
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("enabled", enabled_ ? "true" : "false");
     out.emplace_back("amplitude", std::to_string(vib_.amplitude));
@@ -93,6 +102,15 @@ class Feeder final : public Device {
   }
 
  private:
+  void start_run() {
+    const Params& p = ctx_->params();
+    vib_.amplitude = p.get_double("amplitude");
+    vib_.frequency = p.get_double("frequency");
+    enabled_ = p.get_bool("enabled");
+    moving_ = false;
+    phase0_ = 0;
+  }
+
   // Static walls round the plate: inclined low-friction side plates along both long edges, a
   // wall at the feed end and, optionally, at the far end.
   void add_walls(const Params& p, double length, double width) {
@@ -155,6 +173,7 @@ class Feeder final : public Device {
   Pose base_;
   EntityId plate_ = kNoEntity;
   bool enabled_ = true, moving_ = false;
+  bool stopped_ = false;  // the fault: its drive does not vibrate it
   double start_after_ = 0, phase0_ = 0;
   ros::Publisher enabled_pub_, amplitude_pub_;
   ros::ServiceServer enable_srv_;
@@ -170,9 +189,8 @@ class Barrier final : public Device {
     const Vec3 size = p.get_vec3("size");
     travel_ = p.get_double("travel");
     speed_ = p.get_double("speed");
-    inserted_ = p.get_bool("inserted");
-    position_ = inserted_ ? 0 : travel_;
     base_ = ctx.pose();
+    start_run();
     EntitySpec s;
     s.name = ctx.name();
     s.body = BodyType::Kinematic;
@@ -214,12 +232,23 @@ class Barrier final : public Device {
     }
   }
 
+  void reset() override {
+    start_run();
+    ctx_->world().set_local_pose(id_, at(position_));
+    publish();
+  }
+
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("inserted", inserted_ ? "true" : "false");
     out.emplace_back("moving", moving_ ? "true" : "false");
   }
 
  private:
+  void start_run() {
+    inserted_ = ctx_->params().get_bool("inserted");
+    position_ = inserted_ ? 0 : travel_;
+    moving_ = false;
+  }
   // Its pose `lift` metres above the inserted one, along the device's z.
   Pose at(double lift) const { return Pose(base_.p + base_.q * Vec3(0, 0, lift), base_.q); }
   void publish() {
@@ -270,9 +299,11 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"pattern", ParamType::String, "triangle", "triangle (constant speed between the poses) or sine"}
             .one_of({"triangle", "sine"}),
         {"enabled", ParamType::Bool, "true", "vibrating at start"},
-        emu::ParamSpec{"start_after", ParamType::Double, "0", "s of sim time before it starts (parts settle first)"}.in(
-            0, 1e6),
+        emu::ParamSpec{"start_after", ParamType::Double, "0",
+                       "s of run time (from the start or a reset) before it starts (parts settle first)"}
+            .in(0, 1e6),
     };
+    t.faults = {{"stopped", "its drive fails: the plate stands still, though enabled and commanded as before", {}}};
     registry.add(std::move(t));
   }
   {

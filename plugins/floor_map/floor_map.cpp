@@ -28,7 +28,7 @@ class FloorMap final : public Device {
       throw p.invalid("resolution",
                       "the map would have more than 10^8 cells: coarsen the resolution or shrink the bounds");
     const floor_map::Grid grid = floor_map::rasterize(ctx.world(), b[0], b[1], b[2], b[3], res, band[0], band[1]);
-    nav_msgs::OccupancyGrid g;
+    nav_msgs::OccupancyGrid& g = map_;
     g.header.frame_id = "world";
     g.info.resolution = float(res);
     g.info.width = grid.width;
@@ -42,7 +42,7 @@ class FloorMap final : public Device {
                          .add("width", long(g.info.width))
                          .add("height", long(g.info.height))
                          .add("obstacle_shapes", long(obstacles)));
-    emulator_msgs::RegionArray ra;
+    emulator_msgs::RegionArray& ra = regions_;
     for (const Region& r : ctx.world().regions()) {
       emulator_msgs::Region m;
       m.name = r.name;
@@ -57,12 +57,20 @@ class FloorMap final : public Device {
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       map_pub_ = nh->advertise<nav_msgs::OccupancyGrid>("/floor_map", 1, true);
       regions_pub_ = nh->advertise<emulator_msgs::RegionArray>("/floor_regions", 1, true);
-      map_pub_.publish(g);
-      regions_pub_.publish(ra);
+      reset();
     }
   }
 
+  // The map is of the static geometry as the scene has it, which a reset brings back: said again.
+  void reset() override {
+    if (!map_pub_) return;
+    map_pub_.publish(map_);
+    regions_pub_.publish(regions_);
+  }
+
  private:
+  nav_msgs::OccupancyGrid map_;
+  emulator_msgs::RegionArray regions_;
   ros::Publisher map_pub_, regions_pub_;
 };
 

@@ -81,16 +81,21 @@ class PlantCamera final : public Device {
     if (in_making_.valid() && in_making_.wait_for(std::chrono::seconds(0)) == std::future_status::ready)
       finish_picture(true);
     // Slack for sim times such as 0.1 * 3 that land a hair below the interval's multiple.
-    const bool due = info.sim_time + 1e-9 >= next_due_;
+    // on the run's own time: a reset run takes its pictures where the first run took them
+    const bool due = info.run_time + 1e-9 >= next_due_;
     if (!due && !snapshot_) return;
     snapshot_ = false;
-    if (due) next_due_ = (std::floor((info.sim_time + 1e-9) / interval_) + 1) * interval_;
+    if (due) next_due_ = (std::floor((info.run_time + 1e-9) / interval_) + 1) * interval_;
     take_picture(info.frame);
   }
 
   void reset() override {
+    finish_picture(true);
     next_due_ = -std::numeric_limits<double>::infinity();
     snapshot_ = false;
+    pictures_ = 0;
+    last_ms_ = 0;
+    last_file_.clear();
   }
 
   void diagnostics(DiagnosticValues& out) const override {

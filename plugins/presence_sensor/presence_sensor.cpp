@@ -7,6 +7,7 @@
 
 #include "emulator/device.hpp"
 #include "emulator/ros.hpp"
+#include "emulator/sensor_faults.hpp"
 #include "emulator/world.hpp"
 
 namespace {
@@ -63,7 +64,8 @@ class PresenceSensor final : public Device {
   }
 
   void post_step(const StepInfo&) override {
-    const bool now = !occupants_.empty();
+    if (faults_.silent()) return;
+    const bool now = faults_.reading(!occupants_.empty());
     if (now == present_) return;
     present_ = now;
     ctx_->event("presence",
@@ -72,10 +74,13 @@ class PresenceSensor final : public Device {
   }
 
   void reset() override {
-    occupants_.clear();
+    occupants_.clear();  // the world's reset forgot every contact: they begin again
     present_ = false;
+    last_other_.clear();
     publish();
   }
+
+  void set_fault(const std::string& fault, bool active, const Params&) override { faults_.set(fault, active); }
 
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("present", present_ ? "true" : "false");
@@ -99,7 +104,8 @@ class PresenceSensor final : public Device {
   std::set<std::string> ignore_;
   std::set<std::string> occupants_;
   std::string last_other_;
-  bool present_ = false;
+  bool present_ = false;  // what it last said
+  SensorFaults faults_;
   ros::Publisher pub_;
 };
 
@@ -117,5 +123,6 @@ EMULATOR_REGISTER_DEVICES(registry) {
       {"ignore", ParamType::StringList, "[]",
        "entity names never counted (e.g. the structure the sensor is mounted on)"},
   };
+  t.faults = emu::SensorFaults::declared();
   registry.add(std::move(t));
 }

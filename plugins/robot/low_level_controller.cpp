@@ -119,6 +119,14 @@ void LowLevelController::advance_together(double dt) {
   for (size_t i = 0; i < n; ++i) servos_[i].advance(k * want[i], dt);
 }
 
+bool LowLevelController::protective_stop(const std::string& reason) {
+  if (mode_ == Mode::ProtectiveStop) return false;
+  mode_ = Mode::ProtectiveStop;
+  stop_reason_ = reason;
+  for (auto& s : servos_) s.hold();
+  return true;
+}
+
 bool LowLevelController::reset(std::string& why) {
   if (mode_ != Mode::ProtectiveStop) {
     why = std::string("not in a protective stop (") + mode_name(mode_) + ")";

@@ -29,6 +29,8 @@ class LowLevelController {
   // stop began in this step (its reason in stop_reason()).
   bool step(double dt);
   bool reset(std::string& why);  // leaves a protective stop; false (with why) when not in one
+  // A protective stop for a reason outside the controller (a breakdown); false if in one already.
+  bool protective_stop(const std::string& reason);
 
   Mode mode() const { return mode_; }
   const std::string& stop_reason() const { return stop_reason_; }

@@ -42,13 +42,7 @@ class Robot final : public Device {
     ctx_ = &ctx;
     const Params& p = ctx.params();
     load_arm(p);
-    const double accel = p.get_double("acceleration");
-    const double watchdog = p.get_double("watchdog_timeout");
-    try {
-      controller_ = std::make_unique<LowLevelController>(arm_, accel, p.get_list("initial"), watchdog);
-    } catch (const std::invalid_argument& e) {
-      throw p.invalid("initial", e.what());
-    }
+    make_controller();
     tool_ = arm_.link_index(p.get_string("tool_link"));
     if (tool_ < 0) throw p.invalid("tool_link", "no link '" + p.get_string("tool_link") + "' in " + urdf_path_);
     grasp_size_ = p.get_vec3("grasp_size");
@@ -102,6 +96,43 @@ class Robot final : public Device {
     }
   }
 
+  // Back at its initial joints, idle, nothing held, no client, every count at 0.
+  void reset() override {
+    make_controller();
+    held_ = 0;
+    has_client_ = has_seq_ = false;
+    queue_.clear();
+    replies_due_ = 0;
+    cycles_ = 0;
+    applied_seq_ = 0;  // the state's own sequence (state_seq_) runs on: a client may check it grows
+    overrun_ = commands_ = rejected_ = dropped_ = clamped_frames_ = collisions_ = 0;
+    clamped_last_ = false;
+    clamp_why_.clear();
+    place_links(true);
+    publish_status();
+    publish_held();
+  }
+
+  void set_fault(const std::string& fault, bool active, const Params&) override {
+    if (fault == "breakdown") {
+      broken_ = active;
+      if (active && controller_->protective_stop("breakdown")) {
+        ctx_->event("protective_stop", JsonFields().add("reason", "breakdown"));
+        status_dirty_ = true;
+      }
+    } else if (fault == "drop") {
+      gripper_failed_ = active;
+      if (active && held_) {
+        const std::string name = ctx_->workpieces().skin_name(held_);
+        ctx_->workpieces().unfreeze(held_);
+        ctx_->event("dropped", JsonFields().add("workpiece", name));
+        held_ = 0;
+        status_dirty_ = true;
+        publish_held();
+      }
+    }
+  }
+
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("mode", mode_name(controller_->mode()));
     out.emplace_back("udp_port", std::to_string(udp_.port()));
@@ -140,6 +171,16 @@ class Robot final : public Device {
 
  private:
   static constexpr std::uint64_t kLoggedRejections = 10;  // then one event in a thousand
+
+  void make_controller() {
+    const Params& p = ctx_->params();
+    try {
+      controller_ = std::make_unique<LowLevelController>(arm_, p.get_double("acceleration"), p.get_list("initial"),
+                                                         p.get_double("watchdog_timeout"));
+    } catch (const std::invalid_argument& e) {
+      throw p.invalid("initial", e.what());
+    }
+  }
 
   void load_arm(const Params& p) {
     namespace fs = std::filesystem;
@@ -311,7 +352,7 @@ class Robot final : public Device {
             return true;
           }));
     };
-    service("reset", &Robot::reset);
+    service("reset", &Robot::reset_stop);
     service("gripper/grasp", &Robot::grasp);
     service("gripper/release", &Robot::release);
     for (size_t i = 0; i < arm_.dof(); ++i) joint_msg_.name.push_back(arm_.joint_of_dof(i).name);
@@ -351,7 +392,12 @@ class Robot final : public Device {
     held_pub_.publish(m);
   }
 
-  bool reset(std::string& message) {
+  bool reset_stop(std::string& message) {
+    if (broken_) {
+      message = "broken down: the protective stop stays until the arm is repaired (the fault ends)";
+      ctx_->event("bad_command", JsonFields().add("command", "reset").add("error", message));
+      return false;
+    }
     const bool ok = controller_->reset(message);
     if (ok)
       ctx_->event("reset");
@@ -389,7 +435,12 @@ class Robot final : public Device {
       ctx_->event("bad_command", JsonFields().add("command", "grasp").add("error", message));
       return false;
     }
-    const std::uint32_t id = in_grasp_volume();
+    const std::uint32_t id = gripper_failed_ ? 0 : in_grasp_volume();
+    if (gripper_failed_) {
+      message = "the gripper does not close (a gripper fault)";
+      ctx_->event("grasp_failed", JsonFields().add("error", message));
+      return false;
+    }
     if (!id) {
       message = "no workpiece in the grasp volume of " + ctx_->name() + "/" + arm_.links()[tool_].name;
       ctx_->event("grasp_failed", JsonFields().add("error", message));
@@ -431,6 +482,7 @@ class Robot final : public Device {
   int tool_ = -1;
   Vec3 grasp_size_, grasp_offset_;
   std::uint32_t held_ = 0;
+  bool broken_ = false, gripper_failed_ = false;  // faults
 
   UdpSocket udp_;
   sockaddr_in client_{};
@@ -481,6 +533,10 @@ EMULATOR_REGISTER_DEVICES(registry) {
           .above_zero(10000),
       emu::ParamSpec{"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"}.in(0, 65535),
       {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
+  };
+  t.faults = {
+      {"breakdown", "a protective stop that /<name>/reset cannot clear until the fault ends (then it can)", {}},
+      {"drop", "the gripper lets go of what it holds, and grasps fail while the fault lasts", {}},
   };
   registry.add(std::move(t));
 }

@@ -95,6 +95,14 @@ class Turntable final : public Device {
     ctx_->world().set_local_pose(table_, base_ * Pose(Vec3::Zero(), Quat(Eigen::AngleAxisd(angle_, Vec3::UnitZ()))));
   }
 
+  void reset() override {
+    angle_ = target_ = 0;
+    turning_ = false;
+    turns_ = 0;
+    ctx_->world().set_local_pose(table_, base_);
+    publish();
+  }
+
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("turning", turning_ ? "true" : "false");
     out.emplace_back("box_at_cnc", box_at(0));

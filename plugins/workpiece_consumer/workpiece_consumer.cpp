@@ -47,6 +47,11 @@ class Consumer final : public Device {
     if (!due_.empty()) publish();
     due_.clear();
   }
+  void reset() override {
+    due_.clear();
+    count_ = 0;
+    publish();
+  }
   void diagnostics(DiagnosticValues& out) const override { out.emplace_back("consumed", std::to_string(count_)); }
 
  private:

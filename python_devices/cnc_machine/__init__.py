@@ -1,5 +1,5 @@
 """cnc_machine: machines workpieces to single-piece order and drops them from its outlet."""
-from emulator import BadRequest, Device, Param
+from emulator import BadRequest, Device, Fault, Param
 from emulator.production import Site
 
 
@@ -14,12 +14,15 @@ class CncMachine(Device):
               "the outlet must be clear before the next: -1 (default) no body of a new workpiece inside one lying "
               "there (bounding spheres); > 0 m round the outlet free of workpieces; 0 no check", min=-1, max=10),
     ]
+    FAULTS = [Fault("breakdown", "the machine stops: a job in progress pauses (state broken_down), orders are "
+                                 "refused; after the repair it resumes where it stopped")]
 
     def configure(self, ctx):
         self.ctx = ctx
         self.site = Site(ctx, ctx.params["types"], ctx.params["clearance"])
         self.pub = None
-        self.reset()
+        self.broken = False
+        self.start_run()
         if ctx.ros is not None:
             from emulator_msgs.msg import MachineState
             from emulator_msgs.srv import Produce, ProduceResponse
@@ -28,10 +31,27 @@ class CncMachine(Device):
             ctx.ros.service("produce", Produce, self.on_produce)
             self.publish()
 
-    def reset(self):
+    def start_run(self):
         self.state = "idle"
         self.order = None       # (type, order id)
         self.remaining = 0.0
+        self.site.made = 0
+
+    def reset(self):
+        self.start_run()
+        self.publish()
+
+    def set_fault(self, fault, active, params):
+        if fault != "breakdown":
+            return
+        self.broken = active
+        if active:
+            self.before = self.state
+            self.ctx.event("breakdown", order=self.order[1] if self.order else "", remaining=self.remaining)
+            self.set_state("broken_down")
+        else:
+            self.ctx.event("repaired", order=self.order[1] if self.order else "", remaining=self.remaining)
+            self.set_state(self.before)
 
     # --- the machine ----------------------------------------------------------------------
     def on_produce(self, req):
@@ -46,6 +66,8 @@ class CncMachine(Device):
 
     def accept(self, wtype, order_id):
         self.site.check_type(wtype)  # a bad order is bad whether or not the machine is busy
+        if self.broken:
+            raise BadRequest("%s is broken down: it takes no order until it is repaired" % self.ctx.name)
         if self.state != "idle":
             raise BadRequest("%s is %s (order %r); it takes one order at a time"
                              % (self.ctx.name, self.state.replace("_", " "), self.order[1]))
@@ -55,6 +77,8 @@ class CncMachine(Device):
         self.ctx.event("order_accepted", type=wtype, order=order_id)
 
     def pre_step(self, info):
+        if self.broken:
+            return
         if self.state == "machining" and self.remaining > 0:
             self.remaining = max(0.0, self.remaining - info.dt)
             if self.remaining <= 0:

@@ -61,23 +61,28 @@ class EntitySpawner(Device):
             self._publish_count()
 
     def reset(self):
-        self.spawned = {}        # name -> sim time of birth
+        # what it made goes (the emulator's reset has removed it already; its own reset has not)
+        for name in getattr(self, "spawned", {}):
+            if self.ctx.world.exists(name):
+                self.ctx.world.remove(name)
+        self.spawned = {}        # name -> run time of birth
         self.serial = 0
         self.next_rate_spawn = 0.0
         self.now = 0.0
+        self._publish_count()
 
     # --- the frame ----------------------------------------------------------------------
     def pre_step(self, info):
-        self.now = info.sim_time
+        self.now = info.run_time  # a reset run spawns when the first did
         p = self.ctx.params
-        if p["rate"] > 0 and info.sim_time >= self.next_rate_spawn:
-            self.next_rate_spawn = info.sim_time + 1.0 / p["rate"]
+        if p["rate"] > 0 and self.now >= self.next_rate_spawn:
+            self.next_rate_spawn = self.now + 1.0 / p["rate"]
             if len(self.spawned) < p["max_entities"]:
                 xyz, quat = self.ctx.pose
                 self._spawn("", self.default_shape, p["body"], p["mass"], xyz, quat, "world")
         if p["lifetime"] > 0:
             for name, born in list(self.spawned.items()):
-                if info.sim_time - born >= p["lifetime"]:
+                if self.now - born >= p["lifetime"]:
                     self._remove(name, "lifetime")
 
     # --- services -----------------------------------------------------------------------

@@ -5,6 +5,7 @@ import time
 import numpy as np
 
 from emulator import BadRequest, Device, Param
+from emulator.faults import SENSOR_FAULTS, SensorFaults
 from emulator.geometry import compose, inverse
 
 
@@ -19,6 +20,9 @@ class VisionSystem(Device):
         Param("far", float, 2.0, "m: and ends here", positive=True, max=1e4),
         Param("min_visible", float, 0.3, "fraction of a workpiece's sample points that must be seen", min=0, max=1),
     ]
+    # a camera's presence is what it locates: stuck_on repeats the last picture's finds (a frozen
+    # image), stuck_off finds nothing, dropout does not answer (locate fails)
+    FAULTS = SENSOR_FAULTS
 
     def configure(self, ctx):
         self.ctx = ctx
@@ -29,15 +33,23 @@ class VisionSystem(Device):
         self.tan_h = math.tan(math.radians(p["fov_h_deg"]) / 2)
         self.tan_v = math.tan(math.radians(p["fov_v_deg"]) / 2)
         self.apex, self.q = ctx.pose  # the optical axis is the device frame's z (ROS optical convention)
-        self.calls = 0
-        self.now = 0.0
-        self.last_ms = self.max_ms = self.sum_ms = 0.0
+        self.faults = SensorFaults()
+        self.reset()
         if ctx.ros is not None:
             from emulator_msgs.msg import LocatedWorkpiece
             from emulator_msgs.srv import Locate, LocateResponse
             from geometry_msgs.msg import Point, Pose, Quaternion
             self._msgs = (LocatedWorkpiece, LocateResponse, Pose, Point, Quaternion)
             ctx.ros.service("locate", Locate, self.on_locate)
+
+    def reset(self):
+        self.calls = 0
+        self.now = 0.0
+        self.last_ms = self.max_ms = self.sum_ms = 0.0
+        self.last_found = {}  # (type, frame) -> what the last picture found, for a frozen image
+
+    def set_fault(self, fault, active, params):
+        self.faults.set(fault, active)
 
     def _rotation(self):
         x, y, z, w = self.q
@@ -47,6 +59,17 @@ class VisionSystem(Device):
 
     def locate(self, wtype="", frame="world"):
         """[(id, type, entity, pose in `frame`, visible fraction)] of the workpieces seen."""
+        if self.faults.silent:
+            raise BadRequest("%s does not answer (no image)" % self.ctx.name)
+        if not self.faults.reading(True):
+            return []  # stuck off: sees nothing
+        if self.faults.reading(False):
+            return self.last_found.get((wtype, frame or "world"), [])  # stuck on: the frozen image
+        found = self._locate(wtype, frame)
+        self.last_found[(wtype, frame or "world")] = found
+        return found
+
+    def _locate(self, wtype, frame):
         t0 = time.perf_counter()  # for diagnostics only: emulation logic never reads the clock
         wp = self.ctx.workpieces
         if wtype and wtype not in wp.types():

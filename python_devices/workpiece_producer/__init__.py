@@ -27,15 +27,22 @@ class WorkpieceProducer(Device):
                 self.site.check_type(p["type"])
             except BadRequest as e:
                 raise ValueError("%s: device '%s': param 'type': %s" % (ctx.where, ctx.name, e))
-        self.rate = p["rate"]
-        self.next_due = 0.0
-        self.mine = []
+        self.start_run()
         if ctx.ros is not None:
             from emulator_msgs.srv import Produce, ProduceResponse
             from std_msgs.msg import Float64
             self._Response = ProduceResponse
             ctx.ros.service("produce", Produce, self.on_produce)
             ctx.ros.subscriber("set_rate", Float64, lambda m: self.set_rate(m.data))
+
+    def start_run(self):
+        self.rate = self.ctx.params["rate"]
+        self.next_due = 0.0  # in run time: a reset run makes its workpieces when the first did
+        self.mine = []
+        self.site.made = 0
+
+    def reset(self):
+        self.start_run()
 
     def set_rate(self, rate):
         try:
@@ -48,9 +55,9 @@ class WorkpieceProducer(Device):
 
     def pre_step(self, info):
         p = self.ctx.params
-        if self.rate <= 0 or not p["type"] or info.sim_time < self.next_due:
+        if self.rate <= 0 or not p["type"] or info.run_time < self.next_due:
             return
-        self.next_due = info.sim_time + 1.0 / self.rate
+        self.next_due = info.run_time + 1.0 / self.rate
         alive = set(self.ctx.workpieces.ids())
         self.mine = [w for w in self.mine if w in alive]
         if p["max_alive"] and len(self.mine) >= p["max_alive"]:

@@ -35,7 +35,10 @@ class Movers final : public Device {
 
 inline DeviceRegistry registry() {
   DeviceRegistry r;
-  r.add({"movers", "moves mover_* entities in circles", {}, 0, "bench", [] { return std::make_unique<Movers>(); }});
+  auto t = DeviceType::of<Movers>("movers");
+  t.doc = "moves mover_* entities in circles";
+  t.origin = "bench";
+  r.add(std::move(t));
   return r;
 }
 

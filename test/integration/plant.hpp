@@ -12,6 +12,21 @@
 
 namespace emu::testing {
 
+// Every scene under models/ (a test fails when one is added and not listed: test_shipped_scenes).
+inline const char* const kShippedScenes[] = {
+    "agv/agv_floor.yaml",
+    "agv/agv_floor_differential.yaml",
+    "agv/agv_floor_noise.yaml",
+    "agv/crossing.yaml",
+    "cells/cnc_cell.yaml",
+    "cells/robot_cell.yaml",
+    "cells/vision_test.yaml",
+    "conveyor/pnf_two_trolleys.yaml",
+    "demonstrator/demonstrator.yaml",
+    "example.yaml",
+    "feeder/feeder.yaml",
+};
+
 class Plant {
  public:
   // `scene`: a file, or YAML text (then written to a file of its own) when it has a newline.

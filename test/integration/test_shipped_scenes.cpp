@@ -5,26 +5,8 @@
 
 #include "plant.hpp"
 
-namespace {
-
-const char* const kScenes[] = {
-    "agv/agv_floor.yaml",
-    "agv/agv_floor_differential.yaml",
-    "agv/agv_floor_noise.yaml",
-    "agv/crossing.yaml",
-    "cells/cnc_cell.yaml",
-    "cells/robot_cell.yaml",
-    "cells/vision_test.yaml",
-    "conveyor/pnf_two_trolleys.yaml",
-    "demonstrator/demonstrator.yaml",
-    "example.yaml",
-    "feeder/feeder.yaml",
-};
-
-}  // namespace
-
 TEST(ShippedScenes, EachRunsTwoSecondsWithNoDeviceFaulted) {
-  for (const char* scene : kScenes) {
+  for (const char* scene : emu::testing::kShippedScenes) {
     SCOPED_TRACE(scene);
     emu::testing::Plant plant(std::string(EMULATOR_MODELS_DIR) + "/" + scene);
     plant.run(2.0);

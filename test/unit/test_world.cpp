@@ -224,3 +224,44 @@ TEST(World, SurfaceMotionHoldsWhicheverSpaceIsLarger) {
     }
   }
 }
+
+TEST(World, RestoredItRepeatsItsFirstRunBitForBit) {
+  // Dynamic boxes tumble onto a floor and a kinematic paddle; in between, entities are made and
+  // one of the marked ones is removed. Restored, the world has its marked entities again (the
+  // removed one under its old id) and steps exactly as it did.
+  SteppedWorld w;
+  w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
+  const EntityId paddle = w.add(box("paddle", BodyType::Kinematic, Vec3(0.1, 1, 0.2), at(-0.4, 0, 0.1)));
+  std::vector<EntityId> crates;
+  for (int i = 0; i < 6; ++i)
+    crates.push_back(
+        w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2),
+                  Pose(Vec3(0.05 * i, 0.03 * i, 0.3 + 0.25 * i), Quat(Eigen::AngleAxisd(0.3 * i, Vec3::UnitX()))))));
+  w.mark_initial();
+  auto run_once = [&](std::uint64_t& frame) {
+    std::vector<Pose> trace;
+    w.set_velocity(paddle, Vec3(0.3, 0, 0), Vec3::Zero());
+    for (int f = 0; f < 120; ++f) {
+      if (f == 40) w.add(box("late_" + std::to_string(frame), BodyType::Dynamic, Vec3(0.1, 0.1, 0.1), at(0, 0, 1.5)));
+      if (f == 60 && w.get(crates[5])) w.remove(crates[5]);
+      w.step(5, ++frame);
+      for (EntityId id : crates)
+        if (w.get(id)) trace.push_back(w.world_pose(id));
+    }
+    return trace;
+  };
+  std::uint64_t frame = 0;
+  const auto first = run_once(frame);
+  const size_t before = w.entity_count();
+  w.restore_initial();
+  EXPECT_EQ(w.entity_count(), before);  // the late box went, crate5 came back
+  ASSERT_NE(w.get(crates[5]), nullptr);
+  EXPECT_EQ(w.get(crates[5])->name(), "crate5");
+  EXPECT_EQ(w.linear_velocity(paddle), Vec3::Zero());
+  const auto second = run_once(frame);
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t i = 0; i < first.size(); ++i) {
+    ASSERT_EQ(first[i].p, second[i].p) << "pose " << i;
+    ASSERT_EQ(first[i].q.coeffs(), second[i].q.coeffs()) << "pose " << i;
+  }
+}

@@ -24,6 +24,20 @@ struct StepInfo {
   double sim_time;      // sim time at the end of this frame (s)
   double dt;            // time since this device's previous call (its period, or the frame's)
   std::uint64_t frame;  // frame number, from 1
+  // sim time since this run began: the start, or the last reset (sim time itself never goes
+  // back, so that controllers on /use_sim_time keep their clocks). What a device schedules in
+  // the scene's terms (an order at 5 s) counts in run time.
+  double run_time = 0;
+};
+
+// A fault a device type can suffer, declared with the type (--list-devices shows it) and
+// injected by name (/emulator/faults/inject, or the scene's `faults:`). The core keeps the
+// schedule, the events (fault_begin, fault_end) and the diagnostics (ERROR while it lasts); the
+// device behaves as the real one does with that fault, through the interfaces it already has.
+struct FaultSpec {
+  std::string name;
+  std::string doc;                // one line
+  std::vector<ParamSpec> params;  // what an injection may set, checked as a scene's parameters
 };
 
 class DeviceContext {
@@ -72,7 +86,12 @@ class Device {
   virtual void pre_step(const StepInfo&) {}
   virtual void post_step(const StepInfo&) {}
   virtual void on_contact(const ContactEvent&) {}
+  // Back to the state configure() left (queues, counters, timers, its entities' poses), as after
+  // the start; the emulator's reset has already restored the world. Latched topics are said again.
   virtual void reset() {}
+  // A declared fault begins (active) or ends; `params` are the injection's, validated against
+  // the fault's declaration. A device may be told a fault begins again after a reset() of its own.
+  virtual void set_fault(const std::string& /*fault*/, bool /*active*/, const Params& /*params*/) {}
   virtual void shutdown() {}
   virtual void diagnostics(DiagnosticValues&) const {}
 };
@@ -86,6 +105,7 @@ struct DeviceType {
   std::string name;  // the `type:` of a scene device
   std::string doc;   // one line
   std::vector<ParamSpec> params;
+  std::vector<FaultSpec> faults;
   int priority = 0;    // lower runs first in each phase; ties in scene order
   std::string origin;  // set by the loader: the plugin file or Python module that provides it
   std::function<std::unique_ptr<Device>()> create;
@@ -107,6 +127,7 @@ class DeviceRegistry {
   // Plugins that could not be loaded, with the reason; they fail alone.
   void add_failure(const std::string& origin, const std::string& why) { failures_[origin] = why; }
   const std::map<std::string, std::string>& failures() const { return failures_; }
+  const FaultSpec* find_fault(const std::string& type, const std::string& fault) const;
 
  private:
   std::map<std::string, DeviceType> types_;
@@ -117,7 +138,7 @@ class DeviceRegistry {
 
 // A plugin library defines exactly one registration function with this macro:
 //   EMULATOR_REGISTER_DEVICES(registry) { registry.add({...}); }
-#define EMULATOR_PLUGIN_ABI 2  // 2: DeviceContext::facility and find_device (no ros())
+#define EMULATOR_PLUGIN_ABI 3  // 3: faults (FaultSpec, set_fault) and StepInfo::run_time
 #define EMULATOR_REGISTER_DEVICES(reg)                                 \
   extern "C" int emulator_plugin_abi() { return EMULATOR_PLUGIN_ABI; } \
   extern "C" void emulator_register_devices(::emu::DeviceRegistry& reg)

@@ -25,6 +25,7 @@ class FrameHooks {
   virtual ~FrameHooks() = default;
   virtual void deliver() {}                 // phase 1: queued messages and calls
   virtual void publish(const StepInfo&) {}  // phase 6
+  virtual void on_reset() {}                // after the emulator's reset, before the next frame
   // A facility of `type` for the device (DeviceContext::facility), or nullptr if this part gives
   // none of that type; asked once per device and type, and owned by the part. The ROS bridge
   // gives a ROS node handle whose callbacks run as the device's hooks do: a callback that throws
@@ -71,6 +72,23 @@ class Emulator {
   StepInfo step();
   void shutdown();  // devices' shutdown(), closes logs; idempotent
 
+  // Reset (on the sim thread, between frames): every active fault ends, the workpieces go, the
+  // world is back as configure() left it, the random generators are seeded again, and every
+  // device's reset() runs in call order (a device faulted by an error gets that chance too: it
+  // runs again unless reset() fails). Sim time and frame numbers go on; run time starts at 0.
+  void reset();
+  // One device's reset() (its active faults stay, and are told again). "" done, else why not.
+  std::string reset_device(const std::string& name);
+  // A declared fault of `device` begins now for `duration` s of sim time (0: until cleared),
+  // with `params` as YAML or JSON text ("" for none). "" when it began, else why it is refused.
+  std::string inject_fault(const std::string& device, const std::string& fault, double duration,
+                           const std::string& params, const std::string& source = "request");
+  // Ends an active fault ("" for every fault of the device). "" when done, else why not.
+  std::string clear_fault(const std::string& device, const std::string& fault);
+  // Since the start or the last reset, reckoned as sim time is (frames / rate), so that a reset
+  // run sees the very numbers its first run saw.
+  double run_time() const { return double(frame() - run_start_frame_) / scene_.settings.frame_rate; }
+
   World& world() { return *world_; }
   WorkpieceManager& workpieces() { return *workpieces_; }
   EventLog& events() { return events_; }
@@ -90,6 +108,7 @@ class Emulator {
     std::uint64_t calls;
     double busy_ms;  // wall time spent in its hooks
     DiagnosticValues values;
+    std::vector<std::string> faults;  // the injected faults it suffers now
   };
   std::vector<DeviceInfo> device_infos() const;
   size_t device_count() const { return devices_.size(); }
@@ -107,6 +126,11 @@ class Emulator {
   void link_needs(std::vector<std::string>& errors);
   void configure_device(DeviceState& d, std::vector<std::string>& errors);
   void throw_if_errors(const std::vector<std::string>& errors) const;
+  // faults (emulator_faults.cpp)
+  DeviceState* state_of(const std::string& name);
+  void plan_faults(std::vector<std::string>* errors);  // the scene's faults:, from run time 0
+  void update_faults();                                // ends what is over, begins what is due
+  void end_fault(DeviceState& d, const std::string& fault, const char* why);
 
   Scene scene_;
   const DeviceRegistry& registry_;
@@ -120,6 +144,15 @@ class Emulator {
   std::vector<FrameHooks*> hooks_;
   std::vector<std::pair<DeviceState*, StepInfo>> due_;  // the devices that run in this frame
   std::atomic<std::uint64_t> frame_{0};
+  unsigned long seed_ = 0;
+  std::uint64_t run_start_frame_ = 0;  // the frame the start or the last reset came after
+  struct PlannedFault {
+    const FaultPlan* plan;
+    DeviceState* device;
+    double next;  // run time of its next beginning; < 0: no more
+  };
+  std::vector<PlannedFault> planned_;
+  std::mt19937_64 fault_rng_;
   FrameStats stats_;
   bool shut_down_ = false;
 };

@@ -49,6 +49,11 @@ class Pacer {
   // Runs n frames (in step mode or while paused) and returns when they are done; false if the
   // request is refused (see refuse_step), the loop stopped first or `timeout_s` passed.
   bool step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double& sim_time);
+  // Asks the sim thread to reset the emulator (Emulator::reset) between two frames, and returns
+  // when it has and, while frames run, once the first frame of the new run is done (paused or in
+  // step mode no frame runs, and it returns at once). false if the loop stopped first or
+  // `timeout_s` passed.
+  bool reset(double timeout_s);
   void pause();
   void resume();
   bool paused() const { return paused_; }
@@ -76,6 +81,9 @@ class Pacer {
   std::uint64_t steps_wanted_ = 0;  // frames requested by step() and not yet run
   std::uint64_t frames_run_ = 0;    // the emulator's frame after the last one the loop ran
   double sim_time_run_ = 0;
+  std::uint64_t resets_wanted_ = 0, resets_done_ = 0;
+  std::uint64_t reset_frame_ = 0;  // the frame at which the last reset was done
+  void reset_if_asked();
   std::vector<float> start_errors_;
 };
 

@@ -35,8 +35,22 @@ struct DeviceSpec {
   SourceLoc where;
 };
 
+// One entry of the scene's `faults:`: scheduled ({at, device, fault, duration, params}: begins at
+// `at` s of run time, lasts `duration` s, 0: until cleared) or at random ({device, fault, mtbf,
+// mttr, params}: failures and repairs drawn from exponential distributions with these means, from
+// the run's seed). The device and fault are checked against the registry when the scene starts.
+struct FaultPlan {
+  std::string device, fault;
+  double at = -1;  // scheduled: run time of the start (s); < 0 for a random one
+  double duration = 0;
+  double mtbf = 0, mttr = 0;  // random: mean time between failures and to repair (s)
+  YAML::Node params;
+  SourceLoc where;
+};
+
 struct Scene {
   SceneSettings settings;
+  std::vector<FaultPlan> faults;
   std::vector<EntitySpec> entities;
   std::vector<SourceLoc> entity_where;
   std::vector<Region> regions;

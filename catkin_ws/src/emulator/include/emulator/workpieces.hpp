@@ -73,6 +73,13 @@ class WorkpieceManager {
   // After each physics step: settled bodies freeze; waiting skins get bodies.
   void update(double dt);
 
+  // The pools as they stand become the ones reset() goes back to (marked with the world).
+  void mark_initial();
+  // Every workpiece is forgotten and the pools are the marked ones again (bodies made since
+  // are left to the world's reset, which removes them with the skins), numbered from 1 again.
+  // Returns how many workpieces there were. Call it before the world's restore_initial().
+  size_t reset();
+
   const Workpiece* get(std::uint32_t id) const;
   std::uint32_t of_entity(EntityId e) const;  // the workpiece whose skin or body this is, or 0
   std::vector<std::uint32_t> ids() const;
@@ -100,6 +107,7 @@ class WorkpieceManager {
   WorkpieceSettings settings_;
   std::map<std::string, WorkpieceType> types_;
   std::map<std::string, Pool> pools_;
+  std::map<std::string, Pool> initial_pools_;
   std::map<std::uint32_t, Workpiece> pieces_;
   std::map<EntityId, std::uint32_t> by_entity_;  // skins and active bodies
   std::set<std::uint32_t> active_;               // dynamic or waiting: what update() looks at

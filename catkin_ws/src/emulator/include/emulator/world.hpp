@@ -126,12 +126,23 @@ class World : public RayView {
   // While read-only (the devices' post_step: they read the settled world), whatever would change
   // the world throws std::logic_error naming `phase`, which faults the device that tried.
   void set_read_only(const char* phase) { read_only_ = phase; }
+  // The world as it stands now becomes the one restore_initial() goes back to (the emulator
+  // marks it once its devices are configured, before frame 1).
+  void mark_initial();
+  // Back to the marked state (the emulator's reset): what was made since is removed (its remove
+  // listeners are told), what was removed since comes back under its own id, and every entity
+  // has its marked pose, velocity and service state again; contacts start afresh (no end events)
+  // and ODE's random state is the marked one. The physics of the frames that follow is the
+  // physics that followed the mark: pairs of geoms meet in an order of their ids, never in the
+  // order of the broad phase's lists, which depends on history.
+  void restore_initial();
 
  private:
   struct Impl;
   void writable(const char* what) const;  // throws while read-only
   const char* read_only_ = nullptr;
-  Entity& enter(EntitySpec spec, EntityId parent);  // add(), its bookkeeping
+  EntityId add_as(const EntitySpec& spec, EntityId id);          // add() under a given id
+  Entity& enter(EntitySpec spec, EntityId parent, EntityId id);  // add(), its bookkeeping
   void update_subtree(Entity& e, bool self_moved);
   void create_physics(Entity& e);
   void place_in_physics(Entity& e);
@@ -152,6 +163,14 @@ class World : public RayView {
   mutable std::vector<EntityId> rays_stale_;  // told to the ray mirror on the next ray query
   void sync_rays() const;
   std::vector<Region> regions_;
+  struct Marked {  // an entity as mark_initial() found it
+    EntitySpec spec;
+    Pose local;
+    Vec3 lin, ang;
+    bool active;
+  };
+  std::map<EntityId, Marked> initial_;
+  bool marked_ = false;
   EntityId next_id_ = 1;
   std::uint64_t frame_ = 0;
   std::uint64_t structure_version_ = 0;
@@ -160,7 +179,9 @@ class World : public RayView {
 // The world as the one who steps it holds it.
 class SteppedWorld final : public World {
  public:
+  using World::mark_initial;
   using World::PairEvent;
+  using World::restore_initial;
   using World::set_read_only;
   using World::step;
   using World::take_pair_events;

@@ -29,11 +29,16 @@ def _doc_line(cls):
     return doc.strip().splitlines()[0] if doc.strip() else ""
 
 
+def _param_records(params):
+    return [(p.name, p.type_name, _default_yaml(p), p.doc, p.min, p.max, p.positive, p.choices) for p in params]
+
+
 def discover(dirs):
     """Import every device module folder under `dirs`.
 
-    Returns (types, failures): types as (name, doc, params, priority, origin), params as
-    (name, type_name, default_yaml, doc); failures as (origin, message). A module that fails
+    Returns (types, failures): types as (name, doc, params, priority, origin, faults), params as
+    (name, type_name, default_yaml, doc, min, max, positive, choices), faults as (name, doc,
+    params); failures as (origin, message). A module that fails
     to import fails alone.
     """
     found, failures, seen = [], [], set()
@@ -78,9 +83,8 @@ def discover(dirs):
                     failures.append((init, "device type '%s' is defined twice" % name))
                     continue
                 _types[name] = cls
-                params = [(p.name, p.type_name, _default_yaml(p), p.doc, p.min, p.max, p.positive, p.choices)
-                          for p in cls.PARAMS]
-                records.append((name, _doc_line(cls), params, int(cls.PRIORITY), init))
+                records.append((name, _doc_line(cls), _param_records(cls.PARAMS), int(cls.PRIORITY), init,
+                                [(f.name, f.doc, _param_records(f.params)) for f in cls.FAULTS]))
             _loaded[init] = records
             found.extend(records)
     return found, failures
@@ -146,6 +150,22 @@ def create(type_name, handle, params, want_ros):
 
 def configure(slot):
     slot.obj.configure(slot.ctx)
+
+
+def reset(slot):
+    """The emulator's reset (or the device's own): a fresh random generator, no fault, reset()."""
+    slot.ctx.rng = random.Random(slot.ctx._h.seed)
+    slot.faulted = False
+    slot.ctx.faulted = False
+    if callable(getattr(slot.obj, "reset", None)):
+        slot.obj.reset()
+
+
+def set_fault(slot, fault, active, params):
+    if not callable(getattr(slot.obj, "set_fault", None)):
+        raise NotImplementedError("%s declares fault %r but has no set_fault(name, active, params)"
+                                  % (type(slot.obj).__name__, fault))
+    slot.obj.set_fault(fault, active, params)
 
 
 def mark_faulted(slot, message):

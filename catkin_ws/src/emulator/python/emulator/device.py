@@ -53,6 +53,20 @@ class Param:
         return _TYPE_NAMES[self.type]
 
 
+class Fault:
+    """One fault a device type can suffer: name, one line of doc, and the parameters an injection
+    may give (Param, each with a default). Declared in the class's FAULTS; the emulator keeps the
+    schedule, the events and the diagnostics, and calls ``set_fault(name, active, params)``."""
+
+    def __init__(self, name, doc="", params=()):
+        self.name = name
+        self.doc = doc
+        self.params = list(params)
+        for p in self.params:
+            if p.default is REQUIRED:
+                raise TypeError("Fault %r: parameter %r needs a default" % (name, p.name))
+
+
 class BadRequest(ValueError):
     """Raise from a service handler to reject a request; the device keeps running."""
 
@@ -64,12 +78,14 @@ class Device:
       TYPE      the scene's ``type:`` (default: the module folder's name)
       PARAMS    list of Param
       PRIORITY  lower runs first within each phase of the frame (default 0)
+      FAULTS    list of Fault: what it can suffer (injected by name)
     The first line of the class docstring is the one-line doc of ``--list-devices``.
     """
 
     TYPE = None
     PARAMS = []
     PRIORITY = 0
+    FAULTS = []
 
     def configure(self, ctx):
         raise NotImplementedError("a device must implement configure(ctx)")

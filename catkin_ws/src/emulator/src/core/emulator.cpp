@@ -1,5 +1,7 @@
 #include "emulator/emulator.hpp"
 
+#include "device_state.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -39,79 +41,6 @@ std::vector<const DeviceType*> DeviceRegistry::all() const {
   return v;
 }
 
-// One configured device: the context it sees, and what the core keeps about it.
-struct DeviceState final : DeviceContext {
-  Emulator* emu = nullptr;
-  DeviceSpec spec;
-  const DeviceType* type = nullptr;
-  std::unique_ptr<Device> device;
-  Params params_;
-  Pose world_pose;
-  std::mt19937_64 rng_;
-  std::map<std::type_index, void*> facilities;  // asked of the hooks once per type
-  std::map<std::string, DeviceState*> needs;    // the devices its parameters name
-  bool is_faulted = false;
-  std::string fault_reason;
-  std::uint64_t calls = 0;
-  double busy_ms = 0;
-  double period = 0;     // 0: every frame
-  double next_due = 0;   // sim time of the next call
-  double last_call = 0;  // sim time of the previous call
-
-  const std::string& name() const override { return spec.name; }
-  const Params& params() const override { return params_; }
-  const Pose& pose() const override { return world_pose; }
-  const std::string& parent() const override { return spec.parent; }
-  const SourceLoc& where() const override { return spec.where; }
-  const std::string& out_dir() const override { return emu->options_.out_dir; }
-  World& world() override { return *emu->world_; }
-  WorkpieceManager& workpieces() override { return *emu->workpieces_; }
-  void event(const std::string& what, const JsonFields& fields) override {
-    emu->events_.write(spec.name, what, fields);
-  }
-  void event_json(const std::string& what, const std::string& fields_json) override {
-    emu->events_.write_json(spec.name, what, fields_json);
-  }
-  std::mt19937_64& rng() override { return rng_; }
-  void listen_contacts(EntityId id) override {
-    emu->world_->set_contact_events(id, true);
-    auto& v = emu->contact_listeners_[id];
-    if (std::find(v.begin(), v.end(), this) == v.end()) v.push_back(this);
-  }
-  void* find_facility(const std::type_info& type) override {
-    auto [it, fresh] = facilities.try_emplace(std::type_index(type), nullptr);
-    for (size_t i = 0; fresh && !it->second && i < emu->hooks_.size(); ++i)
-      it->second = emu->hooks_[i]->facility(*this, type);
-    return it->second;
-  }
-  Device* find_device_any(const std::string& name) override {
-    auto f = needs.find(name);
-    if (f == needs.end())
-      throw std::logic_error("device '" + spec.name + "' looked for device '" + name +
-                             "', which none of its parameters names (declare it with ParamSpec::names_device)");
-    return f->second->is_faulted ? nullptr : f->second->device.get();
-  }
-  void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
-  bool faulted() const override { return is_faulted; }
-};
-
-template <typename F>
-void Emulator::run_hook(DeviceState& d, const char* hook, F&& f) {
-  if (d.is_faulted || !d.device) return;
-  // Devices are timed on one frame in 16 (their busy time is that, scaled): two clock reads
-  // per hook per frame are a measurable share of a frame with 10,000 devices.
-  const bool timed = (frame() & 15) == 0;
-  const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
-  try {
-    f();
-  } catch (const std::exception& e) {
-    // A device that throws is faulted and reported; the rest of the plant runs on.
-    mark_faulted(d, hook, e.what());
-  }
-  if (timed) d.busy_ms += 16 * std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  ++d.calls;
-}
-
 Emulator::Emulator(Scene scene, const DeviceRegistry& registry, EmulatorOptions options)
     : scene_(std::move(scene)), registry_(registry), options_(std::move(options)) {}
 
@@ -126,6 +55,7 @@ void Emulator::configure() {
       throw ConfigError(options_.out_dir + "/perf.csv: cannot open for writing");
   }
   const unsigned long seed = options_.seed_given ? options_.seed : scene_.settings.seed;
+  seed_ = seed;
   world_ = std::make_unique<SteppedWorld>(scene_.settings.physics);
   auto check_interrupted = [this] {
     if (options_.interrupted && options_.interrupted()) throw Interrupted("stopped while configuring");
@@ -173,8 +103,12 @@ void Emulator::configure() {
     configure_device(d, errors);
   };
   for (auto& d : devices_) configure_with_needs(*d);
+  plan_faults(&errors);
   events_.flush();
   throw_if_errors(errors);
+  // what reset() goes back to
+  world_->mark_initial();
+  workpieces_->mark_initial();
 }
 
 void Emulator::throw_if_errors(const std::vector<std::string>& errors) const {
@@ -271,6 +205,7 @@ void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors
   try {
     d.device = d.type->create();
     d.device->configure(d);
+    d.configured = true;
     events_.write(d.spec.name, "configured", JsonFields().add("type", d.spec.type));
   } catch (const ConfigError& e) {
     fail(e.what(), e.what());  // a device's own configuration error names its file and line already
@@ -310,22 +245,24 @@ StepInfo Emulator::step() {
   const std::uint64_t frame = ++frame_;
   const double t = sim_time();
   const double dt = frame_period();
+  const double run_t = run_time();
   events_.set_time(t, frame);
-  // 1. deliver queued messages, calls and packets
+  // 1. deliver queued messages, calls and packets; faults begin and end
   for (auto* h : hooks_) h->deliver();
+  update_faults();
   // Which devices run this frame, and the period each one sees.
   auto& due = due_;  // kept between frames: no allocation per frame
   due.clear();
   for (auto& d : devices_) {
     if (d->is_faulted) continue;
     if (d->period > 0) {
-      if (t + 1e-9 < d->next_due) continue;
+      if (run_t + 1e-9 < d->next_due) continue;
       d->next_due += d->period;
-      if (d->next_due <= t) d->next_due = t + d->period;
+      if (d->next_due <= run_t) d->next_due = run_t + d->period;
     }
-    StepInfo info{t, t - d->last_call, frame};
+    StepInfo info{t, run_t - d->last_call, frame, run_t};
     if (d->period == 0) info.dt = dt;
-    d->last_call = t;
+    d->last_call = run_t;
     due.emplace_back(d.get(), info);
   }
   // 2. pre_step
@@ -340,7 +277,7 @@ StepInfo Emulator::step() {
   for (auto& [d, info] : due) run_hook(*d, "post_step", [dev = d, &i = info] { dev->device->post_step(i); });
   world_->set_read_only(nullptr);
   // 6. publish
-  StepInfo info{t, dt, frame};
+  StepInfo info{t, dt, frame, run_t};
   for (auto* h : hooks_) h->publish(info);
   events_.flush();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -351,6 +288,51 @@ StepInfo Emulator::step() {
   perf_.write(frame, t, ms, stats_.overruns, world_->entity_count(), world_->moving_count(), devices_.size());
   if (frame % 100 == 0) perf_.flush();
   return info;
+}
+
+void Emulator::reset() {
+  const double t = sim_time();
+  events_.set_time(t, frame());
+  // faults end first: a device hears of it before its state goes back
+  for (auto& d : devices_)
+    while (!d->active_faults.empty()) end_fault(*d, d->active_faults.begin()->first, "reset");
+  const size_t workpieces = workpieces_->reset();
+  world_->restore_initial();
+  run_start_frame_ = frame();
+  events_.write("emulator", "reset", JsonFields().add("workpieces", long(workpieces)).add("seed", long(seed_)));
+  plan_faults(nullptr);
+  for (auto& d : devices_) {
+    d->rng_.seed(seed_ ^ stable_hash(d->spec.name));
+    d->next_due = d->period;  // as at the start, in run time
+    d->last_call = 0;
+    if (!d->configured) continue;  // it never ran: nothing to go back to
+    if (d->is_faulted) {
+      d->is_faulted = false;
+      events_.write(d->spec.name, "device_recovered", JsonFields().add("after", d->fault_reason));
+      d->fault_reason.clear();
+    }
+    run_hook(*d, "reset", [&] { d->device->reset(); });
+  }
+  for (auto* h : hooks_) h->on_reset();
+  events_.flush();
+}
+
+std::string Emulator::reset_device(const std::string& name) {
+  DeviceState* d = state_of(name);
+  if (!d) return "no device '" + name + "' in this scene";
+  if (!d->configured) return "device '" + name + "' failed to configure (" + d->fault_reason + "): it cannot be reset";
+  events_.write(name, "reset", JsonFields());
+  d->rng_.seed(seed_ ^ stable_hash(name));
+  if (d->is_faulted) {
+    d->is_faulted = false;
+    events_.write(name, "device_recovered", JsonFields().add("after", d->fault_reason));
+    d->fault_reason.clear();
+  }
+  run_hook(*d, "reset", [&] { d->device->reset(); });
+  for (const auto& [fault, a] : d->active_faults)
+    run_hook(*d, "set_fault", [&, f = fault] { d->device->set_fault(f, true, a.params); });
+  events_.flush();
+  return d->is_faulted ? "device '" + name + "' failed to reset: " + d->fault_reason : "";
 }
 
 void Emulator::shutdown() {
@@ -375,7 +357,8 @@ void Emulator::shutdown() {
 std::vector<Emulator::DeviceInfo> Emulator::device_infos() const {
   std::vector<DeviceInfo> v;
   for (const auto& d : devices_) {
-    DeviceInfo i{d->spec.name, d->spec.type, d->is_faulted, d->fault_reason, d->calls, d->busy_ms, {}};
+    DeviceInfo i{d->spec.name, d->spec.type, d->is_faulted, d->fault_reason, d->calls, d->busy_ms, {}, {}};
+    for (const auto& [fault, a] : d->active_faults) i.faults.push_back(fault);
     if (d->device && !d->is_faulted) {
       try {
         d->device->diagnostics(i.values);

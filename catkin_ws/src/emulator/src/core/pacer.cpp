@@ -72,7 +72,36 @@ std::string Pacer::refuse_step(std::uint64_t n) const {
   return "";
 }
 
-void Pacer::pause() { paused_ = true; }
+void Pacer::pause() {
+  paused_ = true;
+  cv_.notify_all();  // a reset waiting for its first frame will get none
+}
+
+bool Pacer::reset(double timeout_s) {
+  std::unique_lock<std::mutex> lk(m_);
+  const std::uint64_t ticket = ++resets_wanted_;
+  cv_.notify_all();
+  return cv_.wait_for(lk, std::chrono::duration<double>(timeout_s), [&] {
+    return stop_ || (resets_done_ >= ticket && (paused_ || frames_run_ > reset_frame_));
+  }) && resets_done_ >= ticket;
+}
+
+void Pacer::reset_if_asked() {
+  std::uint64_t wanted;
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    wanted = resets_wanted_;
+  }
+  if (wanted == resets_done_) return;  // only this thread changes resets_done_
+  emu_.reset();
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    resets_done_ = wanted;
+    reset_frame_ = emu_.frame();
+  }
+  reanchor_ = true;  // the reset's time is not the schedule's
+  cv_.notify_all();
+}
 
 void Pacer::resume() {
   if (mode_ == PaceMode::Step) return;  // step mode only advances on request
@@ -122,6 +151,7 @@ void Pacer::run(double duration) {
   std::uint64_t anchor_frame = 0;
   auto finished = [&] { return stop_ || (duration > 0 && emu_.sim_time() >= duration - 1e-9); };
   while (!finished()) {
+    reset_if_asked();
     bool requested = false;
     {
       std::lock_guard<std::mutex> lk(m_);

@@ -158,7 +158,7 @@ struct Loader {
       return;
     }
     check_keys(root, at, "scene file",
-               {"scene", "include", "python_paths", "entities", "regions", "devices", "workpiece_types"});
+               {"scene", "include", "python_paths", "entities", "regions", "devices", "workpiece_types", "faults"});
     const std::string dir = abs.parent_path().string();
     if (root["scene"]) {
       if (!top) fail(loc_of(root["scene"], file), "scene settings belong in the top scene file, not in an include");
@@ -192,6 +192,10 @@ struct Loader {
       if (!ds.IsSequence()) fail(loc_of(ds, file), "devices must be a list");
       for (const auto& d : ds) device(d, file);
     }
+    if (auto fs = root["faults"]) {
+      if (!fs.IsSequence()) fail(loc_of(fs, file), "faults must be a list");
+      for (const auto& f : fs) fault(f, file);
+    }
     open_files.erase(file);
   }
 
@@ -224,6 +228,36 @@ struct Loader {
     if (n["freeze_workpieces"]) s.workpieces.freeze = get_bool(n["freeze_workpieces"], at, "scene.freeze_workpieces");
     if (n["max_bodies"]) s.workpieces.max_bodies = int(get_whole(n["max_bodies"], at, "scene.max_bodies", 1, 1000000));
     s.physics.physics_dt = 1.0 / (s.frame_rate * s.substeps);
+  }
+
+  void fault(const YAML::Node& n, const std::string& file) {
+    SourceLoc at = loc_of(n, file);
+    check_keys(n, at, "fault", {"at", "device", "fault", "duration", "params", "mtbf", "mttr"});
+    FaultPlan f;
+    f.where = at;
+    if (!n["device"] || !n["fault"]) fail(at, "a fault needs a device and a fault (its name)");
+    f.device = get_string(n["device"], at, "fault.device");
+    f.fault = get_string(n["fault"], at, "fault.fault");
+    const bool scheduled = bool(n["at"]), random = n["mtbf"] || n["mttr"];
+    if (scheduled == random)
+      fail(at, "fault '" + f.fault + "' of '" + f.device +
+                   "': give either at (and duration) for a scheduled fault, or mtbf and mttr for a random one");
+    constexpr double kLongest = 1e7;  // s: about 116 days of sim time
+    if (scheduled) {
+      f.at = get_double(n["at"], at, "fault.at (s of run time)", 0, kLongest);
+      if (n["duration"])
+        f.duration = get_double(n["duration"], at, "fault.duration (s, 0: until cleared)", 0, kLongest);
+    } else {
+      if (!n["mtbf"] || !n["mttr"]) fail(at, "a random fault needs both mtbf and mttr (s)");
+      if (n["duration"]) fail(loc_of(n["duration"], file), "a random fault lasts mttr on average: no duration");
+      f.mtbf = get_positive(n["mtbf"], at, "fault.mtbf (s)", kLongest);
+      f.mttr = get_positive(n["mttr"], at, "fault.mttr (s)", kLongest);
+    }
+    if (n["params"]) {
+      if (!n["params"].IsMap()) fail(loc_of(n["params"], file), "fault.params must be a map");
+      f.params = n["params"];
+    }
+    scene.faults.push_back(f);
   }
 
   void entity(const YAML::Node& n, const std::string& file, const std::string& dir) {

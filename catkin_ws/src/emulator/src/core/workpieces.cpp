@@ -298,6 +298,18 @@ void WorkpieceManager::on_remove(EntityId e) {
   removing_ = false;
 }
 
+void WorkpieceManager::mark_initial() { initial_pools_ = pools_; }
+
+size_t WorkpieceManager::reset() {
+  const size_t n = pieces_.size();
+  pieces_.clear();
+  by_entity_.clear();
+  active_.clear();
+  pools_ = initial_pools_;
+  next_id_ = 1;
+  return n;
+}
+
 void WorkpieceManager::set_state(Workpiece& w, State s) {
   w.state = s;
   if (s == State::Frozen)

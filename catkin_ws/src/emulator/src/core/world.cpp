@@ -59,6 +59,7 @@ enum : unsigned long {
 
 struct GeomTag {
   EntityId id;
+  int index;  // of the geom among its entity's: with id, the order in which pairs meet
   unsigned long cat;
   double friction, restitution, rolling;
   const Entity* entity;          // stable: entities are held by unique_ptr
@@ -199,9 +200,21 @@ struct World::Impl {
   std::set<EntityId> kinematic_listeners;
   std::uint64_t frame = 0;      // the frame being stepped
   unsigned long rand_seed = 0;  // ODE's random state for this world's steps
+  unsigned long initial_rand_seed = 0;
   std::unordered_set<std::uint64_t> touching, touching_before;
   std::unordered_map<EntityId, std::set<EntityId>> overlap;
   std::vector<PairEvent> pending;
+  struct Candidate {
+    std::uint64_t ka, kb;  // (entity id, geom index) of each side, ka < kb
+    dGeomID a, b;
+    bool operator<(const Candidate& o) const { return ka != o.ka ? ka < o.ka : kb < o.kb; }
+  };
+  std::vector<Candidate> candidates;  // of the broad phase, until collide_candidates
+
+  static std::uint64_t key_of(dGeomID g) {
+    auto* t = static_cast<const GeomTag*>(dGeomGetData(g));
+    return (std::uint64_t(t->id) << 20) | std::uint64_t(t->index);
+  }
 
   static void near(void* data, dGeomID a, dGeomID b) {
     auto* self = static_cast<Impl*>(data);
@@ -209,7 +222,21 @@ struct World::Impl {
       dSpaceCollide2(a, b, data, &Impl::near);
       return;
     }
-    self->collide_pair(a, b);
+    const std::uint64_t ka = key_of(a), kb = key_of(b);
+    if (ka < kb)
+      self->candidates.push_back({ka, kb, a, b});
+    else
+      self->candidates.push_back({kb, ka, b, a});
+  }
+
+  // The broad phase hands pairs over in the order of its lists, which moving, added and removed
+  // geoms reshuffle: contact joints made in that order would make the solver's result depend on
+  // the world's history. In the order of (entity id, geom index) they depend on its state alone,
+  // so a reset world repeats its first run.
+  void collide_candidates() {
+    std::sort(candidates.begin(), candidates.end());
+    for (const auto& c : candidates) collide_pair(c.a, c.b);
+    candidates.clear();
   }
 
   void collide_pair(dGeomID a, dGeomID b) {
@@ -255,16 +282,17 @@ struct World::Impl {
         c[i].surface.bounce_vel = 0.05;
       }
       // A moving kinematic surface drags and lifts: its velocity becomes the contact's surface
-      // motion, tangential (ODE's motion is of g2's surface relative to g1: measured, see the
-      // unit test KinematicVelocityMovesItAndCarriesWhatRestsOnIt) and normal (the normal points
+      // motion, tangential (the body's motion relative to the surface, whichever geom the surface
+      // is: see SurfaceMotionHoldsWhicheverSpaceIsLarger) and normal (the normal points
       // into g1: a surface that is g2 pushes along it, one that is g1 against it; see
       // KinematicVelocityLiftsWhatRestsOnIt). A vibrating feeder's plate throws its parts so.
       const Vec3* sv = ta->surface_velocity ? ta->surface_velocity : tb->surface_velocity;
       if (sv && !(ta->surface_velocity && tb->surface_velocity)) {
         const Vec3 nrm(c[i].geom.normal[0], c[i].geom.normal[1], c[i].geom.normal[2]);
         const double vn = sv->dot(nrm);
-        Vec3 vt = *sv - vn * nrm;
-        if (ta->surface_velocity) vt = -vt;
+        // A kinematic surface has no ODE body; as g1 ODE swaps the joint's bodies (its reverse
+        // flag), so the tangential motion is the body's relative to it either way round.
+        const Vec3 vt = *sv - vn * nrm;
         const double speed = vt.norm();
         if (speed > 1e-9) {
           const Vec3 dir = vt / speed;
@@ -358,7 +386,9 @@ void World::writable(const char* what) const {
     throw std::logic_error(std::string("cannot ") + what + " in " + read_only_ + ": the world is read-only there");
 }
 
-EntityId World::add(const EntitySpec& spec_in) {
+EntityId World::add(const EntitySpec& spec) { return add_as(spec, next_id_); }
+
+EntityId World::add_as(const EntitySpec& spec_in, EntityId id) {
   writable("add an entity");
   EntitySpec spec = spec_in;
   const std::string what = "entity '" + spec.name + "'";
@@ -370,7 +400,7 @@ EntityId World::add(const EntitySpec& spec_in) {
     parent = id_of(spec.parent);
     if (!parent) throw std::invalid_argument(what + ": no parent entity '" + spec.parent + "'");
   }
-  Entity& ent = enter(std::move(spec), parent);
+  Entity& ent = enter(std::move(spec), parent, id);
   try {
     create_physics(ent);
     place_in_physics(ent);
@@ -394,9 +424,10 @@ EntityId World::add(const EntitySpec& spec_in) {
 
 // The entity in the world's books (ids, names, parents, creation order, what moves), before it
 // has any physics or rays.
-Entity& World::enter(EntitySpec spec, EntityId parent) {
+Entity& World::enter(EntitySpec spec, EntityId parent, EntityId id) {
   auto e = std::make_unique<Entity>();
-  e->id = next_id_++;
+  e->id = id;
+  if (id >= next_id_) next_id_ = id + 1;
   e->parent = parent;
   e->local = spec.pose;
   const Pose parent_world = parent ? entities_.at(parent)->world : Pose();
@@ -413,7 +444,7 @@ Entity& World::enter(EntitySpec spec, EntityId parent) {
   if (ent.parent) entities_.at(ent.parent)->children.push_back(ent.id);
   by_name_[ent.spec.name] = ent.id;
   order_.insert(ent.id);
-  if (!ent.static_chain) moving_.push_back(ent.id);  // ids only grow: stays sorted
+  if (!ent.static_chain) moving_.insert(std::upper_bound(moving_.begin(), moving_.end(), ent.id), ent.id);
   entities_[ent.id] = std::move(e);
   ++structure_version_;
   return ent;
@@ -524,9 +555,9 @@ void World::create_physics(Entity& ent) {
         break;
       }
     }
-    auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, cat, ent.spec.material.friction, ent.spec.material.restitution,
-                                                 ent.spec.material.rolling_friction, &ent,
-                                                 ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr});
+    auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, int(ph.geoms.size()), cat, ent.spec.material.friction,
+                                                 ent.spec.material.restitution, ent.spec.material.rolling_friction,
+                                                 &ent, ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr});
     dGeomSetData(g, tag.get());
     dGeomSetCategoryBits(g, cat);
     dGeomSetCollideBits(g, collide);
@@ -813,6 +844,7 @@ void World::step(int substeps, std::uint64_t frame) {
                      impl_.get(), &Impl::near);
       dSpaceCollide2(reinterpret_cast<dGeomID>(impl_->dynamic), reinterpret_cast<dGeomID>(impl_->statics), impl_.get(),
                      &Impl::near);
+      impl_->collide_candidates();
       // QuickStep shuffles its constraints with ODE's one global random state: each world
       // keeps its own, so that a run repeats whatever other worlds the process has stepped.
       dRandSetSeed(impl_->rand_seed);
@@ -826,6 +858,7 @@ void World::step(int substeps, std::uint64_t frame) {
   for (EntityId id : impl_->kinematic_listeners)
     for (dGeomID g : impl_->phys[id].geoms)
       dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
+  impl_->collide_candidates();
   // Bring entities in line with their bodies.
   auto sync = [&](EntityId id, Impl::Physics& ph) {
     Entity& e = *entities_.at(id);
@@ -866,6 +899,63 @@ void World::step(int substeps, std::uint64_t frame) {
     impl_->overlap[b].insert(a);
   }
   std::swap(impl_->touching, impl_->touching_before);
+}
+
+void World::mark_initial() {
+  initial_.clear();
+  for (EntityId id : order_) {
+    const Entity& e = *entities_.at(id);
+    initial_[id] = Marked{e.spec, e.local, linear_velocity(id), angular_velocity(id),
+                          e.spec.body != BodyType::Dynamic || is_active(id)};
+  }
+  impl_->initial_rand_seed = impl_->rand_seed;
+  marked_ = true;
+}
+
+void World::restore_initial() {
+  writable("reset the world");
+  if (!marked_) throw std::logic_error("restore_initial: the world was never marked");
+  // what was made since goes, newest first (so a child goes before its parent)
+  std::vector<EntityId> made;
+  for (EntityId id : order_)
+    if (!initial_.count(id)) made.push_back(id);
+  for (auto it = made.rbegin(); it != made.rend(); ++it)
+    if (entities_.count(*it)) remove(*it);
+  // what was removed since comes back under its id, parents first (a parent's id is smaller)
+  for (const auto& [id, m] : initial_)
+    if (!entities_.count(id)) {
+      EntitySpec spec = m.spec;
+      spec.pose = m.local;
+      add_as(spec, id);
+    }
+  for (const auto& [id, m] : initial_) {
+    Entity& e = *entities_.at(id);
+    if (e.static_chain) continue;  // never moved
+    e.local = m.local;
+    e.moved_frame = frame_ + 1;
+    update_subtree(e, true);
+    auto& ph = impl_->phys[id];
+    if (ph.body) {
+      // a fresh count of the steps it has been still: ODE's sleep bookkeeping starts over
+      dBodySetAutoDisableDefaults(ph.body);
+      dBodySetAutoDisableFlag(ph.body, settings_.auto_disable ? 1 : 0);
+      set_active(id, m.active);
+      if (m.active) {
+        dBodySetLinearVel(ph.body, m.lin.x(), m.lin.y(), m.lin.z());
+        dBodySetAngularVel(ph.body, m.ang.x(), m.ang.y(), m.ang.z());
+      }
+      dBodySetForce(ph.body, 0, 0, 0);
+      dBodySetTorque(ph.body, 0, 0, 0);
+    } else if (e.spec.body == BodyType::Kinematic) {
+      set_velocity(id, m.lin, m.ang);
+    }
+  }
+  impl_->touching.clear();
+  impl_->touching_before.clear();
+  impl_->overlap.clear();
+  impl_->pending.clear();
+  impl_->rand_seed = impl_->initial_rand_seed;
+  ++structure_version_;
 }
 
 std::vector<World::PairEvent> World::take_pair_events() {

@@ -92,9 +92,10 @@ PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
       .def_readonly("sim_time", &StepInfo::sim_time)
       .def_readonly("dt", &StepInfo::dt)
       .def_readonly("frame", &StepInfo::frame)
+      .def_readonly("run_time", &StepInfo::run_time)
       .def("__repr__", [](const StepInfo& i) {
         return "StepInfo(sim_time=" + std::to_string(i.sim_time) + ", dt=" + std::to_string(i.dt) +
-               ", frame=" + std::to_string(i.frame) + ")";
+               ", frame=" + std::to_string(i.frame) + ", run_time=" + std::to_string(i.run_time) + ")";
       });
 
   py::class_<ContactEvent>(m, "ContactEvent")

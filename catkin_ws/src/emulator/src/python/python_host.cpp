@@ -21,6 +21,22 @@ ParamType param_type_from(const std::string& s) {
   throw ConfigError("unknown parameter type '" + s + "'");
 }
 
+// Parameter records of emulator._host.discover as the core's declarations.
+std::vector<ParamSpec> param_specs(const py::list& records) {
+  std::vector<ParamSpec> out;
+  for (auto p : records) {
+    auto pt = p.cast<py::tuple>();
+    ParamSpec spec{pt[0].cast<std::string>(), param_type_from(pt[1].cast<std::string>()), pt[2].cast<std::string>(),
+                   pt[3].cast<std::string>()};
+    spec.min = pt[4].cast<double>();
+    spec.max = pt[5].cast<double>();
+    spec.positive = pt[6].cast<bool>();
+    spec.choices = pt[7].cast<std::vector<std::string>>();
+    out.push_back(std::move(spec));
+  }
+  return out;
+}
+
 py::object to_python(const ParamValue& v) {
   struct Visit {
     py::object operator()(bool b) const { return py::bool_(b); }
@@ -74,7 +90,13 @@ class PythonDevice final : public Device {
   void pre_step(const StepInfo& i) override { call("pre_step", i); }
   void post_step(const StepInfo& i) override { call("post_step", i); }
   void on_contact(const ContactEvent& e) override { call("on_contact", e); }
-  void reset() override { call("reset"); }
+  void reset() override { host_call("reset"); }
+  void set_fault(const std::string& fault, bool active, const Params& params) override {
+    py::gil_scoped_acquire gil;
+    py::dict d;
+    for (const auto& [k, v] : params.all()) d[py::str(k)] = to_python(v);
+    host_call("set_fault", fault, active, d);
+  }
   void shutdown() override {
     if (has("shutdown")) call("shutdown");
   }
@@ -94,6 +116,18 @@ class PythonDevice final : public Device {
     for (const auto& h : hooks_)
       if (h == hook) return true;
     return false;
+  }
+  // A function of emulator._host given the device's slot first (hooks with host bookkeeping).
+  template <typename... A>
+  void host_call(const char* fn, const A&... args) {
+    py::gil_scoped_acquire gil;
+    try {
+      py::module_::import("emulator._host").attr(fn)(slot_, args...);
+    } catch (py::error_already_set& e) {
+      std::string msg = python_error(e);
+      py::module_::import("emulator._host").attr("mark_faulted")(slot_, msg);
+      throw std::runtime_error(msg.substr(0, msg.find('\n')));
+    }
   }
   template <typename... A>
   void call(const char* hook, const A&... args) {
@@ -167,19 +201,15 @@ void PythonHost::register_types(DeviceRegistry& registry, const std::vector<std:
     DeviceType type;
     type.name = t[0].cast<std::string>();
     type.doc = t[1].cast<std::string>();
-    for (auto p : t[2].cast<py::list>()) {
-      auto pt = p.cast<py::tuple>();
-      try {
-        ParamSpec spec{pt[0].cast<std::string>(), param_type_from(pt[1].cast<std::string>()), pt[2].cast<std::string>(),
-                       pt[3].cast<std::string>()};
-        spec.min = pt[4].cast<double>();
-        spec.max = pt[5].cast<double>();
-        spec.positive = pt[6].cast<bool>();
-        spec.choices = pt[7].cast<std::vector<std::string>>();
-        type.params.push_back(std::move(spec));
-      } catch (const ConfigError& e) {
-        registry.add_failure(t[4].cast<std::string>(), e.what());
+    try {
+      type.params = param_specs(t[2].cast<py::list>());
+      for (auto f : t[5].cast<py::list>()) {
+        auto ft = f.cast<py::tuple>();
+        type.faults.push_back(
+            {ft[0].cast<std::string>(), ft[1].cast<std::string>(), param_specs(ft[2].cast<py::list>())});
       }
+    } catch (const ConfigError& e) {
+      registry.add_failure(t[4].cast<std::string>(), e.what());
     }
     type.priority = t[3].cast<int>();
     type.origin = t[4].cast<std::string>();

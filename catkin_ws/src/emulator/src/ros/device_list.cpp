@@ -36,6 +36,15 @@ std::string device_list_text(const DeviceRegistry& reg) {
              "\n";
     }
     if (t->params.empty()) out += "    (no parameters)\n";
+    for (const auto& f : t->faults) {
+      out += format("  fault %-20s %s%s%s", f.name, f.doc, "", "") + "\n";
+      for (const auto& p : f.params) {
+        const std::string range = p.range_text();
+        out += format("      %-20s %-15s %-18s %s", p.name, param_type_name(p.type), "= " + p.default_yaml,
+                      p.doc + (range.empty() ? "" : " [" + range + "]")) +
+               "\n";
+      }
+    }
   }
   if (!reg.failures().empty()) {
     out += "\nPlugins that failed to load (" + std::to_string(reg.failures().size()) + "):\n";
@@ -58,6 +67,16 @@ std::string device_markdown(const DeviceType& t) {
       out += "| `" + p.name + "` | " + param_type_name(p.type) + " | " +
              (p.required() ? "required" : "`" + cell(p.default_yaml) + "`") + " | " + cell(p.range_text()) + " | " +
              cell(p.doc) + " |\n";
+  }
+  if (!t.faults.empty()) {
+    out += "\n| fault | meaning | parameters |\n|---|---|---|\n";
+    for (const auto& f : t.faults) {
+      std::string ps;
+      for (const auto& p : f.params)
+        ps += (ps.empty() ? "" : "; ") + std::string("`") + p.name + "` (" + param_type_name(p.type) + ", `" +
+              p.default_yaml + "`" + (p.range_text().empty() ? "" : ", " + p.range_text()) + "): " + p.doc;
+      out += "| `" + f.name + "` | " + cell(f.doc) + " | " + cell(ps.empty() ? "none" : ps) + " |\n";
+    }
   }
   return out + "<!-- end device -->\n";
 }

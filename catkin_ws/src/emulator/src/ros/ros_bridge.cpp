@@ -3,7 +3,10 @@
 #include <chrono>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <emulator_msgs/ClearFault.h>
 #include <emulator_msgs/Event.h>
+#include <emulator_msgs/InjectFault.h>
+#include <emulator_msgs/ResetDevice.h>
 #include <emulator_msgs/LockstepAck.h>
 #include <emulator_msgs/Step.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -97,6 +100,44 @@ void RosBridge::attach(Pacer& pacer) {
         res.message = res.success ? "ok" : "the emulator stopped, was resumed or timed out before the frames ran";
         return true;
       }));
+  // Waits for the reset and the first frame after it, on a step thread.
+  control_services_.push_back(stepper.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "reset", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        res.success = pacer_->reset(60.0);
+        res.message = res.success ? "reset" : "the emulator stopped or timed out before the reset was done";
+        return true;
+      }));
+  // These run on the sim thread, between frames (phase 1), as device calls do.
+  ros::NodeHandle sim("~");
+  sim.setCallbackQueue(&device_queue_);
+  control_services_.push_back(
+      sim.advertiseService<emulator_msgs::ResetDevice::Request, emulator_msgs::ResetDevice::Response>(
+          "reset_device", [this](emulator_msgs::ResetDevice::Request& req, emulator_msgs::ResetDevice::Response& res) {
+            res.message = emu_.reset_device(req.device);
+            res.success = res.message.empty();
+            if (res.success) res.message = "reset";
+            return true;
+          }));
+  control_services_.push_back(
+      sim.advertiseService<emulator_msgs::InjectFault::Request, emulator_msgs::InjectFault::Response>(
+          "faults/inject", [this](emulator_msgs::InjectFault::Request& req, emulator_msgs::InjectFault::Response& res) {
+            res.message = emu_.inject_fault(req.device, req.fault, req.duration, req.params);
+            res.accepted = res.message.empty();
+            if (res.accepted)
+              res.message = "'" + req.fault + "' of '" + req.device + "' begins";
+            else
+              emu_.events().write("emulator", "bad_command",
+                                  JsonFields().add("service", "faults/inject").add("error", res.message));
+            return true;
+          }));
+  control_services_.push_back(
+      sim.advertiseService<emulator_msgs::ClearFault::Request, emulator_msgs::ClearFault::Response>(
+          "faults/clear", [this](emulator_msgs::ClearFault::Request& req, emulator_msgs::ClearFault::Response& res) {
+            res.message = emu_.clear_fault(req.device, req.fault);
+            res.success = res.message.empty();
+            if (res.success) res.message = "cleared";
+            return true;
+          }));
   control_services_.push_back(ctl.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
       "pause", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
         pacer_->pause();
@@ -148,6 +189,16 @@ ros::NodeHandle* RosBridge::device_node(DeviceContext& device) {
 }
 
 void RosBridge::deliver() { device_queue_.callAvailable(); }
+
+void RosBridge::on_reset() {
+  // what a frame would say, said now: in step mode or paused no frame follows the reset soon
+  published_structure_ = emu_.world().structure_version();
+  publish_tf_static();
+  publish_markers();
+  next_tf_refresh_ = 0;
+  publish_tf(StepInfo{emu_.sim_time(), 0, emu_.frame(), 0});
+  next_diag_ = 0;  // the devices' state goes out with the next frame
+}
 
 void RosBridge::idle(double max_wait_s) {
   device_queue_.callAvailable(ros::WallDuration(max_wait_s));
@@ -334,8 +385,12 @@ void RosBridge::publish_diagnostics(const StepInfo& info) {
     DiagnosticStatus s;
     s.name = "emulator: " + d.name;
     s.hardware_id = d.name;
-    s.level = d.faulted ? DiagnosticStatus::ERROR : DiagnosticStatus::OK;
+    s.level = d.faulted || !d.faults.empty() ? DiagnosticStatus::ERROR : DiagnosticStatus::OK;
     s.message = d.faulted ? "faulted: " + d.fault : "ok";
+    if (!d.faulted && !d.faults.empty()) {
+      s.message = "fault:";
+      for (const auto& f : d.faults) s.message += " " + f;
+    }
     faulted += d.faulted;
     s.values.push_back(kv("type", d.type));
     s.values.push_back(kv("calls", std::to_string(d.calls)));

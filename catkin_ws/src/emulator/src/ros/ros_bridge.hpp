@@ -29,6 +29,7 @@ class RosBridge final : public FrameHooks {
   void attach_lockstep(Lockstep& lockstep);
   void* facility(DeviceContext& device, const std::type_info& type) override;  // a ros::NodeHandle
   void deliver() override;
+  void on_reset() override;
   void publish(const StepInfo& info) override;
   void idle(double max_wait_s);  // while paused: keep serving device calls
 

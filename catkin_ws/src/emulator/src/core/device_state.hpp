@@ -1,0 +1,96 @@
+// The core's record of one configured device: the DeviceContext it sees, and what the core keeps
+// about it (its faults, its schedule, its timing). Private to the core's sources.
+#pragma once
+#include <chrono>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <typeindex>
+
+#include "emulator/emulator.hpp"
+
+namespace emu {
+
+// One configured device: the context it sees, and what the core keeps about it.
+struct DeviceState final : DeviceContext {
+  Emulator* emu = nullptr;
+  DeviceSpec spec;
+  const DeviceType* type = nullptr;
+  std::unique_ptr<Device> device;
+  Params params_;
+  Pose world_pose;
+  std::mt19937_64 rng_;
+  std::map<std::type_index, void*> facilities;  // asked of the hooks once per type
+  std::map<std::string, DeviceState*> needs;    // the devices its parameters name
+  bool configured = false;                      // configure() returned
+  bool is_faulted = false;
+  std::string fault_reason;
+  struct ActiveFault {
+    // in frames, so that a reset run's faults end where its first run's did; until 0: cleared only
+    std::uint64_t since_frame, until_frame;
+    std::string source;  // request, schedule, random
+    Params params;
+  };
+  std::map<std::string, ActiveFault> active_faults;
+  std::uint64_t calls = 0;
+  double busy_ms = 0;
+  double period = 0;     // 0: every frame
+  double next_due = 0;   // run time of the next call
+  double last_call = 0;  // run time of the previous call
+
+  const std::string& name() const override { return spec.name; }
+  const Params& params() const override { return params_; }
+  const Pose& pose() const override { return world_pose; }
+  const std::string& parent() const override { return spec.parent; }
+  const SourceLoc& where() const override { return spec.where; }
+  const std::string& out_dir() const override { return emu->options_.out_dir; }
+  World& world() override { return *emu->world_; }
+  WorkpieceManager& workpieces() override { return *emu->workpieces_; }
+  void event(const std::string& what, const JsonFields& fields) override {
+    emu->events_.write(spec.name, what, fields);
+  }
+  void event_json(const std::string& what, const std::string& fields_json) override {
+    emu->events_.write_json(spec.name, what, fields_json);
+  }
+  std::mt19937_64& rng() override { return rng_; }
+  void listen_contacts(EntityId id) override {
+    emu->world_->set_contact_events(id, true);
+    auto& v = emu->contact_listeners_[id];
+    if (std::find(v.begin(), v.end(), this) == v.end()) v.push_back(this);
+  }
+  void* find_facility(const std::type_info& type) override {
+    auto [it, fresh] = facilities.try_emplace(std::type_index(type), nullptr);
+    for (size_t i = 0; fresh && !it->second && i < emu->hooks_.size(); ++i)
+      it->second = emu->hooks_[i]->facility(*this, type);
+    return it->second;
+  }
+  Device* find_device_any(const std::string& name) override {
+    auto f = needs.find(name);
+    if (f == needs.end())
+      throw std::logic_error("device '" + spec.name + "' looked for device '" + name +
+                             "', which none of its parameters names (declare it with ParamSpec::names_device)");
+    return f->second->is_faulted ? nullptr : f->second->device.get();
+  }
+  void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
+  bool faulted() const override { return is_faulted; }
+};
+
+template <typename F>
+void Emulator::run_hook(DeviceState& d, const char* hook, F&& f) {
+  if (d.is_faulted || !d.device) return;
+  // Devices are timed on one frame in 16 (their busy time is that, scaled): two clock reads
+  // per hook per frame are a measurable share of a frame with 10,000 devices.
+  const bool timed = (frame() & 15) == 0;
+  const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+  try {
+    f();
+  } catch (const std::exception& e) {
+    // A device that throws is faulted and reported; the rest of the plant runs on.
+    mark_faulted(d, hook, e.what());
+  }
+  if (timed) d.busy_ms += 16 * std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ++d.calls;
+}
+
+}  // namespace emu
