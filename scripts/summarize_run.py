@@ -2,9 +2,10 @@
 """The summary of a demonstrator run, from its output folder (the emulator's events.jsonl and
 perf.csv, the run monitor's run_end.json): orders done and throughput per hour of sim time,
 AGV utilization, robot cycle times, PnF stop occupancy and carriers filled, frame-time
-statistics. Writes DIR/summary.json and DIR/summary.txt.
+statistics, and the faults injected with their downtime. Writes DIR/summary.json and
+DIR/summary.txt.
 
-  scripts/summarize_run.py DIR
+  scripts/summarize_run.py DIR [--baseline DIR]   (a run of the same orders without faults: what they cost)
 """
 import csv
 import json
@@ -12,7 +13,7 @@ import os
 import statistics
 import sys
 
-from emulator.event_log import read_events, where_workpieces_ended
+from emulator.event_log import fault_spans, read_events, where_workpieces_ended
 
 
 def percentile(v, q):
@@ -35,7 +36,12 @@ def share_on(changes, t_end):
     return round(total / t_end, 3) if t_end else 0.0
 
 
-def main(out):
+def run_end_time(out):
+    perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
+    return float(perf[-1]["sim_time"]) if perf else 0.0
+
+
+def main(out, baseline=None):
     events = read_events(os.path.join(out, "events.jsonl"))
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
     end = (json.load(open(os.path.join(out, "run_end.json"))) if os.path.exists(os.path.join(out, "run_end.json"))
@@ -79,9 +85,10 @@ def main(out):
         "frame_ms": {"p50": round(percentile(frames, 0.5), 3), "p99": round(percentile(frames, 0.99), 3),
                      "max": round(max(frames), 3) if frames else 0.0},
         "overruns": int(perf[-1]["overruns"]) if perf else 0, "frames": len(perf),
+        # what was broken on purpose, and for how long (a fault still on at the end: to the end)
+        "faults": [dict(f, lasted=round(f["lasted"] if f["lasted"] is not None else t_end - f["begin"], 3))
+                   for f in fault_spans(events)],
     }
-    with open(os.path.join(out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
     lines = ["Demonstrator run: %s after %.1f s of sim time" % (summary["end"], t_end),
              "orders: %s" % json.dumps(summary["orders"]),
              "throughput: %.1f workpieces per hour of sim time" % summary["throughput_per_hour"],
@@ -99,12 +106,23 @@ def main(out):
              "frame time: p50 %.3f ms, p99 %.3f ms, max %.1f ms; %d overruns in %d frames" % (
                  summary["frame_ms"]["p50"], summary["frame_ms"]["p99"], summary["frame_ms"]["max"],
                  summary["overruns"], len(perf))]
+    downtime = sum(f["lasted"] for f in summary["faults"])
+    lines.append("faults: %d, %.1f s of downtime in all" % (len(summary["faults"]), downtime))
+    if baseline:  # the same orders without the faults: what they cost the run
+        summary["fault_cost_s"] = round(t_end - run_end_time(baseline), 2)
+        lines.append("the faults cost %.1f s of sim time against the run in %s" % (summary["fault_cost_s"], baseline))
+    for f in summary["faults"]:
+        lines.append("  %s %s (%s) from %.1f s %s: %.1f s" % (
+            f["device"], f["fault"], f["source"], f["begin"],
+            "to %.1f s, %s" % (f["end"], f["why"]) if f["end"] is not None else "to the end", f["lasted"]))
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
     with open(os.path.join(out, "summary.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit("usage: scripts/summarize_run.py DIR")
-    main(sys.argv[1])
+    if len(sys.argv) not in (2, 4) or (len(sys.argv) == 4 and sys.argv[2] != "--baseline"):
+        sys.exit("usage: scripts/summarize_run.py DIR [--baseline DIR_OF_A_RUN_WITHOUT_FAULTS]")
+    main(sys.argv[1], sys.argv[3] if len(sys.argv) == 4 else None)

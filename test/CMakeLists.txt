@@ -52,6 +52,10 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${rostest_files})
     add_rostest(${t} DEPENDENCIES emulator_node presence_sensor)
   endforeach()
+  # the scenario-test example of docs/testing_with_the_emulator.md, a user's test outside our scenes
+  set(example_test "${CMAKE_CURRENT_SOURCE_DIR}/../examples/scenario_test")
+  file(CREATE_LINK "${example_test}/test_line.py" "${CATKIN_DEVEL_PREFIX}/lib/emulator/test_line.py" SYMBOLIC)
+  add_rostest("${example_test}/line.test" DEPENDENCIES emulator_node conveyor)
 endif()
 
 add_subdirectory(bench)

@@ -451,7 +451,8 @@ class PresenceDevice final : public emu::Device {
   }
 
  private:
-  bool faulted() const { return faults_.silent() || faults_.reading(false) != faults_.reading(true); }
+  // stuck (it says the same whatever is there) or silent
+  bool faulted() const { return faults_.silent() || faults_.reading(false) == faults_.reading(true); }
 
   DeviceContext* ctx_ = nullptr;
   Line* line_ = nullptr;

@@ -21,6 +21,9 @@ devices:
       dog_pitch: 0
       track: {segments: [{name: loop, points: [[0, 0, 1], [20, 0, 1], [20, 2, 1], [0, 2, 1]], closed: true}]}
       trolleys: [{name: t1, at: 2.0}]
+  - type: pnf_presence_sensor
+    name: line_eye
+    params: {chain: chain, at: 4.0, length: 0.2}
   - type: presence_sensor
     name: eye
     pose: {xyz: [5, 5, 0]}
@@ -96,6 +99,23 @@ TEST(Faults, ADriveFailureHoldsTheAgvAndAStuckSensorLies) {
   ASSERT_EQ(plant.emu->clear_fault("agv_1", "drive_failure"), "");
   plant.run(0.5);
   EXPECT_GT((plant.at("agv_1") - held).norm(), 0.05);
+}
+
+TEST(Faults, AStuckLineSensorSaysNothingOfWhatPassesAndSpeaksAgainAfter) {
+  Plant plant(kLine);
+  plant.run(1.0);
+  auto said = [&] {
+    size_t n = 0;
+    for (const auto& e : plant.event_names("line_eye")) n += e == "presence";
+    return n;
+  };
+  const size_t before = said();
+  ASSERT_EQ(plant.emu->inject_fault("line_eye", "stuck_off", 10.0, ""), "");
+  plant.run(9.0);  // t1 passes the sensor (at 0.5 m/s, 2 m away) and goes on
+  EXPECT_EQ(said(), before);
+  ASSERT_EQ(plant.emu->clear_fault("line_eye", ""), "");
+  plant.run(90.0);  // round the 44 m loop (88 s): past it again
+  EXPECT_GE(said(), before + 2);
 }
 
 TEST(Faults, TheScenesScheduleAndRandomFaultsRepeatWithTheSeedAndAfterAReset) {

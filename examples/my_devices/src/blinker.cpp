@@ -16,8 +16,9 @@ class Blinker final : public emu::Device {
     period_ = ctx.params().get_double("period");
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) pub_ = nh->advertise<std_msgs::Bool>("on", 1, true);
   }
+  // run time: after the emulator's reset it blinks as it did from the start
   void post_step(const emu::StepInfo& info) override {
-    if (info.sim_time + 1e-9 < next_) return;
+    if (info.run_time + 1e-9 < next_) return;
     next_ += period_;
     on_ = !on_;
     ctx_->event("blink", emu::JsonFields().add("on", on_));
@@ -26,6 +27,11 @@ class Blinker final : public emu::Device {
       m.data = on_;
       pub_.publish(m);
     }
+  }
+
+  void reset() override {
+    next_ = 0;
+    on_ = false;
   }
 
  private:

@@ -176,19 +176,28 @@ TEST(PnfLine, BadCommandsAreRefusedOrDefined) {
   EXPECT_DOUBLE_EQ(r.t(0).s, 8.0);
 }
 
-TEST(PnfLine, DiverterRoutesOntoTheBranchAndBack) {
-  // main: a straight 10 m then the way back (a loop in two segments); a bypass leaves at the
-  // end of `in` and rejoins at the start of `back`
+namespace {
+// main: a straight 10 m (`in`) then the way back (a loop in two segments); a bypass leaves at
+// the end of `in` and rejoins at the start of `back`
+Network loop_with_bypass() {
   Network net;
-  int in = net.add(Segment("in", {Vec3(0, 0, 3), Vec3(10, 0, 3)}, false, 0));
-  int main_ = net.add(Segment("main", {Vec3(10, 0, 3), Vec3(12, 0, 3), Vec3(12, 4, 3), Vec3(10, 4, 3)}, false, 0.5));
-  int bypass = net.add(Segment("bypass", {Vec3(10, 0, 3), Vec3(10, 4, 3)}, false, 0));
-  int back = net.add(Segment("back", {Vec3(10, 4, 3), Vec3(0, 4, 3), Vec3(0, 0, 3)}, false, 0.5));
+  const int in = net.add(Segment("in", {Vec3(0, 0, 3), Vec3(10, 0, 3)}, false, 0));
+  const int main_ =
+      net.add(Segment("main", {Vec3(10, 0, 3), Vec3(12, 0, 3), Vec3(12, 4, 3), Vec3(10, 4, 3)}, false, 0.5));
+  const int bypass = net.add(Segment("bypass", {Vec3(10, 0, 3), Vec3(10, 4, 3)}, false, 0));
+  const int back = net.add(Segment("back", {Vec3(10, 4, 3), Vec3(0, 4, 3), Vec3(0, 0, 3)}, false, 0.5));
   net.connect(in, main_);
   net.connect(in, bypass);
   net.connect(main_, back);
   net.connect(bypass, back);
   net.connect(back, in);
+  return net;
+}
+}  // namespace
+
+TEST(PnfLine, DiverterRoutesOntoTheBranchAndBack) {
+  Network net = loop_with_bypass();
+  const int in = net.find("in");
   Line line(std::move(net), 0.5, 0.0);
   line.set_speed(1.0);
   std::vector<std::string> routed;
@@ -212,4 +221,38 @@ TEST(PnfLine, DiverterRoutesOntoTheBranchAndBack) {
   ASSERT_EQ(routed.size(), 6u);
   for (size_t i = 3; i < 6; ++i) EXPECT_EQ(routed[i], "\"main\"");
   for (const auto& t : line.trolleys()) EXPECT_TRUE(t.subscribed);  // nobody ran into anybody
+}
+
+TEST(PnfLine, AResetLineIsTheLineAsBuiltAndRunsAsItDid) {
+  // A loop with a bypass, a stop, a zone and a diverter; run, block, release, reroute; reset; the
+  // same commands at the same steps give the same trolley positions as the first time.
+  Network net = loop_with_bypass();
+  const int in = net.find("in");
+  Line line(std::move(net), 0.5, 1.0);
+  line.set_speed(0.8);
+  const int div = line.add_diverter("switch", in, nullptr);
+  const int stop = line.add_stop("stop", in, 8.0, nullptr);
+  const int zone = line.add_zone("past", in, 8.3, 0.2, nullptr);
+  line.link_zone(stop, zone);
+  for (int i = 0; i < 4; ++i) line.add_trolley("t" + std::to_string(i), in, 7.0 - 1.5 * i);
+  auto run = [&] {
+    std::vector<double> trace;
+    line.block(stop, true);
+    for (int i = 0; i < 2000; ++i) {
+      if (i == 300) line.release_one(stop);
+      if (i == 400) line.set_route(div, "bypass");
+      if (i == 900) line.block(stop, false);
+      line.step(0.01);
+      for (const auto& t : line.trolleys()) trace.push_back(t.seg * 100 + t.s);
+    }
+    return trace;
+  };
+  const auto first = run();
+  line.reset();
+  EXPECT_EQ(line.chain_travel(), 0.0);
+  EXPECT_EQ(line.diverter(div).route, 0);
+  EXPECT_FALSE(line.stop(stop).inserted);
+  EXPECT_EQ(line.stop(stop).zone, zone);  // a link made after adding is kept
+  EXPECT_EQ(line.trolley(0).s, 7.0);
+  EXPECT_EQ(first, run());
 }

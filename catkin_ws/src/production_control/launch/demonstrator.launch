@@ -1,7 +1,7 @@
 <!-- The demonstrator plant, emulated, with its production control, on one host: plant.launch
      (the emulator) and control.launch (the controllers).
        roslaunch production_control demonstrator.launch [orders:=FILE] [mode:=free|realtime]
-                 [rate_factor:=X] [max_sim_time:=S] [out:=DIR] [bag:=true]
+                 [rate_factor:=X] [max_sim_time:=S] [out:=DIR] [bag:=true] [faults:=FILE]
      Free mode runs as fast as the controllers keep up: the emulator waits for the motion
      controller's and the driving path followers' cycles (lockstep, see the emulator's README). -->
 <launch>
@@ -12,11 +12,14 @@
   <arg name="max_sim_time" default="1800"/>
   <arg name="out" default="$(env PWD)/out/demonstrator"/>
   <arg name="monitor_required" default="true"/>
+  <!-- a fault plan for the emulator (models/demonstrator/faults.yaml); "" for none -->
+  <arg name="faults" default=""/>
   <!-- bag:=true records /tf, the event log and the devices' state topics in OUT/run.bag -->
   <arg name="bag" default="false"/>
   <include file="$(find production_control)/launch/plant.launch">
     <arg name="models" value="$(arg models)"/><arg name="mode" value="$(arg mode)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/><arg name="out" value="$(arg out)"/>
+    <arg name="faults" value="$(arg faults)"/>
   </include>
   <include file="$(find production_control)/launch/control.launch">
     <arg name="models" value="$(arg models)"/><arg name="orders" value="$(arg orders)"/>

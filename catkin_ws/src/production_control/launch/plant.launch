@@ -8,6 +8,10 @@
   <arg name="out" default="$(env PWD)/out/demonstrator"/>
   <!-- free mode: run no frame before this many controllers are in lockstep (motion control) -->
   <arg name="lockstep_wait" default="1"/>
-  <node name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
+  <!-- a fault plan (a file of faults:, see models/demonstrator/faults.yaml); "" for none -->
+  <arg name="faults" default=""/>
+  <node unless="$(eval arg('faults') != '')" name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
         args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --out $(arg out)"/>
+  <node if="$(eval arg('faults') != '')" name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
+        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --out $(arg out) --faults $(arg faults)"/>
 </launch>

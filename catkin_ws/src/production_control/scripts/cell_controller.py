@@ -45,11 +45,18 @@ class Cell:
             self.cv.notify_all()
 
     def make(self, kind, order_id):
-        m = self.machine.wait(lambda m: m.state == "idle")
-        before = m.produced
-        r = self.produce(workpiece_type=kind, order_id=order_id)
-        if not r.accepted:
-            raise RuntimeError("%s: %s refused %s: %s" % (self.name, self.cfg["cnc"], order_id, r.message))
+        while True:
+            m = self.machine.wait(lambda m: m.state == "idle")
+            before = m.produced
+            r = self.produce(workpiece_type=kind, order_id=order_id)
+            if r.accepted:
+                break
+            # a machine that broke down between its idle state and the order takes it again
+            # once repaired; any other refusal is this controller's mistake
+            if self.machine.wait(lambda m: m.state == "broken_down", timeout=1.0) is None:
+                raise RuntimeError("%s: %s refused %s: %s" % (self.name, self.cfg["cnc"], order_id, r.message))
+            rospy.logwarn("%s: %s is broken down; %s waits for the repair", self.name, self.cfg["cnc"], order_id)
+        # a breakdown while machining pauses the job (state broken_down), which then resumes
         self.machine.wait(lambda m: m.produced > before and m.state == "idle")
         rospy.sleep(1.0)  # the drop: it falls and settles in the box
 

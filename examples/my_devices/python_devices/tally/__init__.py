@@ -13,7 +13,10 @@ class Tally(Device):
 
     def configure(self, ctx):
         self.ctx = ctx
-        self.count = None
+        self.reset()
+
+    def reset(self):
+        self.count = None  # says its count again at the next frame
 
     def post_step(self, info):
         here = self.ctx.pose[0]

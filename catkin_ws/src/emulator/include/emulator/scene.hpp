@@ -62,8 +62,9 @@ struct Scene {
   std::vector<std::string> warnings;      // legal but probably not meant ("file: why")
 };
 
-// Throws ConfigError("file:line: what is wrong") on any error.
-Scene load_scene(const std::string& path);
+// Throws ConfigError("file:line: what is wrong") on any error. `fault_plans`: files of a
+// `faults:` list only (--faults), added to the scene's own.
+Scene load_scene(const std::string& path, const std::vector<std::string>& fault_plans = {});
 
 // Shared by the scene loader and devices: read a pose written as
 //   {xyz: [x, y, z], rpy: [r, p, y]}  or  {xyz: [...], quat: [x, y, z, w]}  or  [x, y, z].

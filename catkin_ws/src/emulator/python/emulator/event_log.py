@@ -19,3 +19,20 @@ def where_workpieces_ended(events):
         elif e["device"] == "workpieces" and e["event"] == "unfrozen":
             on.pop(e["workpiece"], None)
     return on
+
+
+def fault_spans(events):
+    """Every injected fault of the log, in the order they began: dicts of device, fault, source
+    (request, schedule, random), begin and end (sim s; end None while it lasts at the log's
+    end), lasted (s) and why it ended (over, cleared, reset)."""
+    spans, open_ = [], {}
+    for e in events:
+        if e["event"] == "fault_begin":
+            span = {"device": e["device"], "fault": e["fault"], "source": e.get("source", ""), "begin": e["t"],
+                    "end": None, "lasted": None, "why": None}
+            open_[(e["device"], e["fault"])] = span
+            spans.append(span)
+        elif e["event"] == "fault_end" and (e["device"], e["fault"]) in open_:
+            span = open_.pop((e["device"], e["fault"]))
+            span.update(end=e["t"], lasted=e.get("lasted"), why=e.get("why"))
+    return spans

@@ -488,9 +488,21 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
   return e;
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& fault_plans) {
   Loader l;
   l.load(path, true, SourceLoc{path, 0});
+  for (const auto& plan : fault_plans) {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(plan);
+    } catch (const YAML::BadFile&) {
+      throw ConfigError(plan + ": cannot read the fault plan");
+    } catch (const YAML::ParserException& e) {
+      throw ConfigError(plan + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    }
+    if (root.IsMap()) check_keys(root, SourceLoc{plan, 1}, "fault plan (it holds only faults:)", {"faults"});
+    l.load(plan, false, SourceLoc{plan, 0});
+  }
   if (l.scene.entities.empty() && l.scene.devices.empty())
     l.scene.warnings.push_back(l.scene.files.front() +
                                ": the scene has no entities and no devices: nothing will happen");

@@ -25,6 +25,8 @@ options:
   --seed N                   seed of every device's random numbers (default: the scene's)
   --tf-rate HZ               /tf publications per second of sim time (0: every frame)
   --python-path DIR          also look for Python devices in DIR (repeatable)
+  --faults FILE              add FILE's faults: (scheduled or random, as in a scene) to the
+                             scene's (repeatable): one scene, many fault plans
   --start-master             start a ROS master on loopback if none is reachable
   --no-ros                   run without ROS at all (no master needed; free or realtime only)
   --keep-going               a device that fails to configure is faulted instead of fatal
@@ -91,7 +93,9 @@ CliOptions parse_cli(int argc, char** argv) {
     } else if (a == "--tf-rate") {
       o.tf_rate = number(a, value());
       if (o.tf_rate < 0) throw std::invalid_argument("--tf-rate must not be negative");
-    } else if (a == "--python-path")
+    } else if (a == "--faults")
+      o.fault_plans.push_back(value());
+    else if (a == "--python-path")
       o.python_paths.push_back(value());
     else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos)
       continue;  // ROS remaps (roslaunch)

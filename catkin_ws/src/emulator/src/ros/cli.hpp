@@ -25,6 +25,7 @@ struct CliOptions {
   bool markdown = false;  // --list-devices as the READMEs' tables
   bool help = false;
   std::vector<std::string> python_paths;
+  std::vector<std::string> fault_plans;  // --faults FILE
 };
 
 // Throws std::invalid_argument with a message naming the bad option.

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   emu::Scene scene;
   if (!opt.list_devices) {
     try {
-      scene = emu::load_scene(opt.scene);
+      scene = emu::load_scene(opt.scene, opt.fault_plans);
     } catch (const emu::ConfigError& e) {
       std::fprintf(stderr, "emulator: scene error:\n%s\n", e.what());
       return 2;
@@ -154,7 +154,12 @@ int main(int argc, char** argv) {
     emu::Lockstep lockstep(opt.lockstep_drop);
     if (bridge) {
       bridge->attach(pacer);
-      pacer.set_idle([&](double s) { bridge->idle(s); });
+      // while no frame runs (step mode, paused) calls are still answered: the C++ devices' and
+      // the Python devices' (a call to a Python device in step mode would otherwise wait for a step)
+      pacer.set_idle([&](double s) {
+        bridge->idle(s);
+        python.deliver();
+      });
       if (opt.mode == emu::PaceMode::Free) {
         bridge->attach_lockstep(lockstep);
         pacer.set_lockstep(&lockstep, opt.lockstep_wait);

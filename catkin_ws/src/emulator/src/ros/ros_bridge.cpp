@@ -77,6 +77,7 @@ RosBridge::~RosBridge() {
 
 void RosBridge::attach(Pacer& pacer) {
   pacer_ = &pacer;
+  pnh_.setParam("mode", std::string(pace_mode_name(pacer.mode())));  // what a scenario test steps by
   ros::NodeHandle ctl("~");
   ctl.setCallbackQueue(&control_queue_);
   ros::NodeHandle stepper("~");

@@ -1,0 +1,58 @@
+#!/usr/bin/python3
+"""The demonstrator survives what a plant survives: with the scheduled faults of
+models/demonstrator/faults.yaml the short order list still completes, every workpiece machined
+ends on a carrier's hook (none lost, none twice), each fault began and (but the stuck sensor)
+ended as planned, and the run summary lists them with their downtime."""
+import os
+import subprocess
+import time
+import unittest
+
+import rospy
+import rostest
+from production_control.msg import OrderStatus
+
+from demonstrator_checks import problems, read_events
+from emulator.event_log import fault_spans
+from ros_helpers import Collector
+
+HERE = os.path.dirname(os.path.realpath(__file__))
+
+
+class DemonstratorWithFaults(unittest.TestCase):
+    def test_the_order_list_completes_through_the_faults(self):
+        rospy.init_node("test_demonstrator_faults")
+        status = Collector("/order_manager/status", OrderStatus)
+        done = status.wait_for(lambda ms: ms and ms[-1].finished, timeout=880)
+        self.assertTrue(done, "orders not done: %s" % (status.msgs[-1] if status.msgs else "no status"))
+        st = status.msgs[-1]
+        self.assertEqual((st.total, st.done), (6, 6))
+        time.sleep(1.0)  # the log is flushed every frame
+        out = rospy.get_param("~out")
+        events = read_events(os.path.join(out, "events.jsonl"))
+        self.assertEqual(problems(events, 6), [])
+        spans = {(f["device"], f["fault"]): f for f in fault_spans(events)}
+        self.assertEqual(set(spans), {("cnc_1", "breakdown"), ("agv_2", "drive_failure"),
+                                      ("pnf_sensor_1", "stuck_on")}, spans)
+        self.assertAlmostEqual(spans[("cnc_1", "breakdown")]["begin"], 7.0, delta=0.05)
+        self.assertAlmostEqual(spans[("cnc_1", "breakdown")]["lasted"], 60.0, delta=0.05)
+        self.assertAlmostEqual(spans[("agv_2", "drive_failure")]["lasted"], 30.0, delta=0.05)
+        self.assertIsNone(spans[("pnf_sensor_1", "stuck_on")]["end"])  # stuck to the end
+        # the machine paused what it was making, and went on after the repair
+        breakdown = [e for e in events if e["device"] == "cnc_1" and e["event"] in ("breakdown", "repaired")]
+        self.assertEqual([e["event"] for e in breakdown], ["breakdown", "repaired"])
+        self.assertNotEqual(breakdown[0]["order"], "", "the breakdown found the machine idle")
+        self.assertGreater(breakdown[1]["remaining"], 0)
+        # the stuck sensor said nothing of the carriers that came and went
+        self.assertEqual([e for e in events if e["device"] == "pnf_sensor_1" and e["event"] == "presence"
+                          and e["t"] > 5.0 and not e.get("fault")], [])
+        # the summary says what was broken and for how long
+        summary = subprocess.run(["/usr/bin/python3", os.path.join(HERE, "../../scripts/summarize_run.py"), out],
+                                 capture_output=True, text=True, timeout=120)
+        self.assertEqual(summary.returncode, 0, summary.stderr)
+        self.assertIn("faults: 3", summary.stdout)
+        self.assertIn("cnc_1 breakdown (schedule) from 7.0 s to 67.0 s, over: 60.0 s", summary.stdout)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("emulator", "test_demonstrator_faults_ros", DemonstratorWithFaults)
