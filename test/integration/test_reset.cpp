@@ -82,3 +82,31 @@ TEST(Reset, EveryShippedSceneRepeatsItsFirstRun) {
     for (const auto& d : plant.emu->device_infos()) EXPECT_FALSE(d.faulted) << d.name << ": " << d.fault;
   }
 }
+
+TEST(Reset, OneDeviceGoesBackAndTheRestRunsOn) {
+  Plant plant(R"(
+scene: {name: one_device, frame_rate: 100, substeps: 2}
+devices:
+  - type: agv
+    name: agv_1
+    pose: {xyz: [0, 0, 0]}
+    params: {behaviour: circle, ros: false}
+  - type: agv
+    name: agv_2
+    pose: {xyz: [10, 0, 0]}
+    params: {behaviour: circle, ros: false}
+)");
+  plant.run(2.0);
+  const emu::Vec3 other = plant.at("agv_2");
+  ASSERT_GT(plant.at("agv_1").norm(), 0.2);
+  ASSERT_EQ(plant.emu->inject_fault("agv_1", "localizer_offset", 0, ""), "");
+  EXPECT_EQ(plant.emu->reset_device("agv_1"), "");
+  EXPECT_EQ(plant.at("agv_1"), emu::Vec3(0, 0, 0));  // back where the scene put it
+  EXPECT_EQ(plant.at("agv_2"), other);               // the rest as it was
+  bool still = false;                                // its fault stays
+  for (const auto& d : plant.emu->device_infos()) still |= d.name == "agv_1" && d.faults.size() == 1;
+  EXPECT_TRUE(still);
+  plant.run(0.5);
+  EXPECT_GT(plant.at("agv_1").norm(), 0.01);
+  EXPECT_NE(plant.emu->reset_device("ghost").find("no device 'ghost'"), std::string::npos);
+}

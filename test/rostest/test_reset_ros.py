@@ -8,9 +8,10 @@ import rospy
 import rostest
 from emulator_msgs.scenario import Emulator, Refused, read_event_log, since_reset
 from emulator_msgs.srv import Produce
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from std_srvs.srv import SetBool, Trigger
 
-from ros_helpers import Scenario
+from ros_helpers import Collector, Scenario
 
 
 class Script:
@@ -122,6 +123,24 @@ class ResetRepeats(Scenario):
         emu.reset_device(rospy.get_param("~a_device"))  # accepted
         frame, _ = emu.step(2)
         self.assertGreater(frame, 0)
+
+    def step_3_diagnostics_show_a_faulted_device_at_error_while_it_lasts(self):
+        emu = Emulator()
+        device = rospy.get_param("~a_device")
+        fault = rospy.get_param("~a_fault")
+        diag = Collector("/diagnostics", DiagnosticArray)
+
+        def status():  # the device's status in the last report
+            n = len(diag.msgs)
+            emu.step(110)  # diagnostics are said once a second of sim time
+            diag.wait_for(lambda m: len(m) > n, timeout=5)
+            return [s for s in diag.msgs[-1].status if s.name == "emulator: " + device][0]
+        emu.inject(device, fault)  # until cleared
+        st = status()
+        self.assertEqual(st.level, DiagnosticStatus.ERROR)
+        self.assertIn(fault, st.message)
+        emu.clear(device)
+        self.assertEqual(status().level, DiagnosticStatus.OK)
 
 
 if __name__ == "__main__":

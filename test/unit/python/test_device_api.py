@@ -25,7 +25,7 @@ def test_param_types_and_defaults():
 
 def test_discover_reports_types_params_and_failures(tmp_path):
     good = write_module(tmp_path, "good_device", '''
-        from emulator import Device, Param
+        from emulator import Device, Fault, Param
         class Good(Device):
             """does good things
 
@@ -34,6 +34,8 @@ def test_discover_reports_types_params_and_failures(tmp_path):
             PARAMS = [Param("speed", float, 0.5, "m/s", min=0, max=5), Param("port", int, doc="required"),
                       Param("mode", str, "a", "how", choices=["a", "b"])]
             PRIORITY = 3
+            FAULTS = [Fault("stuck", "keeps its value"),
+                      Fault("slow", "runs slow", [Param("by", float, 0.5, "x", max=1)])]
             def configure(self, ctx):
                 pass
     ''')
@@ -46,7 +48,9 @@ def test_discover_reports_types_params_and_failures(tmp_path):
     assert found == [("good_device", "does good things",
                       [("speed", "double", "0.5", "m/s", 0.0, 5.0, False, []),
                        ("port", "int", "", "required", -1e9, 1e9, False, []),
-                       ("mode", "string", "a", "how", -1e9, 1e9, False, ["a", "b"])], 3, good)]
+                       ("mode", "string", "a", "how", -1e9, 1e9, False, ["a", "b"])], 3, good,
+                      [("stuck", "keeps its value", []),
+                       ("slow", "runs slow", [("by", "double", "0.5", "x", -1e9, 1.0, False, [])])])]
     failures = dict(failures)
     assert failures[broken].endswith("ModuleNotFoundError: No module named 'a_module_that_does_not_exist'")
     assert failures[broken].startswith(broken + ":3: ")
@@ -62,10 +66,21 @@ def test_repository_devices_are_discoverable():
     assert failures == []
     names = [f[0] for f in found]
     assert "entity_spawner" in names
-    for name, doc, params, _prio, _origin in found:
+    for name, doc, params, _prio, _origin, faults in found:
         assert doc, "%s has no one-line doc" % name
         for pname, _type, _default, pdoc, *_range in params:
             assert pdoc, "%s.%s has no doc" % (name, pname)
+        for fname, fdoc, _params in faults:
+            assert fdoc, "%s's fault %s has no doc" % (name, fname)
+    faults = {f[0]: [x[0] for x in f[5]] for f in found}
+    assert faults["cnc_machine"] == ["breakdown"]
+    assert faults["vision_system"] == ["stuck_on", "stuck_off", "dropout"]
+
+
+def test_a_faults_parameter_needs_a_default():
+    from emulator import Fault
+    with pytest.raises(TypeError, match="needs a default"):
+        Fault("slow", "runs slow", [Param("by", float)])
 
 
 def test_base_device_must_configure():
