@@ -42,7 +42,9 @@ class Agv final : public Device {
     const Params& p = ctx.params();
     start_run();
     footprint_ = p.get_vec3("footprint");
-    behaviour_ = p.get_string("behaviour");
+    behaviour_ = p.get_string("behaviour") == "circle"   ? Behaviour::Circle
+                 : p.get_string("behaviour") == "wander" ? Behaviour::Wander
+                                                         : Behaviour::None;
     for (const auto& n : p.get_strings("bumper_ignore")) ignore_.insert(n);
     EntitySpec e;
     e.name = ctx.name();
@@ -77,9 +79,11 @@ class Agv final : public Device {
 
   void pre_step(const StepInfo& info) override {
     now_ = info.sim_time;
-    if (behaviour_ != "none") behave(info);
-    if (!touching_.empty()) drive_->halt();  // a pressed bumper holds the drive: nothing moves it
-    if (drive_failed_) drive_->halt();       // commands are taken; the wheels do not turn
+    if (behaviour_ != Behaviour::None) behave(info);
+    // a pressed bumper holds the drive (a controller must move it away); an internal behaviour
+    // backs away from what it hit by itself
+    if (!touching_.empty() && now_ >= backoff_until_) drive_->halt();
+    if (drive_failed_) drive_->halt();  // commands are taken; the wheels do not turn
     const double ox = x_, oy = y_, oyaw = yaw_;
     drive_->step(now_, info.dt, x_, y_, yaw_);
     if (drive_->timed_out() && !timed_out_logged_ && had_command_) {
@@ -97,6 +101,7 @@ class Agv final : public Device {
     if (e.kind == ContactEvent::Kind::Begin) {
       if (touching_.insert(e.other_name).second && touching_.size() == 1) {
         drive_->halt();
+        if (behaviour_ != Behaviour::None) back_away_from(e.other);
         shake_off_load(e.other_name);
         ctx_->event("bumper", JsonFields().add("value", true).add("with", e.other_name));
         publish_bumper();
@@ -147,7 +152,7 @@ class Agv final : public Device {
     z_ = start.p.z();
     yaw_ = start.rpy().z();
     odom_ = {x_, y_, yaw_};
-    now_ = next_turn_ = wander_wz_ = next_pose_ = 0;
+    now_ = next_turn_ = wander_wz_ = next_pose_ = backoff_until_ = 0;
     history_.clear();
     touching_.clear();
     docked_.clear();
@@ -195,11 +200,26 @@ class Agv final : public Device {
     return o && (o->spec.tags.count("workpiece_type") || o->name().rfind("body_pool/", 0) == 0);
   }
 
+  // After a bump an internal behaviour goes the other way from what it hit (back if it was
+  // ahead, on if behind) for a second, turning, then wanders on: a fleet keeps moving.
+  void back_away_from(EntityId other) {
+    const Vec3 d = pose().inverse() * ctx_->world().world_pose(other).p;
+    away_ = d.x() > 0 ? -1.0 : 1.0;
+    std::uniform_real_distribution<double> u(0.5, 1.0);
+    wander_wz_ = (ctx_->rng()() & 1 ? 1 : -1) * u(ctx_->rng()) * behaviour_speed_;
+    backoff_until_ = now_ + kBackoff;
+    next_turn_ = backoff_until_;
+  }
+
   // Internally controlled AGVs (the paper's section 6.3): no ROS traffic per AGV.
   void behave(const StepInfo& info) {
     const double v = behaviour_speed_;
     bool clamped;
-    if (behaviour_ == "circle") {
+    if (now_ < backoff_until_) {
+      drive_->command({away_ * v / 2, 0, wander_wz_}, now_, clamped);
+      return;
+    }
+    if (behaviour_ == Behaviour::Circle) {
       drive_->command({v, 0, v / 2.0}, now_, clamped);  // a 2 m radius
       return;
     }
@@ -299,8 +319,9 @@ class Agv final : public Device {
   Vec3 footprint_;
   double x_ = 0, y_ = 0, z_ = 0, yaw_ = 0, now_ = 0;
   std::array<double, 3> odom_{};
-  std::string behaviour_;
-  double next_turn_ = 0, wander_wz_ = 0;
+  enum class Behaviour { None, Circle, Wander } behaviour_ = Behaviour::None;
+  static constexpr double kBackoff = 1.0;  // s an internal behaviour backs away after a bump
+  double next_turn_ = 0, wander_wz_ = 0, backoff_until_ = 0, away_ = -1;
   bool noise_ = false;
   double behaviour_speed_ = 0.5, dock_tol_ = 0.05, dock_ytol_ = 0.05, drift_ = 0, yaw_bias_ = 0;
   std::deque<std::array<double, 4>> history_;
@@ -346,7 +367,8 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"dock_yaw_tolerance", ParamType::Double, "0.05", "rad from a region's axis (either way round)"}
             .above_zero(3.2),
         emu::ParamSpec{"behaviour", ParamType::String, "none",
-                       "none, circle or wander: internal control, for fleets without ROS traffic"}
+                       "none, circle or wander: internal control, for fleets without ROS traffic (after a bump it "
+                       "backs away for 1 s, turning)"}
             .one_of({"none", "circle", "wander"}),
         emu::ParamSpec{"behaviour_speed", ParamType::Double, "0.5", "m/s of the internal behaviour"}.in(0, 100),
         {"ros", ParamType::Bool, "true", "false: no ROS interfaces (internally controlled fleets)"},

@@ -21,18 +21,23 @@ TEST(AgvScene, InternalBehaviourDrivesWithoutRos) {
   EXPECT_NEAR(p.z(), 0.0, 1e-12);      // on the floor plane
 }
 
-TEST(AgvScene, TheBumperStopsItAgainstAnObstacle) {
+TEST(AgvScene, AnInternalBehaviourBacksAwayFromWhatItBumped) {
+  // (an AGV under a controller is held while its bumper is pressed: agv.test, through cmd_vel)
   Floor f(R"(  - {name: wall, shapes: [{box: [0.2, 4, 1]}], pose: {xyz: [1.5, 0, 0.5]}}
 devices:
   - {type: agv, name: agv_1, params: {behaviour: circle, behaviour_speed: 0.6, ros: false}}
 )");
-  f.run(4.0);
-  const std::string ev = f.events();
+  std::string ev;
+  for (int i = 0; i < 400 && ev.find(R"("event":"bumper","value":true,"with":"wall")") == std::string::npos; ++i) {
+    f.emu->step();
+    ev = f.events();
+  }
   ASSERT_NE(ev.find(R"("device":"agv_1","event":"bumper","value":true,"with":"wall")"), std::string::npos) << ev;
-  // held while pressed: it stands where the bumper met the wall
   const Vec3 p = f.at("agv_1");
   f.run(1.0);
-  EXPECT_EQ(f.at("agv_1"), p);
+  // it went back from the wall (which is ahead of it, at +x) and its bumper let go
+  EXPECT_LT(f.at("agv_1").x(), p.x() - 0.05);
+  EXPECT_NE(f.events().find(R"("device":"agv_1","event":"bumper","value":false,"with":"wall")"), std::string::npos);
 }
 
 TEST(AgvScene, TheTopPlateCarriesItsLoadUntilACollisionShakesItOff) {

@@ -66,6 +66,29 @@ class AgvLowLevel(Scenario):
         self.drive(0.0, 0, 0.5, 1.0)
         self.assertGreater(abs(self.odom.msgs[-1].twist.twist.angular.z), 0.1)
 
+    def step_3_a_pressed_bumper_holds_a_commanded_agv(self):
+        # face the pillar (+x), drive into it: the bumper stops it, and further commands do not
+        # move it (an internal behaviour backs away by itself; a controller must steer away)
+        for _ in range(200):
+            yaw = yaw_of(self.pose.msgs[-1].pose.orientation)
+            if abs(yaw) < 0.02:
+                break
+            self.drive(0, 0, -max(-0.5, min(0.5, 2 * yaw)), 0.05)
+
+        def bumped():
+            return any(e.device == "agv_1" and e.event == "bumper" and '"value":true' in e.fields_json
+                       for e in self.events.msgs)
+        for _ in range(400):
+            if bumped():
+                break
+            self.drive(0.5, 0, 0, 0.05)
+        self.assertTrue(bumped(), "never reached the pillar")
+        time.sleep(0.3)
+        x = self.pose.msgs[-1].pose.position.x
+        self.drive(0.5, 0, 0, 1.0)
+        time.sleep(0.3)
+        self.assertAlmostEqual(self.pose.msgs[-1].pose.position.x, x, places=6)
+
 
 if __name__ == "__main__":
     rostest.rosrun("emulator", "agv_low_level", AgvLowLevel)

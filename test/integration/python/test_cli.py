@@ -88,7 +88,8 @@ def test_sigterm_leaves_complete_logs(tmp_path):
     events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
     assert events[-1]["event"] == "stop"
     rows = (out / "perf.csv").read_text().splitlines()
-    assert rows[0] == "frame,sim_time,frame_wall_ms,overruns,entities,moving_entities,devices"
+    assert rows[0] == ("frame,sim_time,frame_wall_ms,frame_cpu_ms,overruns,entities,moving_entities,moved_entities,"
+                       "devices")
     assert len(rows) - 1 == events[-1]["frames"]  # one row per frame, none lost
 
 

@@ -152,8 +152,10 @@ class Emulator {
     double next;  // run time of its next beginning; < 0: no more
   };
   std::vector<PlannedFault> planned_;
+  std::size_t faults_active_ = 0;  // over all devices
   std::mt19937_64 fault_rng_;
   FrameStats stats_;
+  double last_cpu_ms_ = 0;
   bool shut_down_ = false;
 };
 

@@ -7,11 +7,19 @@
 
 namespace emu {
 
+struct PerfSample {
+  std::uint64_t frame;
+  double sim_time;
+  double wall_ms;  // the frame's work, wall clock
+  double cpu_ms;   // the process's CPU time in the frame (every thread: ROS, renderers too)
+  std::uint64_t overruns;
+  size_t entities, moving, moved, devices;  // moving: not static; moved: in this frame
+};
+
 class PerfLog {
  public:
   bool open(const std::string& path);
-  void write(std::uint64_t frame, double sim_time, double wall_ms, std::uint64_t overruns, size_t entities,
-             size_t moving, size_t devices);
+  void write(const PerfSample& s);
   void flush();
   void close();
 

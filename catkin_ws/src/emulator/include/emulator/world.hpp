@@ -109,6 +109,9 @@ class World : public RayView {
   const std::vector<Region>& regions() const { return regions_; }
 
   std::uint64_t structure_version() const { return structure_version_; }  // bumps on add/remove
+  // How many entities moved in `frame` (by a device, a velocity or physics): counted as they
+  // move, so asking costs nothing; 0 for a frame other than the last.
+  size_t moved_in(std::uint64_t frame) const { return moved_frame_ == frame ? moved_count_ : 0; }
 
  protected:
   // What only the one who steps the world does (SteppedWorld: the emulator, the tests): not
@@ -170,9 +173,18 @@ class World : public RayView {
     bool active;
   };
   std::map<EntityId, Marked> initial_;
+  static constexpr int kQuadtreeAbove = 2000;  // kinematic geoms: a quadtree beyond, a sweep below
   bool marked_ = false;
   EntityId next_id_ = 1;
   std::uint64_t frame_ = 0;
+  std::uint64_t moved_frame_ = 0;  // the frame moved_count_ counts
+  size_t moved_count_ = 0;
+  void mark_moved(Entity& e, std::uint64_t frame) {
+    if (e.moved_frame == frame) return;
+    e.moved_frame = frame;
+    if (frame != moved_frame_) moved_frame_ = frame, moved_count_ = 0;
+    ++moved_count_;
+  }
   std::uint64_t structure_version_ = 0;
 };
 

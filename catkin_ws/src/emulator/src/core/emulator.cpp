@@ -2,6 +2,8 @@
 
 #include "device_state.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -11,6 +13,14 @@
 #include <typeindex>
 
 namespace emu {
+
+namespace {
+double process_cpu_ms() {  // every thread of the process
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+}  // namespace
 
 std::uint64_t stable_hash(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
@@ -285,7 +295,10 @@ StepInfo Emulator::step() {
   stats_.max_ms = std::max(stats_.max_ms, ms);
   stats_.sum_ms += ms;
   ++stats_.frames;
-  perf_.write(frame, t, ms, stats_.overruns, world_->entity_count(), world_->moving_count(), devices_.size());
+  const double cpu = process_cpu_ms();
+  perf_.write({frame, t, ms, cpu - last_cpu_ms_, stats_.overruns, world_->entity_count(), world_->moving_count(),
+               world_->moved_in(frame), devices_.size()});
+  last_cpu_ms_ = cpu;
   if (frame % 100 == 0) perf_.flush();
   return info;
 }

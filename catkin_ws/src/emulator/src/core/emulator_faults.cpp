@@ -82,6 +82,7 @@ void Emulator::plan_faults(std::vector<std::string>* errors) {
 
 void Emulator::update_faults() {
   for (auto& d : devices_) {
+    if (faults_active_ == 0) break;  // a frame of 10,000 devices need not look at each
     for (auto it = d->active_faults.begin(); it != d->active_faults.end();) {
       const std::string fault = it->first;
       const std::uint64_t until = it->second.until_frame;
@@ -138,6 +139,7 @@ std::string Emulator::inject_fault(const std::string& device, const std::string&
       duration > 0 ? std::max<std::uint64_t>(1, std::uint64_t(std::ceil(duration * scene_.settings.frame_rate - 1e-6)))
                    : 0;
   d->active_faults[fault] = DeviceState::ActiveFault{frame(), frames ? frame() + frames : 0, source, p};
+  ++faults_active_;
   events_.write(device, "fault_begin",
                 JsonFields()
                     .add("fault", fault)
@@ -165,6 +167,7 @@ void Emulator::end_fault(DeviceState& d, const std::string& fault, const char* w
   if (f == d.active_faults.end()) return;
   const DeviceState::ActiveFault a = f->second;
   d.active_faults.erase(f);
+  --faults_active_;
   events_.write(d.spec.name, "fault_end",
                 JsonFields()
                     .add("fault", fault)

@@ -6,16 +6,16 @@ namespace emu {
 
 bool PerfLog::open(const std::string& path) {
   if (!file_.open(path)) return false;
-  file_.add("frame,sim_time,frame_wall_ms,overruns,entities,moving_entities,devices\n");
+  file_.add("frame,sim_time,frame_wall_ms,frame_cpu_ms,overruns,entities,moving_entities,moved_entities,devices\n");
   return true;
 }
 
-void PerfLog::write(std::uint64_t frame, double sim_time, double wall_ms, std::uint64_t overruns, size_t entities,
-                    size_t moving, size_t devices) {
+void PerfLog::write(const PerfSample& s) {
   if (!file_.is_open()) return;
-  char line[160];
-  std::snprintf(line, sizeof line, "%llu,%.6f,%.6f,%llu,%zu,%zu,%zu\n", static_cast<unsigned long long>(frame),
-                sim_time, wall_ms, static_cast<unsigned long long>(overruns), entities, moving, devices);
+  char line[200];
+  std::snprintf(line, sizeof line, "%llu,%.6f,%.6f,%.6f,%llu,%zu,%zu,%zu,%zu\n",
+                static_cast<unsigned long long>(s.frame), s.sim_time, s.wall_ms, s.cpu_ms,
+                static_cast<unsigned long long>(s.overruns), s.entities, s.moving, s.moved, s.devices);
   file_.add(line);
 }
 

@@ -197,7 +197,18 @@ struct World::Impl {
   std::set<EntityId> driven;          // kinematic entities with a velocity
   // Kinematic entities that asked for contact events also meet static geometry (an AGV's
   // bumper against a wall): once per frame, each against the static quadtree.
-  std::set<EntityId> kinematic_listeners;
+  // sorted by id, with their physics: walked every frame, so neither a tree nor a lookup each
+  std::vector<std::pair<EntityId, Physics*>> kinematic_listeners;
+  void listen(EntityId id, Physics* ph) {
+    auto it = std::lower_bound(kinematic_listeners.begin(), kinematic_listeners.end(), std::make_pair(id, ph),
+                               [](const auto& a, const auto& b) { return a.first < b.first; });
+    if (it == kinematic_listeners.end() || it->first != id) kinematic_listeners.insert(it, {id, ph});
+  }
+  void unlisten(EntityId id) {
+    auto it = std::lower_bound(kinematic_listeners.begin(), kinematic_listeners.end(), id,
+                               [](const auto& a, EntityId b) { return a.first < b; });
+    if (it != kinematic_listeners.end() && it->first == id) kinematic_listeners.erase(it);
+  }
   std::uint64_t frame = 0;      // the frame being stepped
   unsigned long rand_seed = 0;  // ODE's random state for this world's steps
   unsigned long initial_rand_seed = 0;
@@ -329,9 +340,9 @@ World::World(const PhysicsSettings& s) : settings_(s), impl_(new Impl), rays_(ne
     dWorldSetAutoDisableSteps(impl_->world, 20);
   }
   impl_->dynamic = dSweepAndPruneSpaceCreate(nullptr, dSAP_AXES_XYZ);
-  impl_->kinematic = dSweepAndPruneSpaceCreate(nullptr, dSAP_AXES_XYZ);
   dVector3 c = {0, 0, 0, 0}, ext = {2 * s.static_extent, 2 * s.static_extent, 2 * s.static_extent, 0};
   impl_->statics = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
+  impl_->kinematic = dSweepAndPruneSpaceCreate(nullptr, dSAP_AXES_XYZ);  // mark_initial may choose a quadtree
   impl_->contacts = dJointGroupCreate(0);
   impl_->max_contacts = s.max_contacts;
 }
@@ -469,7 +480,7 @@ void World::create_physics(Entity& ent) {
     cat = kCatKinematic;
     collide = kCatDynamic | kCatSensor;
   }
-  if (ent.spec.contact_events && space_is_kinematic(ent)) impl_->kinematic_listeners.insert(ent.id);
+  if (ent.spec.contact_events && space_is_kinematic(ent)) impl_->listen(ent.id, &ph);
   if (ent.spec.contact_events) {
     cat |= kCatListen;
     if (!ent.spec.sensor) collide = kCatAll;  // sensors sense what moves, never static geometry
@@ -591,7 +602,7 @@ void World::remove(EntityId id) {
     impl_->phys.erase(f);
   }
   impl_->driven.erase(id);
-  impl_->kinematic_listeners.erase(id);
+  impl_->unlisten(id);
   auto& dyn = impl_->dynamic_ids;
   auto it = std::lower_bound(dyn.begin(), dyn.end(), id);
   if (it != dyn.end() && *it == id) dyn.erase(it);
@@ -658,9 +669,9 @@ void World::set_local_pose(EntityId id, const Pose& local) {
   if (e.spec.body == BodyType::Static)
     throw std::invalid_argument("entity '" + e.name() + "' is static: make it kinematic to move it");
   e.local = local;
-  e.moved_frame = frame_ + 1;  // seen by the next /tf publication
+  mark_moved(e, frame_ + 1);  // seen by the next /tf publication
   update_subtree(e, true);
-  auto& ph = impl_->phys[id];
+  auto& ph = *static_cast<Impl::Physics*>(e.physics);
   if (ph.body && is_active(id)) dBodyEnable(ph.body);  // a pooled body stays out of service
 }
 
@@ -686,7 +697,7 @@ void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
                                 " m/s or " + num(SceneLimits::max_spin) + " rad/s");
   if (e.spec.body == BodyType::Static)
     throw std::invalid_argument("entity '" + e.name() + "' is static and cannot move");
-  auto& ph = impl_->phys[id];
+  auto& ph = *static_cast<Impl::Physics*>(e.physics);
   if (ph.body) {
     dBodySetLinearVel(ph.body, lin.x(), lin.y(), lin.z());
     dBodySetAngularVel(ph.body, ang.x(), ang.y(), ang.z());
@@ -824,7 +835,7 @@ void World::step(int substeps, std::uint64_t frame) {
   auto advance_driven = [&](double dt) {
     for (EntityId id : impl_->driven) {
       Entity& e = *entities_.at(id);
-      const auto& ph = impl_->phys[id];
+      const auto& ph = *static_cast<const Impl::Physics*>(e.physics);
       const Quat parent_q = e.parent ? entities_.at(e.parent)->world.q : Quat::Identity();
       e.local.p += parent_q.conjugate() * ph.lin * dt;
       const double angle = ph.ang.norm() * dt;
@@ -832,7 +843,7 @@ void World::step(int substeps, std::uint64_t frame) {
         const Vec3 axis = parent_q.conjugate() * ph.ang.normalized();
         e.local.q = (Eigen::AngleAxisd(angle, axis) * e.local.q).normalized();
       }
-      e.moved_frame = frame;
+      mark_moved(e, frame);
       update_subtree(e, true);
     }
   };
@@ -855,9 +866,8 @@ void World::step(int substeps, std::uint64_t frame) {
   }
   // Kinematic entities and sensors among themselves: once per frame is what sensing needs.
   dSpaceCollide(impl_->kinematic, impl_.get(), &Impl::near);
-  for (EntityId id : impl_->kinematic_listeners)
-    for (dGeomID g : impl_->phys[id].geoms)
-      dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
+  for (const auto& [id, ph] : impl_->kinematic_listeners)
+    for (dGeomID g : ph->geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
   impl_->collide_candidates();
   // Bring entities in line with their bodies.
   auto sync = [&](EntityId id, Impl::Physics& ph) {
@@ -871,7 +881,7 @@ void World::step(int substeps, std::uint64_t frame) {
       e.local = entities_.at(e.parent)->world.inverse() * e.world;
     else
       e.local = e.world;
-    e.moved_frame = frame;
+    mark_moved(e, frame);
     update_subtree(e, false);
   };
   for (EntityId id : impl_->dynamic_ids) {
@@ -902,6 +912,24 @@ void World::step(int substeps, std::uint64_t frame) {
 }
 
 void World::mark_initial() {
+  // The broad phase for what devices move, chosen for the scene as configured: a sweep along x
+  // is cheapest for hundreds of geoms, but it tests every pair that shares an x interval, and a
+  // fleet on a grid shares them by the column (10,000 AGVs: 100 a column, the cost per AGV rose
+  // 3x from 1,000). A quadtree costs a traversal each frame (0.03 ms: the idle demonstrator's
+  // frame 0.047 ms became 0.08) and scales.
+  if (dSpaceGetNumGeoms(impl_->kinematic) > kQuadtreeAbove && dSpaceGetClass(impl_->kinematic) != dQuadTreeSpaceClass) {
+    const double e = settings_.static_extent;
+    dVector3 c = {0, 0, 0, 0}, ext = {2 * e, 2 * e, 2 * e, 0};
+    dSpaceID quad = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
+    std::vector<dGeomID> geoms;
+    for (int i = 0; i < dSpaceGetNumGeoms(impl_->kinematic); ++i) geoms.push_back(dSpaceGetGeom(impl_->kinematic, i));
+    for (dGeomID g : geoms) {
+      dSpaceRemove(impl_->kinematic, g);
+      dSpaceAdd(quad, g);
+    }
+    dSpaceDestroy(impl_->kinematic);
+    impl_->kinematic = quad;
+  }
   initial_.clear();
   for (EntityId id : order_) {
     const Entity& e = *entities_.at(id);
@@ -932,7 +960,7 @@ void World::restore_initial() {
     Entity& e = *entities_.at(id);
     if (e.static_chain) continue;  // never moved
     e.local = m.local;
-    e.moved_frame = frame_ + 1;
+    mark_moved(e, frame_ + 1);
     update_subtree(e, true);
     auto& ph = impl_->phys[id];
     if (ph.body) {
@@ -975,8 +1003,8 @@ void World::set_contact_events(EntityId id, bool on) {
   Entity& e = mut(id);
   if (e.spec.contact_events == on) return;
   e.spec.contact_events = on;
-  if (on && space_is_kinematic(e) && !e.spec.sensor) impl_->kinematic_listeners.insert(id);
-  if (!on) impl_->kinematic_listeners.erase(id);
+  if (on && space_is_kinematic(e) && !e.spec.sensor) impl_->listen(id, &impl_->phys[id]);
+  if (!on) impl_->unlisten(id);
   for (auto& tag : impl_->phys[id].tags) tag->cat = on ? (tag->cat | kCatListen) : (tag->cat & ~kCatListen);
   for (dGeomID g : impl_->phys[id].geoms) {
     auto* tag = static_cast<GeomTag*>(dGeomGetData(g));
