@@ -119,6 +119,7 @@ void Emulator::configure() {
   // what reset() goes back to
   world_->mark_initial();
   workpieces_->mark_initial();
+  last_cpu_ms_ = process_cpu_ms();  // frame 1's CPU is frame 1's, not the start's
 }
 
 void Emulator::throw_if_errors(const std::vector<std::string>& errors) const {
