@@ -111,7 +111,7 @@ def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
         perf = (out / "perf.csv").read_text()
         assert perf.endswith("\n")
         for row in perf.splitlines()[1:]:
-            assert len(row.split(",")) == 7, row
+            assert len(row.split(",")) == 9, row
 
 
 def test_start_master_starts_one_on_loopback_and_stops_it(tmp_path):
