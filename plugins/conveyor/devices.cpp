@@ -42,8 +42,11 @@ EventFn events_of(DeviceContext& ctx) {
   return [&ctx](const std::string& what, const JsonFields& f) { ctx.event(what, f); };
 }
 
-// Lengths and positions along or on the track: within the span of a scene.
+// Positions on the track: within the span of a scene. Lengths along it (arc length): a track
+// that winds within that span is longer than it, so they get a range of their own (the line
+// checks each against its segment's length).
 constexpr double kSpan = emu::SceneLimits::coordinate;
+constexpr double kArc = 100 * emu::SceneLimits::coordinate;
 
 emu::Vec3 vec3_of(const YAML::Node& n, const emu::SourceLoc& where, const std::string& what) {
   return emu::parse_vec3(n, emu::loc_of(n, where.file), what, -kSpan, kSpan);
@@ -203,7 +206,7 @@ class Chain final : public emu::Device {
       if (si < 0 || !t["name"] || !t["at"])
         throw ConfigError(emu::loc_of(t, tw.file).str() + ": device '" + ctx_->name() +
                           "': a trolley needs name, at and an existing segment");
-      want.push_back({t["name"].as<std::string>(), si, number_of(t["at"], tw, "trolley at (m)", -kSpan, kSpan),
+      want.push_back({t["name"].as<std::string>(), si, number_of(t["at"], tw, "trolley at (m)", -kArc, kArc),
                       emu::loc_of(t, tw.file)});
     }
     const YAML::Node fleet = p.get_yaml("fleet");
@@ -211,12 +214,12 @@ class Chain final : public emu::Device {
       const emu::SourceLoc fw = p.where("fleet");
       const int count =
           int(emu::parse_whole(fleet["count"], emu::loc_of(fleet["count"], fw.file), "fleet.count", 0, 10000));
-      const double spacing = fleet["spacing"] ? number_of(fleet["spacing"], fw, "fleet.spacing (m)", 0.001, kSpan)
+      const double spacing = fleet["spacing"] ? number_of(fleet["spacing"], fw, "fleet.spacing (m)", 0.001, kArc)
                                               : 2 * p.get_double("trolley_length");
       const int si = fleet["segment"] ? line_->network().find(fleet["segment"].as<std::string>()) : 0;
       if (si < 0)
         throw p.error("fleet", "fleet.segment: the track has no segment '" + fleet["segment"].as<std::string>() + "'");
-      double at = fleet["first"] ? number_of(fleet["first"], fw, "fleet.first (m)", -kSpan, kSpan)
+      double at = fleet["first"] ? number_of(fleet["first"], fw, "fleet.first (m)", -kArc, kArc)
                                  : line_->network().segment(si).length();
       for (int i = 0; i < count; ++i, at -= spacing)
         want.push_back({"trolley_" + std::to_string(i + 1), si, at, p.where("fleet")});
@@ -553,8 +556,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
     t.params = {
         emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it stands on"}.names_device("pnf_chain"),
         {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-        emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(
-            -emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
+        emu::ParamSpec{"at", ParamType::Double, "", "beam position along the segment (m)"}.in(-pnf::kArc, pnf::kArc),
         emu::ParamSpec{"sensor", ParamType::String, "''",
                        "pnf_presence_sensor that tells when a released trolley is fully past"}
             .names_device("pnf_presence_sensor"),
@@ -570,10 +572,9 @@ EMULATOR_REGISTER_DEVICES(registry) {
     t.params = {
         emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it watches"}.names_device("pnf_chain"),
         {"segment", ParamType::String, "''", "track segment ('' : the first)"},
-        emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(
-            -emu::SceneLimits::coordinate, emu::SceneLimits::coordinate),
-        emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(
-            emu::SceneLimits::coordinate),
+        emu::ParamSpec{"at", ParamType::Double, "", "start of the sensed stretch along the segment (m)"}.in(-pnf::kArc,
+                                                                                                            pnf::kArc),
+        emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(pnf::kArc),
     };
     t.faults = emu::SensorFaults::declared();
     registry.add(std::move(t));

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The power-and-free conveyor's cost per trolley per frame (issue: conveyor benchmark).
 
-  test/bench/bench_conveyor.py [--out DIR] [--quick]
+  test/bench/bench_conveyor.py [--out DIR] [--quick | --smoke]
 
 A 2 x (n * 1.6) m loop carries n = 10 ... 10,000 trolleys past 100 stops, every other one
 blocking, so that queues form and break; the emulator runs each scene headless in free mode
@@ -27,17 +27,21 @@ EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator
 
 
 def scene(n, carriers):
-    length = max(200.0, n * 1.6)  # the loop's long side
+    # a 2 m wide loop 1.6 m long per trolley, as long as it stays within the span a scene may
+    # have (1e4 m); a longer one is as wide as it must be
+    length = min(max(200.0, n * 1.6), 9000.0)
+    width = max(2.0, n * 1.6 - length)
     chain = {
         "speed": 0.5, "dog_pitch": 2.0, "trolley_length": 0.5,
         "track": {"corner_radius": 0.5, "segments": [
-            {"name": "loop", "closed": True, "points": [[0, 0, 3], [length, 0, 3], [length, 2, 3], [0, 2, 3]]}]},
-        "fleet": {"count": n, "spacing": 1.5, "first": length / 2 + n * 1.5 / 2 + 1},
+            {"name": "loop", "closed": True,
+             "points": [[0, 0, 3], [length, 0, 3], [length, width, 3], [0, width, 3]]}]},
+        "fleet": {"count": n, "spacing": 1.5, "first": max(length / 2 + n * 1.5 / 2, n * 1.5) + 1},
     }
     if carriers:
         chain["carrier"] = [{"box": [0.4, 0.05, 0.6]}]
     devices = [{"type": "pnf_chain", "name": "pnf", "params": chain}]
-    perimeter = 2 * length + 4
+    perimeter = 2 * (length + width)
     for i in range(100):
         devices.append({"type": "pnf_stop", "name": "stop_%d" % i,
                         "params": {"chain": "pnf", "at": round(perimeter * (i + 0.5) / 100, 3),
@@ -63,14 +67,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--smoke", action="store_true", help="10 and 100 trolleys, 1 s each (./scripts/test runs it)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    counts = [10, 100, 1000, 10000] if a.quick else [10, 30, 100, 300, 1000, 3000, 10000]
+    counts = [10, 100] if a.smoke else [10, 100, 1000, 10000] if a.quick else [10, 30, 100, 300, 1000, 3000, 10000]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for carriers in (False, True):
             for n in counts:
-                med, mean = measure(n, carriers, 5 if n >= 3000 else 10, tmp)
+                med, mean = measure(n, carriers, 1 if a.smoke else 5 if n >= 3000 else 10, tmp)
                 rows.append({"trolleys": n, "carriers": int(carriers), "frame_ms_median": med, "frame_ms_mean": mean,
                              "us_per_trolley": 1000 * med / n})
                 print("%5d trolleys, carriers %-5s: frame %.3f ms, %.3f us per trolley"

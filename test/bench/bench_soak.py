@@ -24,7 +24,6 @@ import time
 from benchlib import DEVEL_BIN, ROOT, write_csv
 
 EMULATOR = os.path.join(DEVEL_BIN, "emulator", "emulator")
-OUT = os.path.join(ROOT, "bench_out")
 
 
 def rss_mb(pid):
@@ -66,9 +65,9 @@ def tenths(values):
     return sum(values[n:2 * n]) / n, sum(values[-n:]) / n
 
 
-def summary(name, sim_s, wall_s, rss, frames):
+def summary(out, name, sim_s, wall_s, rss, frames):
     # the whole memory curve too, to tell a leak (a slope) from a warm-up (a step)
-    write_csv(os.path.join(OUT, "soak_rss_%s.csv" % name),
+    write_csv(os.path.join(out, "soak_rss_%s.csv" % name),
               [{"wall_s": round(t, 2), "rss_mb": round(mb, 2)} for t, mb in rss])
     mem0, mem1 = tenths([mb for _, mb in rss])
     f0, f1 = tenths(frames)
@@ -104,7 +103,7 @@ def churn(n, out):
     if p.returncode != 0:
         sys.exit("churn run failed (exit %d): see %s/churn.stderr" % (p.returncode, out))
     spawned = sum(1 for line in open(os.path.join(run_dir, "events.jsonl")) if '"event":"spawned"' in line)
-    row = summary("churn", sim, time.time() - t0, sampler.samples, frame_times(os.path.join(run_dir, "perf.csv")))
+    row = summary(out, "churn", sim, time.time() - t0, sampler.samples, frame_times(os.path.join(run_dir, "perf.csv")))
     row["entities_spawned"] = spawned
     return row
 
@@ -127,7 +126,7 @@ def demonstrator(sim_s, out):
     p.wait()
     sampler.stop = True
     frames = frame_times(os.path.join(run_dir, "perf.csv"))
-    return summary("demonstrator", len(frames) / 100.0, time.time() - t0, sampler.samples, frames)
+    return summary(out, "demonstrator", len(frames) / 100.0, time.time() - t0, sampler.samples, frames)
 
 
 def main():
@@ -135,15 +134,16 @@ def main():
     ap.add_argument("--churn", type=int, default=100000)
     ap.add_argument("--demo-sim-time", type=float, default=3600)
     ap.add_argument("--skip-demo", action="store_true")
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--smoke", action="store_true", help="seconds, not an hour: 5,000 entities, no demonstrator")
     a = ap.parse_args()
-    os.makedirs(OUT, exist_ok=True)
+    os.makedirs(a.out, exist_ok=True)
     if a.smoke:
         a.churn, a.skip_demo = 5000, True
-    rows = [churn(a.churn, OUT)]
+    rows = [churn(a.churn, a.out)]
     if not a.skip_demo:
-        rows.append(demonstrator(a.demo_sim_time, OUT))
-    write_csv(os.path.join(OUT, "soak.csv"), rows)
+        rows.append(demonstrator(a.demo_sim_time, a.out))
+    write_csv(os.path.join(a.out, "soak.csv"), rows)
     for r in rows:
         print(r)
 

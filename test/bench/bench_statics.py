@@ -18,7 +18,6 @@ import time
 from benchlib import DEVEL_BIN, ROOT, write_csv
 
 EMULATOR = os.path.join(DEVEL_BIN, "emulator", "emulator")
-OUT = os.path.join(ROOT, "bench_out")
 
 
 def scene(n, path):
@@ -73,12 +72,13 @@ def run(n, out):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--counts", default="1000,10000,100000")
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--smoke", action="store_true", help="1,000 and 5,000 only")
     a = ap.parse_args()
     counts = [1000, 5000] if a.smoke else [int(c) for c in a.counts.split(",")]
-    os.makedirs(OUT, exist_ok=True)
-    rows = [run(n, OUT) for n in counts]
-    write_csv(os.path.join(OUT, "statics.csv"), rows)
+    os.makedirs(a.out, exist_ok=True)
+    rows = [run(n, a.out) for n in counts]
+    write_csv(os.path.join(a.out, "statics.csv"), rows)
     for r in rows:
         print(r)
     import matplotlib
@@ -94,7 +94,7 @@ def main():
         x.set_xlabel("static entities")
         x.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(OUT, "statics.png"), dpi=110)
+    fig.savefig(os.path.join(a.out, "statics.png"), dpi=110)
 
 
 if __name__ == "__main__":

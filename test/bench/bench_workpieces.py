@@ -119,16 +119,18 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--skip-vision", action="store_true")
+    ap.add_argument("--smoke", action="store_true", help="the smallest point of each, once (./scripts/test runs it)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rows = []
-    for n in ([10, 100, 1000, 10000] if not a.quick else [10, 1000, 10000]):
-        us, dyn, frozen = best_of(3, "frozen", n, 300)
+    runs = 1 if a.smoke else 3
+    for n in ([10] if a.smoke else [10, 100, 1000, 10000] if not a.quick else [10, 1000, 10000]):
+        us, dyn, frozen = best_of(runs, "frozen", n, 300)
         rows.append({"experiment": "frozen_plus_20_moving", "workpieces": n, "mode": "pool", "us_per_frame": us})
         print("%5d frozen + 20 moving: %8.1f us per frame" % (n, us), flush=True)
-    for n in ([100, 300, 1000] if not a.quick else [100, 1000]):
+    for n in ([100] if a.smoke else [100, 300, 1000] if not a.quick else [100, 1000]):
         for mode, freeze, sleep in (("pool", 1, 1), ("all_dynamic_sleeping", 0, 1), ("all_dynamic_awake", 0, 0)):
-            us, dyn, frozen = best_of(3, "resting", n, freeze, sleep, 100)
+            us, dyn, frozen = best_of(runs, "resting", n, freeze, sleep, 100)
             rows.append({"experiment": "resting", "workpieces": n, "mode": mode, "us_per_frame": us})
             print("%5d resting, %-22s %10.1f us per frame (%d dynamic, %d frozen)"
                   % (n, mode + ":", us, dyn, frozen), flush=True)
@@ -151,9 +153,11 @@ def main():
     fig.suptitle("workpieces: frozen skins and the body pool (no ROS)")
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "workpieces.png"), dpi=110)
-    resting = {r["mode"]: r["us_per_frame"] for r in rows if r["experiment"] == "resting" and r["workpieces"] == 1000}
-    print("1000 at rest: all-dynamic (sleeping) / pool = %.0fx, all-dynamic (awake) / pool = %.0fx" %
-          (resting["all_dynamic_sleeping"] / resting["pool"], resting["all_dynamic_awake"] / resting["pool"]))
+    biggest = max(r["workpieces"] for r in rows if r["experiment"] == "resting")
+    resting = {r["mode"]: r["us_per_frame"] for r in rows
+               if r["experiment"] == "resting" and r["workpieces"] == biggest}
+    print("%d at rest: all-dynamic (sleeping) / pool = %.0fx, all-dynamic (awake) / pool = %.0fx" %
+          (biggest, resting["all_dynamic_sleeping"] / resting["pool"], resting["all_dynamic_awake"] / resting["pool"]))
     if not a.skip_vision:
         lat, c_mean, c_max = vision_latency(a.quick)
         p50, p99 = statistics.median(lat), lat[min(len(lat) - 1, int(0.99 * (len(lat) - 1)))]

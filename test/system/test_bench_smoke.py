@@ -28,3 +28,43 @@ def test_the_agv_fleet_benchmark_runs_and_reports_who_moved(tmp_path):
     assert float(rows[-1]["moving_share"]) > 0.5
     assert (tmp_path / "agv.png").exists()
     assert sorted(os.listdir(tmp_path / "agv_logs")) == ["agv_1.stderr", "agv_10.stderr", "agv_100.stderr"]
+
+
+def rows_of(path):
+    return list(csv.DictReader(open(path)))
+
+
+def test_the_conveyor_benchmark_runs(tmp_path):
+    run("bench_conveyor.py", tmp_path, "--smoke")
+    rows = rows_of(tmp_path / "conveyor.csv")
+    assert [(int(r["trolleys"]), int(r["carriers"])) for r in rows] == [(10, 0), (100, 0), (10, 1), (100, 1)]
+
+
+def test_the_workpiece_benchmark_runs(tmp_path):
+    run("bench_workpieces.py", tmp_path, "--smoke", "--skip-vision")
+    modes = {(r["experiment"], r["mode"]) for r in rows_of(tmp_path / "workpieces.csv")}
+    assert ("resting", "all_dynamic_awake") in modes and ("frozen_plus_20_moving", "pool") in modes
+
+
+def test_the_core_frame_benchmark_runs(tmp_path):
+    run("run_benchmarks.py", tmp_path, "--quick", "--skip-tf")
+    assert rows_of(tmp_path / "core_frame.csv")
+
+
+def test_the_planner_benchmark_runs(tmp_path):
+    run("bench_planner.py", tmp_path, "--plans", "5")
+    assert len(rows_of(tmp_path / "planner.csv")) >= 5
+
+
+def test_the_robot_benchmark_runs(tmp_path):
+    run("bench_robots.py", tmp_path, "--counts", "1,2", "--seconds", "2")
+    rows = rows_of(tmp_path / "robots.csv")
+    assert [int(r["robots"]) for r in rows] == [1, 2]
+    assert all(int(r["failed_moves"]) == 0 and int(r["moves_done"]) > 0 for r in rows), rows
+
+
+def test_the_soak_and_statics_benchmarks_run(tmp_path):
+    run("bench_soak.py", tmp_path, "--smoke")
+    assert rows_of(tmp_path / "soak.csv")
+    run("bench_statics.py", tmp_path, "--smoke")
+    assert [int(r["statics"]) for r in rows_of(tmp_path / "statics.csv")] == [1000, 5000]

@@ -918,11 +918,21 @@ void World::mark_initial() {
   // 3x from 1,000). A quadtree costs a traversal each frame (0.03 ms: the idle demonstrator's
   // frame 0.047 ms became 0.08) and scales.
   if (dSpaceGetNumGeoms(impl_->kinematic) > kQuadtreeAbove && dSpaceGetClass(impl_->kinematic) != dQuadTreeSpaceClass) {
-    const double e = settings_.static_extent;
-    dVector3 c = {0, 0, 0, 0}, ext = {2 * e, 2 * e, 2 * e, 0};
-    dSpaceID quad = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
+    // over where they are (with room to move): a geom outside the tree's extents is kept at its
+    // root, where every pair is tested (10,000 trolleys on a 9 x 7 km loop: 0.58 s a frame)
     std::vector<dGeomID> geoms;
-    for (int i = 0; i < dSpaceGetNumGeoms(impl_->kinematic); ++i) geoms.push_back(dSpaceGetGeom(impl_->kinematic, i));
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (int i = 0; i < dSpaceGetNumGeoms(impl_->kinematic); ++i) {
+      dGeomID g = dSpaceGetGeom(impl_->kinematic, i);
+      geoms.push_back(g);
+      dReal aabb[6];
+      dGeomGetAABB(g, aabb);
+      lo = lo.cwiseMin(Vec3(aabb[0], aabb[2], aabb[4]));
+      hi = hi.cwiseMax(Vec3(aabb[1], aabb[3], aabb[5]));
+    }
+    const Vec3 mid = (lo + hi) / 2, half = ((hi - lo) / 2).array() * 1.2 + 10.0;
+    dVector3 c = {mid.x(), mid.y(), mid.z(), 0}, ext = {2 * half.x(), 2 * half.y(), 2 * half.z(), 0};
+    dSpaceID quad = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
     for (dGeomID g : geoms) {
       dSpaceRemove(impl_->kinematic, g);
       dSpaceAdd(quad, g);
