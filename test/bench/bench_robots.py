@@ -70,19 +70,46 @@ class TimedUdpRobot(UdpRobot):
         return newest
 
 
-def run(n, seconds, workdir):
-    ports = free_ports(n, udp=True)
-    cols = int(np.ceil(np.sqrt(n)))
-    devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, "
-                      "params: {urdf: %s, initial: %s, udp_port: %d}}\n"
-                      % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k]) for k in range(n))
-    scene = os.path.join(workdir, "robots_%d.yaml" % n)
-    with open(scene, "w") as f:
-        f.write("scene: {frame_rate: 125, substeps: 1}\ndevices:\n" + devices)
-    out = os.path.join(workdir, "out_%d" % n)
-    emu = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "realtime", "--duration", str(seconds + 4),
-                            "--out", out],
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def start_emulator(n, seconds, workdir, logs):
+    """The emulator with n arms, once every arm is configured (its socket bound). The free ports
+    were free when asked for, and another process may take one before the emulator binds it:
+    then the emulator says so and exits, and it is started again on other ports."""
+    for attempt in range(4):
+        ports = free_ports(n, udp=True)
+        cols = int(np.ceil(np.sqrt(n)))
+        devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, "
+                          "params: {urdf: %s, initial: %s, udp_port: %d}}\n"
+                          % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k]) for k in range(n))
+        scene = os.path.join(workdir, "robots_%d.yaml" % n)
+        with open(scene, "w") as f:
+            f.write("scene: {frame_rate: 125, substeps: 1}\ndevices:\n" + devices)
+        out = os.path.join(workdir, "out_%d" % n)
+        log_path = os.path.join(logs, "robots_%d.stderr" % n)
+        with open(log_path, "a") as log:  # every attempt's stderr is kept
+            log.write("--- attempt %d, ports %d..%d\n" % (attempt + 1, min(ports), max(ports)))
+            emu = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "realtime", "--duration",
+                                    str(seconds + 4), "--out", out], stdout=subprocess.DEVNULL, stderr=log)
+        events = os.path.join(out, "events.jsonl")
+        deadline = time.time() + 30 + 0.2 * n
+        while time.time() < deadline and emu.poll() is None:
+            try:
+                with open(events) as f:
+                    if sum('"event":"configured"' in line for line in f) >= n:
+                        return emu, ports, out
+            except OSError:
+                pass
+            time.sleep(0.1)
+        if emu.poll() is None:
+            emu.kill()
+            emu.wait()
+            sys.exit("the emulator did not configure %d arms in time: see %s" % (n, log_path))
+        if "udp_port" not in open(log_path).read().split("--- attempt")[-1]:
+            sys.exit("the emulator failed with %d arms (exit %d): see %s" % (n, emu.returncode, log_path))
+    sys.exit("the emulator could not bind %d UDP ports in 4 tries: see %s" % (n, log_path))
+
+
+def run(n, seconds, workdir, logs):
+    emu, ports, out = start_emulator(n, seconds, workdir, logs)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
     links = [TimedUdpRobot("127.0.0.1", p, 6) for p in ports]
@@ -109,7 +136,6 @@ def run(n, seconds, workdir):
         motions[k] = Motion(move, target)
         ctl.start(arms[k].name, motions[k], ctl.commanded(arms[k].name))
 
-    time.sleep(1.0 + 0.04 * n)  # the emulator loads the arms and binds their sockets
     socks = [link.sock for link in links]
     late = missed = cycles = failed = 0
     cycle_ms = []
@@ -202,11 +228,12 @@ def main():
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     a = ap.parse_args()
-    os.makedirs(a.out, exist_ok=True)
+    logs = os.path.join(a.out, "robots_logs")  # the emulator's stderr of every run
+    os.makedirs(logs, exist_ok=True)
     rows = []
     with tempfile.TemporaryDirectory() as work:
         for n in [int(x) for x in a.counts.split(",")]:
-            r = run(n, a.seconds, work)
+            r = run(n, a.seconds, work, logs)
             print(r, flush=True)
             rows.append(r)
     write_csv(os.path.join(a.out, "robots.csv"), rows)
