@@ -69,3 +69,10 @@ def test_the_soak_and_statics_benchmarks_run(tmp_path):
     assert rows_of(tmp_path / "soak.csv")
     run("bench_statics.py", tmp_path, "--smoke")
     assert [int(r["statics"]) for r in rows_of(tmp_path / "statics.csv")] == [1000, 5000]
+
+
+def test_the_demonstrator_benchmark_runs(tmp_path):
+    run("bench_demonstrator.py", tmp_path, "--modes", "free", "--max-sim-time", "20")
+    (row,) = rows_of(tmp_path / "demonstrator.csv")
+    assert row["mode"] == "free" and float(row["sim_s"]) >= 20 and float(row["real_time_factor"]) > 0
+    assert "emulator" in {r["process"] for r in rows_of(tmp_path / "demonstrator_cpu.csv")}
