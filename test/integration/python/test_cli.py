@@ -133,3 +133,24 @@ def test_a_broken_native_plugin_fails_alone(tmp_path):
     assert "presence_sensor  -  " in r.stdout  # the others load
     assert "Plugins that failed to load (1):" in r.stdout
     assert str(tmp_path / "libbroken_device.so") + ":" in r.stdout
+
+
+def test_a_fault_plan_is_added_to_the_scene_and_checked_with_its_line(tmp_path):
+    plan = tmp_path / "plan.yaml"
+    plan.write_text("faults:\n  - {at: 0.5, device: bin_sensor, fault: stuck_on, duration: 0.3}\n")
+    out = tmp_path / "out"
+    r = run(EXAMPLE, "--no-ros", "--mode", "free", "--duration", "1", "--faults", str(plan), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
+    said = [(e["event"], e["t"]) for e in events if e["event"].startswith("fault_")]
+    assert said == [("fault_begin", 0.5), ("fault_end", 0.8)], said
+    # a device or fault the scene does not have, a key a plan does not take, a plan that is not there
+    plan.write_text("faults:\n  - {at: 1, device: bin_sensor, fault: melted}\n")
+    r = run(EXAMPLE, "--no-ros", "--faults", str(plan))
+    why = "%s:2: fault: device 'bin_sensor' (presence_sensor) has no fault 'melted'" % plan
+    assert r.returncode == 2 and why in r.stderr, r.stderr
+    plan.write_text("faults: []\ndevices: []\n")
+    r = run(EXAMPLE, "--no-ros", "--faults", str(plan))
+    assert r.returncode == 2 and "unknown key 'devices'" in r.stderr, r.stderr
+    r = run(EXAMPLE, "--no-ros", "--faults", str(tmp_path / "none.yaml"))
+    assert r.returncode == 2 and "cannot read the fault plan" in r.stderr, r.stderr
