@@ -20,7 +20,7 @@ import tempfile
 
 import yaml
 
-from benchlib import plot_amortized, write_csv
+from benchlib import percentile, plot_amortized, write_csv
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
@@ -49,18 +49,21 @@ def scene(n, carriers):
     return {"scene": {"name": "pnf_bench_%d" % n, "frame_rate": 100, "substeps": 1}, "devices": devices}
 
 
-def measure(n, carriers, seconds, tmp):
+def measure(n, carriers, seconds, tmp, logs):
     path = os.path.join(tmp, "pnf_%d_%d.yaml" % (n, carriers))
     with open(path, "w") as f:
         yaml.safe_dump(scene(n, carriers), f)
     out = os.path.join(tmp, "out_%d_%d" % (n, carriers))
-    r = subprocess.run([EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(seconds), "--out", out],
-                       capture_output=True, text=True, timeout=3600)
+    log = os.path.join(logs, "conveyor_%d%s.stderr" % (n, "_carriers" if carriers else ""))
+    with open(log, "a") as err:  # every run's stderr is kept
+        r = subprocess.run([EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(seconds), "--out", out],
+                           stdout=subprocess.DEVNULL, stderr=err, timeout=3600)
     if r.returncode != 0:
-        sys.exit("emulator failed on %d trolleys: %s" % (n, r.stderr))
+        sys.exit("emulator failed on %d trolleys (exit %d): see %s" % (n, r.returncode, log))
     rows = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
     ms = [float(x["frame_wall_ms"]) for x in rows[len(rows) // 5:]]  # after warm-up
-    return statistics.median(ms), statistics.mean(ms)
+    return {"frame_ms_median": statistics.median(ms), "frame_ms_mean": statistics.mean(ms),
+            "frame_ms_p99": percentile(ms, 0.99), "frame_ms_max": max(ms)}
 
 
 def main():
@@ -70,16 +73,22 @@ def main():
     ap.add_argument("--smoke", action="store_true", help="10 and 100 trolleys, 1 s each (./scripts/test runs it)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
+    logs = os.path.join(a.out, "conveyor_logs")
+    os.makedirs(logs, exist_ok=True)
+    runs = 1 if a.smoke else 3  # each point the least disturbed of three
     counts = [10, 100] if a.smoke else [10, 100, 1000, 10000] if a.quick else [10, 30, 100, 300, 1000, 3000, 10000]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for carriers in (False, True):
             for n in counts:
-                med, mean = measure(n, carriers, 1 if a.smoke else 5 if n >= 3000 else 10, tmp)
-                rows.append({"trolleys": n, "carriers": int(carriers), "frame_ms_median": med, "frame_ms_mean": mean,
-                             "us_per_trolley": 1000 * med / n})
-                print("%5d trolleys, carriers %-5s: frame %.3f ms, %.3f us per trolley"
-                      % (n, carriers, med, 1000 * med / n), flush=True)
+                seconds = 1 if a.smoke else 5 if n >= 3000 else 10
+                m = min((measure(n, carriers, seconds, tmp, logs) for _ in range(runs)),
+                        key=lambda r: r["frame_ms_median"])
+                med = m["frame_ms_median"]
+                rows.append(dict({"trolleys": n, "carriers": int(carriers)}, **m, us_per_trolley=1000 * med / n,
+                                 runs=runs))
+                print("%5d trolleys, carriers %-5s: frame %.3f ms (p99 %.3f, max %.3f), %.3f us per trolley"
+                      % (n, carriers, med, m["frame_ms_p99"], m["frame_ms_max"], 1000 * med / n), flush=True)
     write_csv(os.path.join(a.out, "conveyor.csv"), rows)
     series = []
     for carriers in (0, 1):
