@@ -12,6 +12,8 @@ sys.path.insert(0, os.path.join(ROOT, "python_devices"))
 # the external motion control, from its source folder (a build also puts it on the path)
 sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src"))
 sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "agv_navigation", "src"))
+# its compiled kinematics core, which only a build makes
+sys.path.append(os.path.join(DEVEL, "lib", "python3", "dist-packages"))
 
 
 from procs import free_port, free_ports, stop_group  # noqa: E402,F401 (shared with the benchmarks)

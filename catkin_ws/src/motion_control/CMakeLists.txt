@@ -1,6 +1,17 @@
 cmake_minimum_required(VERSION 3.16)
 project(motion_control)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
 find_package(catkin REQUIRED COMPONENTS rospy actionlib_msgs geometry_msgs message_generation)
+# Debian's ROS Python is /usr/bin/python3; the extension must be built for that interpreter.
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 REQUIRED)
+find_package(Eigen3 REQUIRED)
 
 # The Python package (src/motion_control) goes on the devel space's PYTHONPATH.
 catkin_python_setup()
@@ -9,5 +20,17 @@ add_action_files(FILES Move.action PickPlace.action)
 generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS rospy actionlib_msgs geometry_msgs message_runtime)
+
+# motion_control._kinematics_core: the control cycle's and the planner's kinematics compiled
+# (src/kinematics_core); the Python reference in src/motion_control/kinematics.py is its oracle.
+pybind11_add_module(_kinematics_core
+  src/kinematics_core/bindings.cpp src/kinematics_core/chain.cpp src/kinematics_core/pose.cpp
+  src/kinematics_core/solvers.cpp)
+target_compile_options(_kinematics_core PRIVATE -Wall -Wextra)
+target_link_libraries(_kinematics_core PRIVATE Eigen3::Eigen)
+# Next to the devel space's motion_control/__init__.py, whose package path also covers src/.
+set_target_properties(_kinematics_core PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS _kinematics_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
 catkin_install_python(PROGRAMS scripts/motion_controller.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -11,6 +11,8 @@
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
+  <build_depend>pybind11-dev</build_depend>
+  <build_depend>eigen</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <depend>rospy</depend>
   <depend>actionlib</depend>

@@ -17,7 +17,7 @@ import threading
 import numpy as np
 
 from .interpolator import linear_poses
-from .kinematics import DampedLeastSquares, pose_error
+from .kinematics import DampedLeastSquares, pose_error, track
 from .udp_robot import MODE_PROTECTIVE_STOP
 
 
@@ -72,7 +72,7 @@ class Busy(Exception):
 class JointDataController:
 
     def __init__(self, arms, period, dls=None, track_tol=1e-4, path_tol=(2e-3, 2e-2), follow_tol=1e-2,
-                 abort_lag=0.1, settle_tol=1e-3, settle_timeout=2.0, iterations=3):
+                 abort_lag=0.1, settle_tol=1e-3, settle_timeout=2.0, iterations=3, compiled=True):
         self.arms = {a.name: a for a in arms}
         self.period = period
         self.dls = dls or DampedLeastSquares()
@@ -85,6 +85,7 @@ class JointDataController:
         self.settle_tol = settle_tol            # rad: measured vs final target for "arrived"
         self.settle_timeout = settle_timeout    # s after the end of the profile
         self.iterations = iterations
+        self.compiled = compiled                # the compiled kinematics core, or the numpy reference
         self._lock = threading.Lock()
         self._last_now = None
 
@@ -212,21 +213,12 @@ class JointDataController:
 
     def _track_group(self, chain, arms, now, dt):
         times = [now - a.motion.t0 for a in arms]
-        target = linear_poses([a.motion.move for a in arms], times)
+        target = linear_poses([a.motion.move for a in arms], times, self.compiled)
         q0 = np.array([a.q_cmd for a in arms])
-        q = q0.copy()
-        for _ in range(self.iterations):
-            frames = chain.frames(q)
-            err = pose_error(frames[1], target)
-            if np.all(np.abs(err) < self.converge_tol):
-                break
-            q = q + self.dls.step(chain.jacobian(q, frames), err)
         # never ask more than the joints' speed limit: the robot would clamp or lag
-        over = np.max(np.abs(q - q0) / (chain.velocity * dt), axis=1, keepdims=True)
-        q = q0 + (q - q0) / np.maximum(over, 1.0)
-        tool = chain.fk(q)
-        err = pose_error(tool, target)
-        ep, er = np.linalg.norm(err[:, :3], axis=1).tolist(), np.linalg.norm(err[:, 3:], axis=1).tolist()
+        q, tool, ep, er = track(chain, q0, target, self.dls, self.iterations, self.converge_tol,
+                                chain.velocity * dt, self.compiled)
+        ep, er = ep.tolist(), er.tolist()
         inside = chain.within_limits(q).tolist()
         for i, arm in enumerate(arms):
             m = arm.motion

@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from . import _kinematics_core as _core
+
 
 class Trapezoid:
     """s(t) from 0 to `length` with |s'| <= vmax, |s''| <= amax, at rest at both ends."""
@@ -152,11 +154,14 @@ class LinearMove:
         self.profile = Braking(self.profile, t)
 
 
-def linear_poses(moves, times):
-    """The poses (R, 4, 4) of several linear moves at their own times: one slerp for all."""
+def linear_poses(moves, times, compiled=True):
+    """The poses (R, 4, 4) of several linear moves at their own times: one slerp for all
+    (compiled by default; `compiled=False` runs the numpy reference)."""
     u = np.array([m.fraction(t) for m, t in zip(moves, times)])
     p0 = np.array([m.p0 for m in moves])
     p1 = np.array([m.p1 for m in moves])
+    if compiled:
+        return _core.line_poses(p0, p1, np.array([m.q0 for m in moves]), np.array([m.q1 for m in moves]), u)
     q = slerp(np.array([m.q0 for m in moves]), np.array([m.q1 for m in moves]), u)
     out = np.zeros((len(moves), 4, 4))
     out[:, :3, :3] = quaternion_to_matrix(q)

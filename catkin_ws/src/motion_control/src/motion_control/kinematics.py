@@ -2,13 +2,23 @@
 singularity-robust (damped least squares) inverse, batched over many robots.
 
 Every array has the robots first: joint values (R, N), tool poses (R, 4, 4), Jacobians
-(R, 6, N). One motion controller drives up to a hundred arms at 125 Hz, so one numpy call per
-joint for the whole fleet is what keeps a cycle short; a single robot is just R = 1.
+(R, 6, N). One motion controller drives up to a hundred arms at 125 Hz; a single robot is just
+R = 1.
+
+The numpy code here is the reference. The loops the control cycle and the planner run every
+cycle (`track`, `solve_ik`) run compiled by default (motion_control._kinematics_core, the same
+arithmetic in C++ with the GIL released): numpy's per-call overhead on 4x4 and 6x6 arrays was
+most of a cycle. `compiled=False` runs the reference; the tests hold the two to 1e-9.
 """
 import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
+
+try:
+    from . import _kinematics_core as _core
+except ImportError as e:  # pragma: no cover - a source tree that was never built
+    raise ImportError("motion_control._kinematics_core is not built (%s): run scripts/build" % e) from e
 
 MOVABLE = ("revolute", "prismatic", "continuous")
 _EYE3 = np.eye(3)
@@ -95,6 +105,7 @@ class Chain:
         # Rodrigues' fixed parts per joint, a a^T and [a]x: built once, not every cycle
         self._outer = np.array([np.outer(a, a) for a in self.axes])
         self._cross = np.array([[[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]] for a in self.axes])
+        self.compiled = _core.Chain(self.origins, self.axes, self.revolute.tolist(), self.tool)
 
     @classmethod
     def from_urdf(cls, text, base_link="base_link", tool_link="tcp"):
@@ -211,6 +222,7 @@ class DampedLeastSquares:
 
     def __init__(self, w0=0.01, lambda_max=0.05, error_ref=0.01):
         self.w0, self.lambda_max, self.error_ref = w0, lambda_max, error_ref
+        self.compiled = _core.DampedLeastSquares(w0, lambda_max, error_ref)
 
     def damping(self, j, dx=None):
         """(lambda^2 (R,), manipulability (R,)) for Jacobians (R, 6, N) and errors dx (R, 6)."""
@@ -244,7 +256,32 @@ def spd_solve(a, b):
     return x
 
 
-def solve_ik(chain, target, q0, dls=None, tol_pos=1e-6, tol_rot=1e-6, iterations=100, max_step=0.5):
+def track(chain, q0, target, dls, iterations, converge_tol, max_dq, compiled=True):
+    """The control cycle's step for a group of arms of one model: up to `iterations` DLS steps
+    from the commanded joints q0 (R, N) toward the path poses `target` (R, 4, 4), stopping once
+    every arm is within converge_tol in every component; then each arm's step scaled down so
+    that no joint moves more than max_dq (N,) (the speed limit times the cycle).
+
+    Returns (q (R, N), tool poses (R, 4, 4), position errors (R,), angle errors (R,)).
+    """
+    if compiled:
+        return chain.compiled.track(q0, target, dls.compiled, iterations, converge_tol, max_dq)
+    q0 = np.asarray(q0, dtype=float)
+    q = q0.copy()
+    for _ in range(iterations):
+        frames = chain.frames(q)
+        err = pose_error(frames[1], target)
+        if np.all(np.abs(err) < converge_tol):
+            break
+        q = q + dls.step(chain.jacobian(q, frames), err)
+    over = np.max(np.abs(q - q0) / max_dq, axis=1, keepdims=True)
+    q = q0 + (q - q0) / np.maximum(over, 1.0)
+    tool = chain.fk(q)
+    err = pose_error(tool, target)
+    return q, tool, np.linalg.norm(err[:, :3], axis=1), np.linalg.norm(err[:, 3:], axis=1)
+
+
+def solve_ik(chain, target, q0, dls=None, tol_pos=1e-6, tol_rot=1e-6, iterations=100, max_step=0.5, compiled=True):
     """Joint values reaching the tool poses `target` (R, 4, 4), starting from q0 (R, N).
 
     Returns (q, converged (R,), position errors (R,), angle errors (R,)). The step is capped at
@@ -254,6 +291,8 @@ def solve_ik(chain, target, q0, dls=None, tol_pos=1e-6, tol_rot=1e-6, iterations
     dls = dls or DampedLeastSquares()
     q = np.array(np.atleast_2d(q0), dtype=float)
     target = np.asarray(target).reshape(-1, 4, 4)
+    if compiled:
+        return chain.compiled.solve_ik(target, q, dls.compiled, tol_pos, tol_rot, iterations, max_step)
     for _ in range(iterations):
         frames = chain.frames(q)
         err = pose_error(frames[1], target)
