@@ -203,7 +203,7 @@ def build():
     devices.append({"type": "floor_map", "name": "floor_map",
                     "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
     scene = {
-        "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "seed": 1},
+        "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "clock_rate": 20, "seed": 1},
         "include": ["../workpieces/types.yaml"],
         "entities": entities, "regions": regions, "devices": devices,
     }

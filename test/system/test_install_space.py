@@ -1,7 +1,7 @@
 """The install space runs: `catkin_make install`, then, in an environment with nothing but
 install/setup.bash sourced, `rosrun emulator emulator` lists every device type from the install
 space (plugins beside the node, Python devices in share/emulator_python_devices) and runs the
-installed example scene."""
+installed example scene, and motion control imports its compiled kinematics from there."""
 import json
 import os
 import subprocess
@@ -39,3 +39,7 @@ def test_the_install_space_lists_and_runs(tmp_path):
     assert events[-1]["event"] == "stop"
     assert not [e for e in events if e["event"] == "device_fault"]
     assert len([e for e in events if e["event"] == "configured"]) >= 2
+    # motion control's compiled kinematics core is installed next to its Python package
+    core = clean_bash("/usr/bin/python3 -c 'import motion_control.kinematics as k; print(k._core.__file__)'", 60)
+    assert core.returncode == 0, core.stderr
+    assert core.stdout.strip().startswith(INSTALL + "/"), core.stdout

@@ -15,7 +15,11 @@
   <param name="/plant/stations" value="$(arg models)/demonstrator/stations.yaml"/>
 
   <!-- robot motion control: one process for the four arms -->
+  <!-- The scene thins /clock (clock_rate) for the dozen nodes that need no finer time; the
+       lockstep clients (motion control, the path followers) cycle faster than that and take
+       every frame's clock from /emulator/clock instead. -->
   <node name="motion_controller" pkg="motion_control" type="motion_controller.py" respawn="true" respawn_delay="1">
+    <remap from="/clock" to="/emulator/clock"/>
     <!-- the plant's cameras stall a frame for ~0.1 s when they take a picture -->
     <param name="abort_lag" value="0.4"/>
     <!-- free mode: with no arm moving, wait for a cycle in 50 ms only (the watchdog is 0.2 s) -->
@@ -32,10 +36,13 @@
   <node name="planner" pkg="agv_navigation" type="planner"><param name="margin" value="0.1"/></node>
   <node name="traffic_manager" pkg="agv_navigation" type="traffic_manager.py"/>
   <node name="agv_1_follower" pkg="agv_navigation" type="path_follower.py">
+    <remap from="/clock" to="/emulator/clock"/>
     <param name="agv" value="agv_1"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
   <node name="agv_2_follower" pkg="agv_navigation" type="path_follower.py">
+    <remap from="/clock" to="/emulator/clock"/>
     <param name="agv" value="agv_2"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
   <node name="agv_3_follower" pkg="agv_navigation" type="path_follower.py">
+    <remap from="/clock" to="/emulator/clock"/>
     <param name="agv" value="agv_3"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
 
   <!-- production control -->

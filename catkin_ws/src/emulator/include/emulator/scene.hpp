@@ -18,6 +18,7 @@ struct SceneSettings {
   double frame_rate = 100;      // frames per second of sim time
   int substeps = 5;             // physics steps per frame
   double tf_rate = 50;          // /tf publications per second of sim time (0: every frame)
+  double clock_rate = 0;        // /clock publications per second of sim time (0: every frame)
   double diagnostics_rate = 1;  // /diagnostics publications per second of sim time
   unsigned long seed = 0;       // overridden by --seed
   PhysicsSettings physics;      // physics_dt is derived: 1 / (frame_rate * substeps)

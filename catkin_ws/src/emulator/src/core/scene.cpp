@@ -202,15 +202,16 @@ struct Loader {
   void settings(const YAML::Node& n, const std::string& file) {
     SourceLoc at = loc_of(n, file);
     check_keys(n, at, "scene",
-               {"name", "frame_rate", "substeps", "gravity", "tf_rate", "diagnostics_rate", "seed", "erp", "cfm",
-                "max_contacts", "solver_iterations", "auto_disable", "static_extent", "settle_speed", "settle_spin",
-                "settle_time", "freeze_workpieces", "max_bodies"});
+               {"name", "frame_rate", "substeps", "gravity", "tf_rate", "clock_rate", "diagnostics_rate", "seed", "erp",
+                "cfm", "max_contacts", "solver_iterations", "auto_disable", "static_extent", "settle_speed",
+                "settle_spin", "settle_time", "freeze_workpieces", "max_bodies"});
     auto& s = scene.settings;
     if (n["name"]) s.name = get_string(n["name"], at, "scene.name");
     if (n["frame_rate"]) s.frame_rate = get_positive(n["frame_rate"], at, "scene.frame_rate", 10000);
     if (n["substeps"]) s.substeps = int(get_whole(n["substeps"], at, "scene.substeps", 1, 1000));
     if (n["gravity"]) s.physics.gravity = parse_vec3(n["gravity"], at, "scene.gravity", -1000, 1000);
     if (n["tf_rate"]) s.tf_rate = get_double(n["tf_rate"], at, "scene.tf_rate (0: every frame)", 0, 10000);
+    if (n["clock_rate"]) s.clock_rate = get_double(n["clock_rate"], at, "scene.clock_rate (0: every frame)", 0, 10000);
     if (n["diagnostics_rate"])
       s.diagnostics_rate = get_positive(n["diagnostics_rate"], at, "scene.diagnostics_rate", 1000);
     if (n["seed"]) s.seed = static_cast<unsigned long>(get_whole(n["seed"], at, "scene.seed", 0, (1L << 53)));

@@ -24,6 +24,8 @@ options:
   --out DIR                  write DIR/events.jsonl and DIR/perf.csv
   --seed N                   seed of every device's random numbers (default: the scene's)
   --tf-rate HZ               /tf publications per second of sim time (0: every frame)
+  --clock-rate HZ            /clock publications per second of sim time (0: every frame;
+                             /emulator/clock always has every frame)
   --python-path DIR          also look for Python devices in DIR (repeatable)
   --faults FILE              add FILE's faults: (scheduled or random, as in a scene) to the
                              scene's (repeatable): one scene, many fault plans
@@ -90,6 +92,10 @@ CliOptions parse_cli(int argc, char** argv) {
       if (s < 0 || s != std::floor(s)) throw std::invalid_argument("--seed must be a whole number >= 0");
       o.seed = static_cast<unsigned long>(s);
       o.seed_given = true;
+    } else if (a == "--clock-rate") {
+      o.clock_rate = number(a, value());
+      if (!(o.clock_rate >= 0 && o.clock_rate <= 10000))
+        throw std::invalid_argument("--clock-rate must be between 0 and 10000 (Hz of sim time)");
     } else if (a == "--tf-rate") {
       o.tf_rate = number(a, value());
       if (o.tf_rate < 0) throw std::invalid_argument("--tf-rate must not be negative");

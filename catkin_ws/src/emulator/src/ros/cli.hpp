@@ -16,6 +16,7 @@ struct CliOptions {
   unsigned long seed = 0;
   bool seed_given = false;
   double tf_rate = -1;            // <0: the scene's
+  double clock_rate = -1;         // <0: the scene's
   std::size_t lockstep_wait = 0;  // free mode: lockstep clients to wait for before the first frame
   double lockstep_drop = 5.0;     // wall s of silence after which a lockstep client is dropped
   bool start_master = false;

@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
     emu::Emulator emulator(scene, registry, eo);
     emu::BridgeOptions bo;
     bo.tf_rate = opt.tf_rate >= 0 ? opt.tf_rate : scene.settings.tf_rate;
+    bo.clock_rate = opt.clock_rate >= 0 ? opt.clock_rate : scene.settings.clock_rate;
     bo.diagnostics_rate = scene.settings.diagnostics_rate;
     if (!opt.no_ros) {
       bridge = std::make_unique<emu::RosBridge>(emulator, bo);

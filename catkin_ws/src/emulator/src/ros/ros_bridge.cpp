@@ -53,6 +53,12 @@ std_msgs::ColorRGBA color_of(const std::map<std::string, std::string>& tags, Bod
 
 RosBridge::RosBridge(Emulator& emu, BridgeOptions opts) : emu_(emu), opts_(opts), nh_(), pnh_("~") {
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  // Every rospy node under /use_sim_time takes /clock, and each message wakes every one of
+  // them: with a dozen nodes, delivering it at every frame was most of a free-mode run's CPU.
+  // A scene may thin /clock (clock_rate); the few nodes that need every frame (the lockstep
+  // clients) remap /clock to this one, which has them all.
+  frame_clock_pub_ = pnh_.advertise<rosgraph_msgs::Clock>("clock", 10);
+  pnh_.setParam("clock_rate", opts_.clock_rate);
   tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
   tf_static_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf_static", 10, true);
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
@@ -197,6 +203,8 @@ void RosBridge::on_reset() {
   publish_tf_static();
   publish_markers();
   next_tf_refresh_ = 0;
+  next_clock_ = 0;
+  publish_clock(emu_.sim_time(), true);
   publish_tf(StepInfo{emu_.sim_time(), 0, emu_.frame(), 0});
   next_diag_ = 0;  // the devices' state goes out with the next frame
 }
@@ -209,17 +217,21 @@ void RosBridge::idle(double max_wait_s) {
   const double wall = wall_now();
   if (wall - last_idle_clock_wall_ > 0.1) {
     last_idle_clock_wall_ = wall;
-    rosgraph_msgs::Clock c;
-    c.clock = ros::Time(emu_.sim_time());
-    clock_pub_.publish(c);
+    publish_clock(emu_.sim_time(), true);
   }
 }
 
-void RosBridge::publish(const StepInfo& info) {
-  const ros::Time stamp(info.sim_time);
+void RosBridge::publish_clock(double sim_time, bool every_subscriber) {
   rosgraph_msgs::Clock c;
-  c.clock = stamp;
-  clock_pub_.publish(c);
+  c.clock = ros::Time(sim_time);
+  frame_clock_pub_.publish(c);
+  const bool due = opts_.clock_rate <= 0 || sim_time + 1e-9 >= next_clock_;
+  if (due && opts_.clock_rate > 0) next_clock_ = std::max(next_clock_ + 1.0 / opts_.clock_rate, sim_time);
+  if (due || every_subscriber) clock_pub_.publish(c);
+}
+
+void RosBridge::publish(const StepInfo& info) {
+  publish_clock(info.sim_time, false);
   if (emu_.world().structure_version() != published_structure_) {
     published_structure_ = emu_.world().structure_version();
     publish_tf_static();

@@ -16,6 +16,7 @@ namespace emu {
 
 struct BridgeOptions {
   double tf_rate = 50;          // per second of sim time; 0: every frame
+  double clock_rate = 0;        // /clock per second of sim time; 0: every frame
   double diagnostics_rate = 1;  // per second of sim time
 };
 
@@ -52,11 +53,13 @@ class RosBridge final : public FrameHooks {
   std::vector<std::unique_ptr<DeviceCallbacks>> device_callbacks_;
   std::vector<std::unique_ptr<ros::NodeHandle>> device_nodes_;
   ros::NodeHandle nh_, pnh_;
-  ros::Publisher clock_pub_, tf_pub_, tf_static_pub_, diag_pub_, markers_pub_, events_pub_;
+  void publish_clock(double sim_time, bool every_subscriber);
+
+  ros::Publisher clock_pub_, frame_clock_pub_, tf_pub_, tf_static_pub_, diag_pub_, markers_pub_, events_pub_;
   std::vector<ros::ServiceServer> control_services_;
   ros::Subscriber lockstep_sub_;
   std::uint64_t last_tf_frame_ = 0;
-  double next_tf_ = 0, next_diag_ = 0, next_tf_refresh_ = 0;
+  double next_tf_ = 0, next_diag_ = 0, next_tf_refresh_ = 0, next_clock_ = 0;
   std::uint64_t published_structure_ = ~0ull;
   double last_diag_time_ = 0;
   std::uint64_t last_diag_frame_ = 0;

@@ -7,6 +7,10 @@ runs as fast as it can.
 `leave()` when it stops cycling (a path follower between trips). With /use_sim_time false (a
 real plant) it publishes nothing: the controller runs unchanged.
 
+A scene may thin /clock (`clock_rate`: a dozen rospy nodes woken at every frame cost more than
+the frames); a lockstep client cycles faster than that, so it takes every frame's clock from
+/emulator/clock: `<remap from="/clock" to="/emulator/clock"/>` in its launch entry.
+
 Sleep to the next cycle with `sleep_until(t)`, not rospy.sleep(t - now) or rospy.Rate: those
 read the clock a second time and sleep for the difference from there, so a /clock that arrives
 in between moves the wake-up past t, possibly past the frame the emulator stopped at for this
@@ -32,6 +36,11 @@ class LockstepClient:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # rospy's advice to give a queue_size
                 self.pub = rospy.Publisher("/lockstep", LockstepAck, tcp_nodelay=True)
+            clock_rate = rospy.get_param("/emulator/clock_rate", 0.0)
+            if clock_rate and rospy.remap_name("/clock") == "/clock" and 1.0 / clock_rate > self.period:
+                rospy.logwarn("%s: the emulator publishes /clock at %g Hz of sim time only, and this client "
+                              "cycles every %g s: remap /clock to /emulator/clock (every frame)"
+                              % (client, clock_rate, self.period))
 
     def cycle_done(self, next_cycle=None):
         if self.pub is None:
