@@ -101,6 +101,15 @@ class Chain final : public emu::Device {
 
   Line& line() { return *line_; }
 
+  double read_io(const std::string& point) const override {
+    if (point == "speed") return line_->speed();
+    return stopped_ ? 0.0 : line_->speed();  // speed_actual
+  }
+  std::string write_io(const std::string& point, double value) override {
+    if (point != "speed" || value == line_->speed()) return "";  // a PLC writes its setpoint every scan
+    return apply_speed(value);
+  }
+
   void diagnostics(emu::DiagnosticValues& out) const override {
     size_t blocked = 0;
     for (const auto& t : line_->trolleys()) blocked += !t.subscribed;
@@ -113,19 +122,18 @@ class Chain final : public emu::Device {
 
  private:
   void set_speed(double v) {
-    // a request is held to the range of the scene's `speed`
-    if (const std::string why = ctx_->params().check("speed", v); !why.empty()) {
+    if (const std::string why = apply_speed(v); !why.empty())
       ctx_->event("bad_command", JsonFields().add("command", "set_speed").add("error", why));
-      return;
-    }
+  }
+  // The one way a speed is set, from ROS or from IO: "" when taken, else why not.
+  std::string apply_speed(double v) {
+    // a request is held to the range of the scene's `speed`
+    if (const std::string why = ctx_->params().check("speed", v); !why.empty()) return why;
     Result r = line_->set_speed(v);
-    if (!r.ok) {
-      last_error_ = r.message;
-      ctx_->event("bad_command", JsonFields().add("command", "set_speed").add("error", r.message));
-      return;
-    }
+    if (!r.ok) return last_error_ = r.message;
     ctx_->event("speed", JsonFields().add("value", v));
     publish_speed();
+    return "";
   }
   void place_trolleys(bool all) {
     emu::World& w = ctx_->world();
@@ -326,11 +334,13 @@ class StopDevice final : public emu::Device {
             "sensor", "no pnf_presence_sensor '" + sensor + "' on chain '" + ctx.params().get_string("chain") + "'");
       line_->link_zone(stop_, z);
     }
-    if (ctx.params().get_bool("start_blocked")) line_->block(stop_, true);
+    block_ = ctx.params().get_bool("start_blocked");
+    if (block_) line_->block(stop_, true);
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) {
       state_pub_ = nh->advertise<emulator_msgs::PnfStopState>("state", 1, true);
       services_.push_back(nh->advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
           "block", [this](std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
+            block_ = q.data;
             Result res = line_->block(stop_, q.data);
             r.success = res.ok;
             r.message = res.message;
@@ -374,7 +384,9 @@ class StopDevice final : public emu::Device {
 
   void reset() override {
     line_->reset_stop(stop_);
-    if (ctx_->params().get_bool("start_blocked")) line_->block(stop_, true);
+    block_ = ctx_->params().get_bool("start_blocked");
+    release_in_ = false;
+    if (block_) line_->block(stop_, true);
     line_->stop(stop_).changed = true;  // said again
     beam_shown_in_ = true;
     ctx_->world().set_local_pose(beam_, beam_in_pose_);  // where it was made; pre_step moves it on
@@ -382,6 +394,30 @@ class StopDevice final : public emu::Device {
 
   void set_fault(const std::string& fault, bool active, const emu::Params&) override {
     if (fault == "beam_jammed") line_->jam(stop_, active);
+  }
+
+  // A PLC's outputs are levels, written every scan: `block` acts when it changes, `release_one`
+  // on its rising edge, as the stop's solenoid valves would.
+  double read_io(const std::string& point) const override {
+    const Stop& st = line_->stop(stop_);
+    if (point == "block") return block_;
+    if (point == "release_one") return release_in_;
+    if (point == "beam_in") return st.inserted;
+    return st.held >= 0;  // holding
+  }
+  std::string write_io(const std::string& point, double value) override {
+    const bool on = value != 0;
+    if (point == "block") {
+      if (on == block_) return "";
+      block_ = on;
+      Result r = line_->block(stop_, on);
+      return r.ok ? "" : r.message;
+    }
+    const bool rising = on && !release_in_;
+    release_in_ = on;
+    if (!rising) return "";
+    Result r = line_->release_one(stop_);
+    return r.ok ? "" : r.message;
   }
 
   void diagnostics(emu::DiagnosticValues& out) const override {
@@ -397,6 +433,8 @@ class StopDevice final : public emu::Device {
   emu::EntityId beam_ = emu::kNoEntity;
   emu::Pose beam_in_pose_, beam_out_pose_;
   bool beam_shown_in_ = true;  // it is made at its inserted pose
+  bool block_ = false;         // the last block command (ROS or IO)
+  bool release_in_ = false;    // the release_one IO input's level
   ros::Publisher state_pub_;
   std::vector<ros::ServiceServer> services_;
 };
@@ -452,6 +490,7 @@ class PresenceDevice final : public emu::Device {
   void diagnostics(emu::DiagnosticValues& out) const override {
     out.emplace_back("present", reported_ ? "true" : "false");
   }
+  double read_io(const std::string&) const override { return reported_; }  // presence, as it says it
 
  private:
   // stuck (it says the same whatever is there) or silent
@@ -497,6 +536,19 @@ class DiverterDevice final : public emu::Device {
     line_->reset_diverter(div_);
     route_at_start();
     if (pub_) publish();
+  }
+
+  double read_io(const std::string&) const override { return line_->diverter(div_).route; }
+  std::string write_io(const std::string&, double value) override {
+    const Diverter& d = line_->diverter(div_);
+    const auto& next = line_->network().next(d.seg);
+    if (value < 0 || value >= double(next.size()))
+      return "route: the successor's index must be in [0, " + std::to_string(next.size() - 1) + "], not " +
+             std::to_string(long(value));
+    if (long(value) == d.route) return "";
+    Result r = line_->set_route(div_, line_->network().segment(next[long(value)]).name());
+    if (pub_) publish();
+    return r.ok ? "" : r.message;
   }
 
  private:
@@ -548,6 +600,10 @@ EMULATOR_REGISTER_DEVICES(registry) {
             .in(0, 10),
     };
     t.faults = {{"stopped", "the chain drive stands still (set_speed is taken; no trolley moves)", {}}};
+    t.io_points = {
+        emu::IoPointSpec{"speed", emu::IoType::Float, emu::IoDirection::In, "chain speed setpoint (m/s)"}.in(0, 10),
+        {"speed_actual", emu::IoType::Float, emu::IoDirection::Out, "speed the chain runs at (m/s; 0 while stopped)"},
+    };
     registry.add(std::move(t));
   }
   {
@@ -563,6 +619,12 @@ EMULATOR_REGISTER_DEVICES(registry) {
         {"start_blocked", ParamType::Bool, "false", "beam in at start"},
     };
     t.faults = {{"beam_jammed", "block and release_one are accepted, the beam does not move", {}}};
+    t.io_points = {
+        {"block", emu::IoType::Bool, emu::IoDirection::In, "1: insert the beam, 0: retract it (acts on a change)"},
+        {"release_one", emu::IoType::Bool, emu::IoDirection::In, "a rising edge releases the held trolley"},
+        {"beam_in", emu::IoType::Bool, emu::IoDirection::Out, "the beam is in"},
+        {"holding", emu::IoType::Bool, emu::IoDirection::Out, "a trolley is held at the beam"},
+    };
     registry.add(std::move(t));
   }
   {
@@ -577,6 +639,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"length", ParamType::Double, "0.1", "length of the sensed stretch (m)"}.above_zero(pnf::kArc),
     };
     t.faults = emu::SensorFaults::declared();
+    t.io_points = {{"presence", emu::IoType::Bool, emu::IoDirection::Out, "a trolley is on the sensed stretch"}};
     registry.add(std::move(t));
   }
   {
@@ -588,6 +651,11 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"chain", ParamType::String, "", "the pnf_chain it belongs to"}.names_device("pnf_chain"),
         {"segment", ParamType::String, "", "the segment with two successors"},
         {"route", ParamType::String, "''", "successor at start ('' : the first listed)"},
+    };
+    t.io_points = {
+        emu::IoPointSpec{"route", emu::IoType::Int, emu::IoDirection::InOut,
+                         "the successor's index (0: the first listed)"}
+            .in(0, 16),
     };
     registry.add(std::move(t));
   }

@@ -95,6 +95,12 @@ class Feeder final : public Device {
     if (fault == "stopped") stopped_ = active;
   }
 
+  double read_io(const std::string&) const override { return enabled_; }
+  std::string write_io(const std::string&, double value) override {
+    set_enabled(value != 0);  // enable: a level, as its service
+    return "";
+  }
+
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("enabled", enabled_ ? "true" : "false");
     out.emplace_back("amplitude", std::to_string(vib_.amplitude));
@@ -243,6 +249,14 @@ class Barrier final : public Device {
     out.emplace_back("moving", moving_ ? "true" : "false");
   }
 
+  double read_io(const std::string& point) const override {
+    return point == "insert" ? inserted_ : inserted_ && !moving_;  // inserted: in and at rest
+  }
+  std::string write_io(const std::string&, double value) override {
+    if ((value != 0) != inserted_) insert(value != 0);  // a level: acts when it changes
+    return "";
+  }
+
  private:
   void start_run() {
     inserted_ = ctx_->params().get_bool("inserted");
@@ -304,6 +318,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
             .in(0, 1e6),
     };
     t.faults = {{"stopped", "its drive fails: the plate stands still, though enabled and commanded as before", {}}};
+    t.io_points = {{"enable", emu::IoType::Bool, emu::IoDirection::In, "1: vibrate, 0: stand still"}};
     registry.add(std::move(t));
   }
   {
@@ -316,6 +331,10 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"speed", ParamType::Double, "0.2", "m/s sliding"}.above_zero(100),
         emu::ParamSpec{"friction", ParamType::Double, "0.1", "of the barrier (low: parts slide along it)"}.in(0, 100),
         {"inserted", ParamType::Bool, "false", "in at start"},
+    };
+    t.io_points = {
+        {"insert", emu::IoType::Bool, emu::IoDirection::In, "1: slide into the flow, 0: rise out of it"},
+        {"inserted", emu::IoType::Bool, emu::IoDirection::Out, "in the flow and at rest"},
     };
     registry.add(std::move(t));
   }

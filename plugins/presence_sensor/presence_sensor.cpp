@@ -81,6 +81,7 @@ class PresenceSensor final : public Device {
   }
 
   void set_fault(const std::string& fault, bool active, const Params&) override { faults_.set(fault, active); }
+  double read_io(const std::string&) const override { return present_; }  // presence, as it says it
 
   void diagnostics(DiagnosticValues& out) const override {
     out.emplace_back("present", present_ ? "true" : "false");
@@ -124,5 +125,6 @@ EMULATOR_REGISTER_DEVICES(registry) {
        "entity names never counted (e.g. the structure the sensor is mounted on)"},
   };
   t.faults = emu::SensorFaults::declared();
+  t.io_points = {{"presence", emu::IoType::Bool, emu::IoDirection::Out, "something is in the volume"}};
   registry.add(std::move(t));
 }

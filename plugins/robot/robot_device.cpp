@@ -100,6 +100,7 @@ class Robot final : public Device {
   void reset() override {
     make_controller();
     held_ = 0;
+    gripper_in_ = false;
     has_client_ = has_seq_ = false;
     queue_.clear();
     replies_due_ = 0;
@@ -131,6 +132,19 @@ class Robot final : public Device {
         publish_held();
       }
     }
+  }
+
+  // The gripper's valve is a level: closing it grasps what is in the grasp volume (or closes on
+  // nothing: grasp_failed), opening it lets go.
+  double read_io(const std::string& point) const override { return point == "holding" ? held_ != 0 : gripper_in_; }
+  std::string write_io(const std::string&, double value) override {
+    const bool close = value != 0;
+    if (close == gripper_in_) return "";
+    gripper_in_ = close;
+    std::string message;
+    if (close && !held_) grasp(message);
+    if (!close && held_) release(message);
+    return "";
   }
 
   void diagnostics(DiagnosticValues& out) const override {
@@ -482,6 +496,7 @@ class Robot final : public Device {
   int tool_ = -1;
   Vec3 grasp_size_, grasp_offset_;
   std::uint32_t held_ = 0;
+  bool gripper_in_ = false;                       // the gripper_closed IO input's level
   bool broken_ = false, gripper_failed_ = false;  // faults
 
   UdpSocket udp_;
@@ -537,6 +552,10 @@ EMULATOR_REGISTER_DEVICES(registry) {
   t.faults = {
       {"breakdown", "a protective stop that /<name>/reset cannot clear until the fault ends (then it can)", {}},
       {"drop", "the gripper lets go of what it holds, and grasps fail while the fault lasts", {}},
+  };
+  t.io_points = {
+      {"gripper_closed", emu::IoType::Bool, emu::IoDirection::In, "1: close the gripper (grasp), 0: open it (release)"},
+      {"holding", emu::IoType::Bool, emu::IoDirection::Out, "a workpiece is in the gripper"},
   };
   registry.add(std::move(t));
 }

@@ -67,18 +67,30 @@ class Turntable final : public Device {
 
   // Starts a half turn; false (with why) while turning.
   bool rotate(std::string& message) {
-    if (turning_) {
-      message =
-          "already turning (" + std::to_string(int(std::round((target_ - angle_) * 180 / M_PI))) + " degrees to go)";
+    message = start_turn();
+    if (!message.empty()) {
       ctx_->event("bad_command", JsonFields().add("command", "rotate").add("error", message));
       return false;
     }
+    message = "turning 180 degrees";
+    return true;
+  }
+  // The one way a turn starts, from ROS or from IO: "" when it starts, else why not.
+  std::string start_turn() {
+    if (turning_)
+      return "already turning (" + std::to_string(int(std::round((target_ - angle_) * 180 / M_PI))) + " degrees to go)";
     turning_ = true;
     target_ = angle_ + M_PI;
     ctx_->event("rotate_start", JsonFields().add("from", angle_).add("to", target_));
     publish();
-    message = "turning 180 degrees";
-    return true;
+    return "";
+  }
+
+  double read_io(const std::string& point) const override { return point == "rotate" ? rotate_in_ : !turning_; }
+  std::string write_io(const std::string&, double value) override {
+    const bool rising = value != 0 && !rotate_in_;  // a half turn on the rising edge
+    rotate_in_ = value != 0;
+    return rising ? start_turn() : "";
   }
 
   void pre_step(const StepInfo& info) override {
@@ -98,6 +110,7 @@ class Turntable final : public Device {
   void reset() override {
     angle_ = target_ = 0;
     turning_ = false;
+    rotate_in_ = false;
     turns_ = 0;
     ctx_->world().set_local_pose(table_, base_);
     publish();
@@ -128,6 +141,7 @@ class Turntable final : public Device {
   std::string boxes_[2];
   double speed_ = 1.0, angle_ = 0, target_ = 0;
   bool turning_ = false;
+  bool rotate_in_ = false;  // the rotate IO input's level
   unsigned turns_ = 0;
   ros::Publisher pub_;
   ros::ServiceServer srv_;
@@ -147,6 +161,10 @@ EMULATOR_REGISTER_DEVICES(registry) {
       emu::ParamSpec{"wall", ParamType::Double, "0.01", "wall thickness (m)"}.above_zero(10),
       emu::ParamSpec{"table_radius", ParamType::Double, "0.6", "m"}.above_zero(100),
       emu::ParamSpec{"friction", ParamType::Double, "0.7", "of the boxes"}.in(0, 100),
+  };
+  t.io_points = {
+      {"rotate", emu::IoType::Bool, emu::IoDirection::In, "a rising edge starts a half turn"},
+      {"in_position", emu::IoType::Bool, emu::IoDirection::Out, "at rest (not turning)"},
   };
   registry.add(std::move(t));
 }

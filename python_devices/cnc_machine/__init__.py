@@ -1,5 +1,5 @@
 """cnc_machine: machines workpieces to single-piece order and drops them from its outlet."""
-from emulator import BadRequest, Device, Fault, Param
+from emulator import BadRequest, Device, Fault, IoPoint, Param
 from emulator.production import Site
 
 
@@ -16,6 +16,8 @@ class CncMachine(Device):
     ]
     FAULTS = [Fault("breakdown", "the machine stops: a job in progress pauses (state broken_down), orders are "
                                  "refused; after the repair it resumes where it stopped")]
+    IO_POINTS = [IoPoint("busy", "bool", "out", "an order is in the machine (machining, outlet blocked, broken down)"),
+                 IoPoint("done", "bool", "out", "the last order's workpiece is dropped (cleared by the next order)")]
 
     def configure(self, ctx):
         self.ctx = ctx
@@ -36,6 +38,7 @@ class CncMachine(Device):
         self.order = None       # (type, order id)
         self.remaining = 0.0
         self.site.made = 0
+        self.done = False
 
     def reset(self):
         self.start_run()
@@ -72,6 +75,7 @@ class CncMachine(Device):
             raise BadRequest("%s is %s (order %r); it takes one order at a time"
                              % (self.ctx.name, self.state.replace("_", " "), self.order[1]))
         self.order = (wtype, order_id)
+        self.done = False
         self.remaining = self.ctx.params["machining_time"]
         self.set_state("machining")
         self.ctx.event("order_accepted", type=wtype, order=order_id)
@@ -92,7 +96,11 @@ class CncMachine(Device):
             wid = self.site.make(*self.order)
             self.ctx.event("dropped", workpiece=wid, type=self.order[0], order=self.order[1])
             self.order = None
+            self.done = True
             self.set_state("idle")
+
+    def read_io(self, point):
+        return self.state != "idle" if point == "busy" else self.done
 
     def set_state(self, state):
         if state != self.state:

@@ -3,6 +3,7 @@ markers) is what the binary declares (`emulator --list-devices --markdown`: name
 defaults, ranges, choices, docs), and every device type has one. `scripts/update-device-docs`
 rewrites them."""
 import os
+import re
 import subprocess
 
 from conftest import ROOT
@@ -21,3 +22,20 @@ def test_the_markdown_list_has_every_type_and_its_ranges():
     # a declared range and a device reference show as the validation holds them
     assert "| `speed` | double | `0.2` | in [0, 10] | chain speed (m/s) |" in out
     assert "names a pnf_chain" in out
+
+
+def test_the_protocols_doc_lists_every_declared_io_point():
+    out = subprocess.run([os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator"), "--list-devices"],
+                         capture_output=True, text=True, check=True).stdout
+    doc = open(os.path.join(ROOT, "docs", "industrial_protocols.md")).read()
+    declared, kind = [], None
+    for line in out.splitlines():
+        m = re.match(r"^(\S+)  -  ", line)
+        if m:
+            kind = m.group(1)
+        m = re.match(r"^  io (\S+)\s+(\S+)\s+(\S+)", line)
+        if m:
+            declared.append((kind, m.group(1), m.group(2), m.group(3)))
+    assert len(declared) >= 18
+    missing = [d for d in declared if "| `%s` | `%s` | %s | %s |" % d not in doc]
+    assert not missing, "docs/industrial_protocols.md lacks the IO points %s" % missing

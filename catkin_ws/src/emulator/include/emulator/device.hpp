@@ -12,6 +12,7 @@
 
 #include "emulator/entity.hpp"
 #include "emulator/event_log.hpp"
+#include "emulator/io_points.hpp"
 #include "emulator/params.hpp"
 
 namespace emu {
@@ -74,6 +75,10 @@ class DeviceContext {
   // the Python host, whose faults arise outside the hooks.
   virtual void fault(const std::string& hook, const std::string& why) = 0;
   virtual bool faulted() const = 0;
+  // A port to IO point `point` of device `device` (any of the scene's), for a device that serves
+  // IO to the outside; nullptr, and `why`, when there is no such device or point. Valid for the
+  // emulator's lifetime; used on the sim thread only.
+  virtual IoPort* io_port(const std::string& device, const std::string& point, std::string& why) = 0;
 };
 
 // One key/value of diagnostics, published on /diagnostics for the device.
@@ -94,6 +99,12 @@ class Device {
   virtual void set_fault(const std::string& /*fault*/, bool /*active*/, const Params& /*params*/) {}
   virtual void shutdown() {}
   virtual void diagnostics(DiagnosticValues&) const {}
+  // The value of a declared IO point now (bool: 0 or 1). Sim thread.
+  virtual double read_io(const std::string& /*point*/) const { return 0; }
+  // A write to a declared writable IO point, already checked against its declaration (type,
+  // range); applied at once, as the device's own command would be: "" when taken, else why not
+  // (the core writes the bad_command event). Sim thread, at the start of a frame.
+  virtual std::string write_io(const std::string& point, double /*value*/) { return point + ": not writable"; }
 };
 
 // A device type, registered by named fields:
@@ -106,6 +117,7 @@ struct DeviceType {
   std::string doc;   // one line
   std::vector<ParamSpec> params;
   std::vector<FaultSpec> faults;
+  std::vector<IoPointSpec> io_points;
   int priority = 0;    // lower runs first in each phase; ties in scene order
   std::string origin;  // set by the loader: the plugin file or Python module that provides it
   std::function<std::unique_ptr<Device>()> create;
@@ -138,7 +150,7 @@ class DeviceRegistry {
 
 // A plugin library defines exactly one registration function with this macro:
 //   EMULATOR_REGISTER_DEVICES(registry) { registry.add({...}); }
-#define EMULATOR_PLUGIN_ABI 3  // 3: faults (FaultSpec, set_fault) and StepInfo::run_time
+#define EMULATOR_PLUGIN_ABI 4  // 4: IO points (IoPointSpec, read_io, write_io, io_port); 3: faults
 #define EMULATOR_REGISTER_DEVICES(reg)                                 \
   extern "C" int emulator_plugin_abi() { return EMULATOR_PLUGIN_ABI; } \
   extern "C" void emulator_register_devices(::emu::DeviceRegistry& reg)

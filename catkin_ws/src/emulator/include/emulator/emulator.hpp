@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -113,6 +114,8 @@ class Emulator {
   std::vector<DeviceInfo> device_infos() const;
   size_t device_count() const { return devices_.size(); }
   Device* device(const std::string& name);  // for tests
+  // A port to a declared IO point of a device (see io_points.hpp); nullptr and `why` if none.
+  IoPort* io_port(const std::string& device, const std::string& point, std::string& why);
 
  private:
   friend struct DeviceState;
@@ -152,6 +155,8 @@ class Emulator {
     double next;  // run time of its next beginning; < 0: no more
   };
   std::vector<PlannedFault> planned_;
+  // IO ports handed out (io_points.cpp): one per (device, point), kept for the emulator's life
+  std::map<std::pair<std::string, std::string>, std::unique_ptr<IoPort>> io_ports_;
   std::size_t faults_active_ = 0;  // over all devices
   std::mt19937_64 fault_rng_;
   FrameStats stats_;

@@ -6,6 +6,6 @@ It runs inside the emulator, on the simulation thread, with the same contract as
 device: ``configure(ctx)``, and optionally ``pre_step(info)``, ``post_step(info)``,
 ``on_contact(event)``, ``reset()``, ``shutdown()`` and ``diagnostics()``.
 """
-from .device import BadRequest, Device, Fault, Param, REQUIRED
+from .device import BadRequest, Device, Fault, IoPoint, Param, REQUIRED
 
-__all__ = ["BadRequest", "Device", "Fault", "Param", "REQUIRED"]
+__all__ = ["BadRequest", "Device", "Fault", "IoPoint", "Param", "REQUIRED"]

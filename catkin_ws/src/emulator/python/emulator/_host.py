@@ -84,7 +84,8 @@ def discover(dirs):
                     continue
                 _types[name] = cls
                 records.append((name, _doc_line(cls), _param_records(cls.PARAMS), int(cls.PRIORITY), init,
-                                [(f.name, f.doc, _param_records(f.params)) for f in cls.FAULTS]))
+                                [(f.name, f.doc, _param_records(f.params)) for f in cls.FAULTS],
+                                [(p.name, p.type, p.direction, p.doc, p.min, p.max) for p in cls.IO_POINTS]))
             _loaded[init] = records
             found.extend(records)
     return found, failures
@@ -166,6 +167,22 @@ def set_fault(slot, fault, active, params):
         raise NotImplementedError("%s declares fault %r but has no set_fault(name, active, params)"
                                   % (type(slot.obj).__name__, fault))
     slot.obj.set_fault(fault, active, params)
+
+
+def read_io(slot, point):
+    if not callable(getattr(slot.obj, "read_io", None)):
+        raise NotImplementedError("%s declares IO point %r but has no read_io(point)"
+                                  % (type(slot.obj).__name__, point))
+    return float(slot.obj.read_io(point))
+
+
+def write_io(slot, point, value):
+    """"" when the device took it, else why not."""
+    if not callable(getattr(slot.obj, "write_io", None)):
+        return "%s: not writable (the device has no write_io)" % point
+    kind = next((p.type for p in type(slot.obj).IO_POINTS if p.name == point), "float")
+    why = slot.obj.write_io(point, {"bool": bool, "int": int}.get(kind, float)(value))
+    return "" if why is None else str(why)
 
 
 def mark_faulted(slot, message):

@@ -67,6 +67,26 @@ class Fault:
                 raise TypeError("Fault %r: parameter %r needs a default" % (name, p.name))
 
 
+class IoPoint:
+    """One IO point of a device type, as a PLC sees it: name, type (bool, int or float),
+    direction ("in": written by the PLC, "out": read by it, "in/out": both), one line of doc (with
+    the unit), and for int and float the range a write may have. Declared in the class's
+    IO_POINTS; the emulator calls ``read_io(name)`` (every point) and ``write_io(name, value)``
+    (the writable ones, already checked against this declaration) on the sim thread."""
+
+    TYPES = ("bool", "int", "float")
+    DIRECTIONS = ("in", "out", "in/out")
+
+    def __init__(self, name, type, direction, doc="", min=None, max=None):
+        if type not in self.TYPES:
+            raise TypeError("IoPoint %r: type must be one of %s, not %r" % (name, self.TYPES, type))
+        if direction not in self.DIRECTIONS:
+            raise TypeError("IoPoint %r: direction must be one of %s, not %r" % (name, self.DIRECTIONS, direction))
+        self.name, self.type, self.direction, self.doc = name, type, direction, doc
+        self.min = float(-DEFAULT_BOUND if min is None else min)
+        self.max = float(DEFAULT_BOUND if max is None else max)
+
+
 class BadRequest(ValueError):
     """Raise from a service handler to reject a request; the device keeps running."""
 
@@ -79,6 +99,9 @@ class Device:
       PARAMS    list of Param
       PRIORITY  lower runs first within each phase of the frame (default 0)
       FAULTS    list of Fault: what it can suffer (injected by name)
+      IO_POINTS list of IoPoint: its signals as a PLC sees them; then it defines
+                ``read_io(point)`` and, for writable points, ``write_io(point, value)`` (returns
+                None when taken, or a string: why not)
     The first line of the class docstring is the one-line doc of ``--list-devices``.
     """
 
@@ -86,6 +109,7 @@ class Device:
     PARAMS = []
     PRIORITY = 0
     FAULTS = []
+    IO_POINTS = []
 
     def configure(self, ctx):
         raise NotImplementedError("a device must implement configure(ctx)")

@@ -74,6 +74,12 @@ struct DeviceState final : DeviceContext {
   }
   void fault(const std::string& hook, const std::string& why) override { emu->mark_faulted(*this, hook, why); }
   bool faulted() const override { return is_faulted; }
+  IoPort* io_port(const std::string& device, const std::string& point, std::string& why) override {
+    return emu->io_port(device, point, why);
+  }
+  // A declared point of this device, read or written through its hooks (a throw faults it).
+  double read_io_point(const IoPointSpec& point);
+  std::string write_io_point(const IoPointSpec& point, double value, const std::string& via);
 };
 
 template <typename F>

@@ -37,6 +37,19 @@ std::vector<ParamSpec> param_specs(const py::list& records) {
   return out;
 }
 
+// An IO point record of emulator._host.discover: (name, type, direction, doc, min, max).
+IoPointSpec io_point_spec(const py::tuple& r) {
+  IoPointSpec s{r[0].cast<std::string>(), IoType::Bool, IoDirection::In, r[3].cast<std::string>()};
+  const std::string type = r[1].cast<std::string>(), direction = r[2].cast<std::string>();
+  for (IoType t : {IoType::Bool, IoType::Int, IoType::Float})
+    if (type == io_type_name(t)) s.type = t;
+  for (IoDirection d : {IoDirection::In, IoDirection::Out, IoDirection::InOut})
+    if (direction == io_direction_name(d)) s.direction = d;
+  s.min = r[4].cast<double>();
+  s.max = r[5].cast<double>();
+  return s;
+}
+
 py::object to_python(const ParamValue& v) {
   struct Visit {
     py::object operator()(bool b) const { return py::bool_(b); }
@@ -100,6 +113,14 @@ class PythonDevice final : public Device {
   void shutdown() override {
     if (has("shutdown")) call("shutdown");
   }
+  double read_io(const std::string& point) const override {
+    py::gil_scoped_acquire gil;
+    return const_cast<PythonDevice*>(this)->host_result<double>("read_io", point);
+  }
+  std::string write_io(const std::string& point, double value) override {
+    py::gil_scoped_acquire gil;
+    return host_result<std::string>("write_io", point, value);
+  }
   void diagnostics(DiagnosticValues& out) const override {
     if (!has("diagnostics")) return;
     py::gil_scoped_acquire gil;
@@ -123,6 +144,16 @@ class PythonDevice final : public Device {
     py::gil_scoped_acquire gil;
     try {
       py::module_::import("emulator._host").attr(fn)(slot_, args...);
+    } catch (py::error_already_set& e) {
+      std::string msg = python_error(e);
+      py::module_::import("emulator._host").attr("mark_faulted")(slot_, msg);
+      throw std::runtime_error(msg.substr(0, msg.find('\n')));
+    }
+  }
+  template <typename R, typename... A>
+  R host_result(const char* fn, const A&... args) {
+    try {
+      return py::module_::import("emulator._host").attr(fn)(slot_, args...).template cast<R>();
     } catch (py::error_already_set& e) {
       std::string msg = python_error(e);
       py::module_::import("emulator._host").attr("mark_faulted")(slot_, msg);
@@ -208,6 +239,7 @@ void PythonHost::register_types(DeviceRegistry& registry, const std::vector<std:
         type.faults.push_back(
             {ft[0].cast<std::string>(), ft[1].cast<std::string>(), param_specs(ft[2].cast<py::list>())});
       }
+      for (auto p : t[6].cast<py::list>()) type.io_points.push_back(io_point_spec(p.cast<py::tuple>()));
     } catch (const ConfigError& e) {
       registry.add_failure(t[4].cast<std::string>(), e.what());
     }

@@ -36,6 +36,12 @@ std::string device_list_text(const DeviceRegistry& reg) {
              "\n";
     }
     if (t->params.empty()) out += "    (no parameters)\n";
+    for (const auto& io : t->io_points) {
+      const std::string range = io.range_text();
+      out += format("  io %-23s %-15s %-18s %s", io.name, io_type_name(io.type), io_direction_name(io.direction),
+                    io.doc + (range.empty() ? "" : " [" + range + "]")) +
+             "\n";
+    }
     for (const auto& f : t->faults) {
       out += format("  fault %-20s %s%s%s", f.name, f.doc, "", "") + "\n";
       for (const auto& p : f.params) {
@@ -67,6 +73,12 @@ std::string device_markdown(const DeviceType& t) {
       out += "| `" + p.name + "` | " + param_type_name(p.type) + " | " +
              (p.required() ? "required" : "`" + cell(p.default_yaml) + "`") + " | " + cell(p.range_text()) + " | " +
              cell(p.doc) + " |\n";
+  }
+  if (!t.io_points.empty()) {
+    out += "\n| IO point | type | direction | range | meaning |\n|---|---|---|---|---|\n";
+    for (const auto& io : t.io_points)
+      out += "| `" + io.name + "` | " + io_type_name(io.type) + " | " + io_direction_name(io.direction) + " | " +
+             cell(io.range_text()) + " | " + cell(io.doc) + " |\n";
   }
   if (!t.faults.empty()) {
     out += "\n| fault | meaning | parameters |\n|---|---|---|\n";

@@ -1,0 +1,112 @@
+// IO points: the declarations' checks, and the ports a server of IO reads and writes through.
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "device_state.hpp"
+
+namespace emu {
+
+const char* io_type_name(IoType t) {
+  switch (t) {
+    case IoType::Bool:
+      return "bool";
+    case IoType::Int:
+      return "int";
+    case IoType::Float:
+      return "float";
+  }
+  return "?";
+}
+
+const char* io_direction_name(IoDirection d) {
+  switch (d) {
+    case IoDirection::In:
+      return "in";
+    case IoDirection::Out:
+      return "out";
+    case IoDirection::InOut:
+      return "in/out";
+  }
+  return "?";
+}
+
+namespace {
+
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// A port is a point of one device; it holds the device's record, which lives as long as the
+// emulator, and goes through it so that a faulted device is neither read nor written.
+class DevicePort final : public IoPort {
+ public:
+  DevicePort(DeviceState& target, const IoPointSpec& spec) : target_(target), spec_(spec) {}
+  const IoPointSpec& spec() const override { return spec_; }
+  const std::string& device() const override { return target_.name(); }
+  double read() override { return target_.read_io_point(spec_); }
+  std::string write(double value, const std::string& via) override { return target_.write_io_point(spec_, value, via); }
+
+ private:
+  DeviceState& target_;
+  const IoPointSpec& spec_;
+};
+
+}  // namespace
+
+std::string IoPointSpec::check_write(double value) const {
+  if (!writable()) return name + ": an output, not written from outside";
+  if (!std::isfinite(value)) return name + ": must be finite, not " + number(value);
+  if (type == IoType::Bool) return value == 0 || value == 1 ? "" : name + ": must be 0 or 1, not " + number(value);
+  if (type == IoType::Int && value != std::floor(value)) return name + ": must be whole, not " + number(value);
+  if (value < min || value > max)
+    return name + ": must be in [" + number(min) + ", " + number(max) + "], not " + number(value);
+  return "";
+}
+
+std::string IoPointSpec::range_text() const {
+  if (type == IoType::Bool || (min <= -kDefaultParamBound && max >= kDefaultParamBound)) return "";
+  return "in [" + number(min) + ", " + number(max) + "]";
+}
+
+IoPort* Emulator::io_port(const std::string& device_name, const std::string& point, std::string& why) {
+  const auto key = std::make_pair(device_name, point);
+  if (auto f = io_ports_.find(key); f != io_ports_.end()) return f->second.get();
+  DeviceState* target = state_of(device_name);
+  if (!target) {
+    why = "no device '" + device_name + "' in this scene";
+    return nullptr;
+  }
+  std::string names;
+  for (const auto& p : target->type->io_points) {
+    if (p.name == point) return (io_ports_[key] = std::make_unique<DevicePort>(*target, p)).get();
+    names += (names.empty() ? "" : ", ") + p.name;
+  }
+  why = "device '" + device_name + "' (" + target->type->name + ") has no IO point '" + point + "' (" +
+        (names.empty() ? "it has none" : "it has: " + names) + ")";
+  return nullptr;
+}
+
+double DeviceState::read_io_point(const IoPointSpec& point) {
+  double v = std::numeric_limits<double>::quiet_NaN();
+  if (!configured) return v;
+  emu->run_hook(*this, "read_io", [&] { v = device->read_io(point.name); });
+  if (is_faulted) return std::numeric_limits<double>::quiet_NaN();
+  return point.type == IoType::Bool ? (v != 0 ? 1.0 : 0.0) : v;
+}
+
+std::string DeviceState::write_io_point(const IoPointSpec& point, double value, const std::string& via) {
+  std::string why = point.check_write(value);
+  if (why.empty() && (is_faulted || !configured)) why = point.name + ": the device is down (" + fault_reason + ")";
+  if (why.empty()) {
+    emu->run_hook(*this, "write_io", [&] { why = device->write_io(point.name, value); });
+    if (is_faulted && why.empty()) why = point.name + ": the device failed taking it (" + fault_reason + ")";
+  }
+  if (!why.empty())
+    event("bad_command", JsonFields().add("via", via).add("point", point.name).add("value", value).add("error", why));
+  return why;
+}
+
+}  // namespace emu
