@@ -4,6 +4,7 @@
 // the only one that touches the devices: at the start of every frame (priority -1000, before
 // any other device) it applies what clients wrote since, through the points' ports (checked as
 // any command, refused ones an event bad_command of their device), then refreshes the image.
+#include <chrono>
 #include <memory>
 
 #include "emulator/device.hpp"
@@ -46,18 +47,36 @@ class ModbusServer final : public emu::Device {
   }
 
   void pre_step(const StepInfo&) override {
+    const auto t0 = std::chrono::steady_clock::now();
     for (const Write& w : server_->take_writes())
       if (!ports_[w.point]->write(w.value, "modbus").empty()) ++refused_;
-    for (std::size_t i = 0; i < ports_.size(); ++i) values_[i] = ports_[i]->read();
+    emu::read_io_ports(ports_.data(), ports_.size(), values_.data());
     saturated_ += server_->publish(values_);
+    // what serving costs the frame (the sim thread's part; the server's thread is its own)
+    exchange_us_ += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    ++exchanges_;
   }
 
   // Writes that arrived before the reset belong to the run before it.
-  void reset() override { server_->clear_writes(); }
+  void reset() override {
+    if (server_) server_->clear_writes();
+  }
 
-  void shutdown() override { server_.reset(); }
+  void shutdown() override {
+    if (!server_) return;  // configure failed before it listened
+    const Counters& c = server_->counters();
+    ctx_->event("served", emu::JsonFields()
+                              .add("requests", long(c.requests.load()))
+                              .add("exceptions", long(c.exceptions.load()))
+                              .add("malformed", long(c.malformed.load()))
+                              .add("connections", long(c.connections.load()))
+                              .add("writes_refused", long(refused_))
+                              .add("exchange_us_mean", exchanges_ ? exchange_us_ / double(exchanges_) : 0.0));
+    server_.reset();
+  }
 
   void diagnostics(emu::DiagnosticValues& out) const override {
+    if (!server_) return;
     const Counters& c = server_->counters();
     out.emplace_back("clients", std::to_string(c.clients.load()));
     out.emplace_back("connections", std::to_string(c.connections.load()));
@@ -66,6 +85,7 @@ class ModbusServer final : public emu::Device {
     out.emplace_back("malformed", std::to_string(c.malformed.load()));
     out.emplace_back("writes_refused", std::to_string(refused_));
     out.emplace_back("reads_saturated", std::to_string(saturated_));
+    out.emplace_back("exchange_us_mean", std::to_string(exchanges_ ? exchange_us_ / double(exchanges_) : 0.0));
   }
 
  private:
@@ -73,7 +93,8 @@ class ModbusServer final : public emu::Device {
   std::vector<emu::IoPort*> ports_;
   std::vector<double> values_;
   std::unique_ptr<TcpServer> server_;
-  std::uint64_t refused_ = 0, saturated_ = 0;
+  std::uint64_t refused_ = 0, saturated_ = 0, exchanges_ = 0;
+  double exchange_us_ = 0;
 };
 
 }  // namespace

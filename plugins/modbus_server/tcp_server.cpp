@@ -35,7 +35,11 @@ TcpServer::~TcpServer() {
 
 bool TcpServer::start(const std::string& address, int port, std::string& why) {
   ctx_ = modbus_new_tcp(address.c_str(), port);
-  image_ = modbus_mapping_new(kAddresses, kAddresses, kAddresses, kAddresses);
+  // each table as long as its highest mapped address: what a frame writes stays small
+  int size[kTables] = {0, 0, 0, 0};
+  for (const auto& m : map_) size[int(m.table)] = std::max(size[int(m.table)], m.address + 1);
+  image_ = modbus_mapping_new(size[int(Table::Coil)], size[int(Table::DiscreteInput)],
+                              size[int(Table::HoldingRegister)], size[int(Table::InputRegister)]);
   if (!ctx_ || !image_) {
     why = std::string("cannot make a Modbus TCP context: ") + modbus_strerror(errno);
     return false;

@@ -76,3 +76,13 @@ def test_the_demonstrator_benchmark_runs(tmp_path):
     (row,) = rows_of(tmp_path / "demonstrator.csv")
     assert row["mode"] == "free" and float(row["sim_s"]) >= 20 and float(row["real_time_factor"]) > 0
     assert "emulator" in {r["process"] for r in rows_of(tmp_path / "demonstrator_cpu.csv")}
+
+
+def test_the_modbus_benchmark_runs(tmp_path):
+    run("bench_modbus.py", tmp_path, "--smoke")
+    rows = rows_of(tmp_path / "modbus.csv")
+    assert [r["way"] for r in rows] == ["no server", "server, no client", "client at 100 Hz"]
+    assert all(int(r["frames"]) > 100 for r in rows), rows
+    (client,) = rows_of(tmp_path / "modbus_client.csv")
+    assert int(client["requests"]) > 50  # the client read all the while
+    assert len(os.listdir(tmp_path / "modbus_logs")) == 3

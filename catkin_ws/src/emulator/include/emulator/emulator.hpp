@@ -156,7 +156,11 @@ class Emulator {
   };
   std::vector<PlannedFault> planned_;
   // IO ports handed out (io_points.cpp): one per (device, point), kept for the emulator's life
-  std::map<std::pair<std::string, std::string>, std::unique_ptr<IoPort>> io_ports_;
+  struct IoPortStore;
+  struct IoPortStoreDeleter {
+    void operator()(IoPortStore* s) const;
+  };
+  std::unique_ptr<IoPortStore, IoPortStoreDeleter> io_ports_;
   std::size_t faults_active_ = 0;  // over all devices
   std::mt19937_64 fault_rng_;
   FrameStats stats_;

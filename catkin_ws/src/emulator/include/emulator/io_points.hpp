@@ -8,6 +8,7 @@
 // the declaration before the device sees them, and a refused write is an event `bad_command`
 // of the device written to, as a refused ROS command is.
 #pragma once
+#include <cstddef>
 #include <string>
 
 #include "emulator/params.hpp"
@@ -48,10 +49,14 @@ class IoPort {
   virtual ~IoPort() = default;
   virtual const IoPointSpec& spec() const = 0;
   virtual const std::string& device() const = 0;
-  // The point's value now (bool: 0 or 1); NaN while its device is faulted.
+  // The point's value at the end of the last frame, or after the last write through a port of
+  // its device (bool: 0 or 1); NaN while its device is faulted or before it first ran.
   virtual double read() = 0;
   // "" when the device took it; else why not, and an event bad_command of the device.
   virtual std::string write(double value, const std::string& via) = 0;
 };
+
+// Every port's read() into out[i], for a server that reads many points each frame.
+void read_io_ports(IoPort* const* ports, std::size_t n, double* out);
 
 }  // namespace emu

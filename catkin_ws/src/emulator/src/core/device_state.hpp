@@ -14,17 +14,33 @@ namespace emu {
 
 // One configured device: the context it sees, and what the core keeps about it.
 struct DeviceState final : DeviceContext {
+  // What every frame reads of every device first, together: with a thousand devices, each of
+  // these scattered over the record (the random generator alone is 2.5 KB) was a cache miss.
   Emulator* emu = nullptr;
+  std::unique_ptr<Device> device;
+  bool configured = false;  // configure() returned
+  bool is_faulted = false;
+  double period = 0;     // 0: every frame
+  double next_due = 0;   // run time of the next call
+  double last_call = 0;  // run time of the previous call
+  std::uint64_t calls = 0;
+  double busy_ms = 0;
+  // The values of its points that ports serve, kept where the ports read them: read from the
+  // device right after its post_step (its memory is in the cache then) and after a write, so
+  // that a server reading a thousand points each frame reads a thousand doubles, not a thousand
+  // devices (that was 50 ns a point here, in cache misses). NaN while faulted.
+  struct ServedPoint {
+    const IoPointSpec* spec;
+    double* value;
+  };
+  std::vector<ServedPoint> served;
+
   DeviceSpec spec;
   const DeviceType* type = nullptr;
-  std::unique_ptr<Device> device;
   Params params_;
   Pose world_pose;
-  std::mt19937_64 rng_;
   std::map<std::type_index, void*> facilities;  // asked of the hooks once per type
   std::map<std::string, DeviceState*> needs;    // the devices its parameters name
-  bool configured = false;                      // configure() returned
-  bool is_faulted = false;
   std::string fault_reason;
   struct ActiveFault {
     // in frames, so that a reset run's faults end where its first run's did; until 0: cleared only
@@ -33,11 +49,7 @@ struct DeviceState final : DeviceContext {
     Params params;
   };
   std::map<std::string, ActiveFault> active_faults;
-  std::uint64_t calls = 0;
-  double busy_ms = 0;
-  double period = 0;     // 0: every frame
-  double next_due = 0;   // run time of the next call
-  double last_call = 0;  // run time of the previous call
+  std::mt19937_64 rng_;
 
   const std::string& name() const override { return spec.name; }
   const Params& params() const override { return params_; }
@@ -80,6 +92,8 @@ struct DeviceState final : DeviceContext {
   // A declared point of this device, read or written through its hooks (a throw faults it).
   double read_io_point(const IoPointSpec& point);
   std::string write_io_point(const IoPointSpec& point, double value, const std::string& via);
+  void refresh_io();
+  void invalidate_io();
 };
 
 template <typename F>

@@ -116,6 +116,7 @@ void Emulator::configure() {
   plan_faults(&errors);
   events_.flush();
   throw_if_errors(errors);
+  for (auto& d : devices_) d->refresh_io();  // points served before their device had configured
   // what reset() goes back to
   world_->mark_initial();
   workpieces_->mark_initial();
@@ -229,6 +230,7 @@ void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors
 void Emulator::mark_faulted(DeviceState& d, const std::string& hook, const std::string& why) {
   if (d.is_faulted) return;
   d.is_faulted = true;
+  d.invalidate_io();
   d.fault_reason = hook + ": " + why;
   events_.write(d.spec.name, "device_fault", JsonFields().add("hook", hook).add("error", why));
   std::fprintf(stderr, "[emulator] device '%s' faulted in %s: %s\n", d.spec.name.c_str(), hook.c_str(), why.c_str());
@@ -285,7 +287,10 @@ StepInfo Emulator::step() {
   dispatch_contacts();
   // 5. post_step: devices read the settled world, and change nothing in it
   world_->set_read_only("post_step");
-  for (auto& [d, info] : due) run_hook(*d, "post_step", [dev = d, &i = info] { dev->device->post_step(i); });
+  for (auto& [d, info] : due) {
+    run_hook(*d, "post_step", [dev = d, &i = info] { dev->device->post_step(i); });
+    if (!d->served.empty()) d->refresh_io();  // its IO points, while its memory is at hand
+  }
   world_->set_read_only(nullptr);
   // 6. publish
   StepInfo info{t, dt, frame, run_t};
@@ -326,6 +331,7 @@ void Emulator::reset() {
       d->fault_reason.clear();
     }
     run_hook(*d, "reset", [&] { d->device->reset(); });
+    d->refresh_io();
   }
   for (auto* h : hooks_) h->on_reset();
   events_.flush();
@@ -345,6 +351,7 @@ std::string Emulator::reset_device(const std::string& name) {
   run_hook(*d, "reset", [&] { d->device->reset(); });
   for (const auto& [fault, a] : d->active_faults)
     run_hook(*d, "set_fault", [&, f = fault] { d->device->set_fault(f, true, a.params); });
+  d->refresh_io();
   events_.flush();
   return d->is_faulted ? "device '" + name + "' failed to reset: " + d->fault_reason : "";
 }

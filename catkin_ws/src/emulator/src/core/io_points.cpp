@@ -1,6 +1,8 @@
 // IO points: the declarations' checks, and the ports a server of IO reads and writes through.
 #include <cmath>
+#include <deque>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "device_state.hpp"
@@ -40,21 +42,46 @@ std::string number(double v) {
 }
 
 // A port is a point of one device; it holds the device's record, which lives as long as the
-// emulator, and goes through it so that a faulted device is neither read nor written.
+// emulator, and the point's value as the record last read it (DeviceState::served).
 class DevicePort final : public IoPort {
  public:
-  DevicePort(DeviceState& target, const IoPointSpec& spec) : target_(target), spec_(spec) {}
+  DevicePort(DeviceState& target, const IoPointSpec& spec) : target_(target), spec_(spec) {
+    value_ = target_.read_io_point(spec_);
+    target_.served.push_back({&spec_, &value_});
+  }
   const IoPointSpec& spec() const override { return spec_; }
   const std::string& device() const override { return target_.name(); }
-  double read() override { return target_.read_io_point(spec_); }
+  double read() override { return value_; }
   std::string write(double value, const std::string& via) override { return target_.write_io_point(spec_, value, via); }
 
  private:
   DeviceState& target_;
   const IoPointSpec& spec_;
+  double value_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace
+
+// The ports side by side (a deque never moves what it holds): the values a frame refreshes and a
+// server reads are then a few cache lines, not one line per port somewhere on the heap.
+struct Emulator::IoPortStore {
+  std::deque<DevicePort> ports;
+  std::map<std::pair<std::string, std::string>, DevicePort*> by_name;
+};
+
+void Emulator::IoPortStoreDeleter::operator()(IoPortStore* s) const { delete s; }
+
+void read_io_ports(IoPort* const* ports, std::size_t n, double* out) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = ports[i]->read();
+}
+
+void DeviceState::refresh_io() {
+  for (auto& p : served) *p.value = read_io_point(*p.spec);
+}
+
+void DeviceState::invalidate_io() {
+  for (auto& p : served) *p.value = std::numeric_limits<double>::quiet_NaN();
+}
 
 std::string IoPointSpec::check_write(double value) const {
   if (!writable()) return name + ": an output, not written from outside";
@@ -72,8 +99,9 @@ std::string IoPointSpec::range_text() const {
 }
 
 IoPort* Emulator::io_port(const std::string& device_name, const std::string& point, std::string& why) {
+  if (!io_ports_) io_ports_.reset(new IoPortStore);
   const auto key = std::make_pair(device_name, point);
-  if (auto f = io_ports_.find(key); f != io_ports_.end()) return f->second.get();
+  if (auto f = io_ports_->by_name.find(key); f != io_ports_->by_name.end()) return f->second;
   DeviceState* target = state_of(device_name);
   if (!target) {
     why = "no device '" + device_name + "' in this scene";
@@ -81,7 +109,7 @@ IoPort* Emulator::io_port(const std::string& device_name, const std::string& poi
   }
   std::string names;
   for (const auto& p : target->type->io_points) {
-    if (p.name == point) return (io_ports_[key] = std::make_unique<DevicePort>(*target, p)).get();
+    if (p.name == point) return io_ports_->by_name[key] = &io_ports_->ports.emplace_back(*target, p);
     names += (names.empty() ? "" : ", ") + p.name;
   }
   why = "device '" + device_name + "' (" + target->type->name + ") has no IO point '" + point + "' (" +
@@ -90,11 +118,17 @@ IoPort* Emulator::io_port(const std::string& device_name, const std::string& poi
 }
 
 double DeviceState::read_io_point(const IoPointSpec& point) {
-  double v = std::numeric_limits<double>::quiet_NaN();
-  if (!configured) return v;
-  emu->run_hook(*this, "read_io", [&] { v = device->read_io(point.name); });
-  if (is_faulted) return std::numeric_limits<double>::quiet_NaN();
-  return point.type == IoType::Bool ? (v != 0 ? 1.0 : 0.0) : v;
+  // Not through run_hook: a server reads every point every frame (a thousand of them cost the
+  // frame a few percent at most only if each read is a call or two), and a read is not a call of
+  // the device's to be timed and counted. A throw still faults the device, as in any hook.
+  if (!configured || is_faulted || !device) return std::numeric_limits<double>::quiet_NaN();
+  try {
+    const double v = device->read_io(point.name);
+    return point.type == IoType::Bool ? (v != 0 ? 1.0 : 0.0) : v;
+  } catch (const std::exception& e) {
+    emu->mark_faulted(*this, "read_io", e.what());
+    return std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 std::string DeviceState::write_io_point(const IoPointSpec& point, double value, const std::string& via) {
@@ -106,6 +140,8 @@ std::string DeviceState::write_io_point(const IoPointSpec& point, double value, 
   }
   if (!why.empty())
     event("bad_command", JsonFields().add("via", via).add("point", point.name).add("value", value).add("error", why));
+  else
+    refresh_io();  // what the write changed is read back at once
   return why;
 }
 
