@@ -12,11 +12,13 @@ emu::SourceLoc at(const YAML::Node& n, const emu::SourceLoc& fallback) {
   return m.line >= 0 ? emu::SourceLoc{fallback.file, m.line + 1} : fallback;
 }
 
-thread_local std::string g_device;  // the device whose points are being read, for the messages
+// What is wrong with an entry, and where; parse_points adds the device's name.
+struct EntryError {
+  emu::SourceLoc where;
+  std::string why;
+};
 
-[[noreturn]] void fail(const emu::SourceLoc& where, const std::string& why) {
-  throw emu::ConfigError(where.str() + ": device '" + g_device + "': " + why);
-}
+[[noreturn]] void fail(const emu::SourceLoc& where, const std::string& why) { throw EntryError{where, why}; }
 
 std::string scalar(const YAML::Node& entry, const char* key, const emu::SourceLoc& where, const std::string& what) {
   const YAML::Node n = entry[key];
@@ -51,9 +53,9 @@ const char* table_name(Table t) {
   return "?";
 }
 
-std::vector<MappedPoint> parse_points(const YAML::Node& points, const emu::SourceLoc& where,
-                                      const std::string& device) {
-  g_device = device;
+namespace {
+
+std::vector<MappedPoint> read_points(const YAML::Node& points, const emu::SourceLoc& where) {
   if (!points.IsSequence()) fail(at(points, where), "points: must be a list of {device, point, table, address, scale}");
   const std::set<std::string> keys = {"device", "point", "table", "address", "scale"};
   std::vector<MappedPoint> out;
@@ -94,6 +96,17 @@ std::vector<MappedPoint> parse_points(const YAML::Node& points, const emu::Sourc
     out.push_back(m);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<MappedPoint> parse_points(const YAML::Node& points, const emu::SourceLoc& where,
+                                      const std::string& device) {
+  try {
+    return read_points(points, where);
+  } catch (const EntryError& e) {
+    throw emu::ConfigError(e.where.str() + ": device '" + device + "': " + e.why);
+  }
 }
 
 std::string fits(const emu::IoPointSpec& spec, Table table) {
