@@ -52,12 +52,12 @@ std_msgs::ColorRGBA color_of(const std::map<std::string, std::string>& tags, Bod
 }  // namespace
 
 RosBridge::RosBridge(Emulator& emu, BridgeOptions opts) : emu_(emu), opts_(opts), nh_(), pnh_("~") {
-  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
   // Every rospy node under /use_sim_time takes /clock, and each message wakes every one of
   // them: with a dozen nodes, delivering it at every frame was most of a free-mode run's CPU.
   // A scene may thin /clock (clock_rate); the few nodes that need every frame (the lockstep
   // clients) remap /clock to this one, which has them all.
-  frame_clock_pub_ = pnh_.advertise<rosgraph_msgs::Clock>("clock", 10);
+  frame_clock_pub_ = pnh_.advertise<rosgraph_msgs::Clock>("clock", 100);  // a ~step of 100 frames loses none
   pnh_.setParam("clock_rate", opts_.clock_rate);
   tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
   tf_static_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf_static", 10, true);

@@ -45,10 +45,24 @@ class LockstepClient:
     def cycle_done(self, next_cycle=None):
         if self.pub is None:
             return
+        if not self.active:
+            self._wait_for_the_emulator()
         self.active = True
         now = rospy.get_rostime()
         period = self.period if next_cycle is None else max(next_cycle - now.to_sec(), 1e-4)
         self.pub.publish(LockstepAck(client=self.client, done=now, period=period))
+
+    def _wait_for_the_emulator(self, timeout=5.0):
+        """Joining: a free-mode emulator hears the acks only once it has connected to this
+        publisher, which it does some time after the publisher appears. Acks sent before then
+        are lost, and meanwhile the world runs on as fast as it can, unwaited for (a path
+        follower's trip timed out in sim time within a second of wall time that way). So the
+        first cycle waits, on the wall clock, for the connection."""
+        if self.pub.get_num_connections() > 0 or rospy.get_param("/emulator/mode", "") != "free":
+            return
+        end = time.monotonic() + timeout
+        while self.pub.get_num_connections() == 0 and time.monotonic() < end and not rospy.is_shutdown():
+            time.sleep(0.005)
 
     def leave(self):
         if self.pub is None or not self.active:

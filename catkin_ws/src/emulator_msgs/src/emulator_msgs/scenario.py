@@ -63,7 +63,8 @@ class Emulator:
         self._events = []
         self._clock = 0.0
         self._subs = [rospy.Subscriber(self.ns + "/events", Event, self._on_event, queue_size=10000),
-                      rospy.Subscriber("/clock", Clock, self._on_clock, queue_size=10)]
+                      # every frame's time, also where the scene thins /clock (clock_rate)
+                      rospy.Subscriber(self.ns + "/clock", Clock, self._on_clock, queue_size=10)]
         self._step = self._service("step", Step, timeout)
         self._reset = self._service("reset", Trigger, timeout)
         self._reset_device = self._service("reset_device", ResetDevice, timeout)
