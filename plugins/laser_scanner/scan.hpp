@@ -1,0 +1,30 @@
+// One sweep of a 2D laser scanner against the world's ray geometry: beam directions in the
+// scanner's plane, first hits past what it ignores, ranges in REP 117's terms (+inf: no return
+// within range_max, -inf: closer than range_min), then noise and dropouts. No ROS here.
+#pragma once
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "emulator/ray_view.hpp"
+
+namespace laser_scanner {
+
+struct ScanSpec {
+  double fov = 4.71238898;  // rad, centred on the scanner's +x
+  int beams = 541;
+  double range_min = 0.05, range_max = 20.0;  // m
+  double noise_sigma = 0;                     // m, Gaussian on every return
+  double dropout = 0;                         // share of beams that return nothing (+inf)
+
+  double angle_min() const { return -fov / 2; }
+  double angle_increment() const { return beams > 1 ? fov / (beams - 1) : 0; }
+};
+
+// The ranges of one sweep from `pose` (the scanner's frame; beams in its x-y plane, from
+// angle_min counter-clockwise). Hits on entities for which `ignored(id)` holds are passed
+// through (the ray goes on from just beyond them).
+std::vector<float> sweep(const emu::RayView& rays, const emu::Pose& pose, const ScanSpec& spec,
+                         const std::function<bool(emu::EntityId)>& ignored, std::mt19937_64& rng);
+
+}  // namespace laser_scanner
