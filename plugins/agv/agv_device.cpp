@@ -72,8 +72,10 @@ class Agv final : public Device {
       odom_pub_ = nh->advertise<nav_msgs::Odometry>("odom", 10);
       bumper_pub_ = nh->advertise<std_msgs::Bool>("bumper", 1, true);
       docked_pub_ = nh->advertise<std_msgs::String>("docked", 1, true);
+      safety_pub_ = nh->advertise<std_msgs::String>("safety", 1, true);
       publish_bumper();
       publish_docked();
+      publish_safety();
     }
   }
 
@@ -84,6 +86,10 @@ class Agv final : public Device {
     // backs away from what it hit by itself
     if (!touching_.empty() && now_ >= backoff_until_) drive_->halt();
     if (drive_failed_) drive_->halt();  // commands are taken; the wheels do not turn
+    // what a safety scanner's fields say (written to the safety IO points): a warning caps the
+    // speed, a protective field stops the drive at once; clear again, it drives on by itself
+    if (safety_ == kProtective) drive_->halt();
+    if (safety_ == kWarning) drive_->cap(safety_speed_);
     const double ox = x_, oy = y_, oyaw = yaw_;
     drive_->step(now_, info.dt, x_, y_, yaw_);
     if (drive_->timed_out() && !timed_out_logged_ && had_command_) {
@@ -124,6 +130,25 @@ class Agv final : public Device {
     ctx_->world().set_local_pose(body_, pose());
     publish_bumper();
     publish_docked();
+    publish_safety();
+  }
+
+  double read_io(const std::string& point) const override {
+    if (point == "safety") return safety_;
+    if (point == "safety_speed") return safety_speed_;
+    return std::hypot(drive_->velocity().vx, drive_->velocity().vy);  // speed_actual
+  }
+  std::string write_io(const std::string& point, double value) override {
+    if (point == "safety_speed") {
+      safety_speed_ = value;
+      return "";
+    }
+    const int state = int(value);
+    if (state == safety_) return "";
+    ctx_->event("safety", JsonFields().add("state", kSafetyNames[state]).add("was", kSafetyNames[safety_]));
+    safety_ = state;
+    publish_safety();
+    return "";
   }
 
   void set_fault(const std::string& fault, bool active, const Params& p) override {
@@ -139,6 +164,7 @@ class Agv final : public Device {
     out.emplace_back("wz", std::to_string(v.wz));
     out.emplace_back("bumper", touching_.empty() ? "false" : "true");
     out.emplace_back("docked", docked_);
+    out.emplace_back("safety", kSafetyNames[safety_]);
     if (!last_error_.empty()) out.emplace_back("last_error", last_error_);
   }
 
@@ -158,6 +184,8 @@ class Agv final : public Device {
     docked_.clear();
     last_error_.clear();
     had_command_ = timed_out_logged_ = clamped_logged_ = false;
+    safety_ = kClear;
+    safety_speed_ = ctx_->params().get_vec3("max_speed").x();
   }
 
   Pose pose() const { return Pose(Vec3(x_, y_, z_), Quat(Eigen::AngleAxisd(yaw_, Vec3::UnitZ()))); }
@@ -306,12 +334,24 @@ class Agv final : public Device {
     m.data = !touching_.empty();
     bumper_pub_.publish(m);
   }
+  void publish_safety() {
+    if (!safety_pub_) return;
+    std_msgs::String m;
+    m.data = kSafetyNames[safety_];
+    safety_pub_.publish(m);
+  }
+
   void publish_docked() {
     if (!docked_pub_) return;
     std_msgs::String m;
     m.data = docked_;
     docked_pub_.publish(m);
   }
+
+  static constexpr int kClear = 0, kWarning = 1, kProtective = 2;
+  static constexpr const char* kSafetyNames[] = {"clear", "warning", "protective"};
+  int safety_ = kClear;
+  double safety_speed_ = 0;  // m/s while in a warning field
 
   DeviceContext* ctx_ = nullptr;
   std::unique_ptr<Drive> drive_;
@@ -332,7 +372,7 @@ class Agv final : public Device {
   bool drive_failed_ = false, localizer_lost_ = false;  // faults
   Vec3 localizer_bias_ = Vec3::Zero();                  // x, y (m), yaw (rad)
   ros::Subscriber cmd_sub_;
-  ros::Publisher pose_pub_, odom_pub_, bumper_pub_, docked_pub_;
+  ros::Publisher pose_pub_, odom_pub_, bumper_pub_, docked_pub_, safety_pub_;
 };
 
 }  // namespace
@@ -383,6 +423,14 @@ EMULATOR_REGISTER_DEVICES(registry) {
          {emu::ParamSpec{"dx", ParamType::Double, "0.1", "m, in the world's x"}.in(-100, 100),
           emu::ParamSpec{"dy", ParamType::Double, "0", "m, in the world's y"}.in(-100, 100),
           emu::ParamSpec{"dyaw", ParamType::Double, "0", "rad"}.in(-3.2, 3.2)}},
+    };
+    t.io_points = {
+        emu::IoPointSpec{"safety", emu::IoType::Int, emu::IoDirection::In,
+                         "0 clear, 1 warning (speed capped), 2 protective (the drive stops): a safety scanner's word"}
+            .in(0, 2),
+        emu::IoPointSpec{"safety_speed", emu::IoType::Float, emu::IoDirection::In, "m/s: the cap while warning"}.in(
+            0, 100),
+        {"speed_actual", emu::IoType::Float, emu::IoDirection::Out, "m/s: the drive's linear speed now"},
     };
     registry.add(std::move(t));
   }

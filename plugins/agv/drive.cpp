@@ -31,6 +31,13 @@ std::string Drive::command(const Twist2& t, double now, bool& clamped) {
   return "";
 }
 
+void Drive::cap(double v) {
+  const double s = std::hypot(target_.vx, target_.vy);
+  if (s <= v || s == 0) return;
+  target_.vx *= v / s;
+  target_.vy *= v / s;
+}
+
 void Drive::step(double t, double dt, double& x, double& y, double& yaw) {
   if (!timed_out_ && t - last_cmd_ > lim_.cmd_timeout) {
     timed_out_ = true;

@@ -29,6 +29,8 @@ class Drive {
   std::string command(const Twist2& target, double now, bool& clamped);
   void stop() { target_ = Twist2{}; }
   void halt() { target_ = now_ = Twist2{}; }  // at once (a bumper)
+  // The target's linear speed held to at most `v` (a safety field's reduced speed).
+  void cap(double v);
   // Advances by dt at time `t`: the watchdog, the ramps toward the target, and the pose.
   void step(double t, double dt, double& x, double& y, double& yaw);
   const Twist2& velocity() const { return now_; }

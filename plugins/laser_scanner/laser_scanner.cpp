@@ -33,7 +33,8 @@ class LaserScanner final : public Device {
     // is then relative to that entity).
     EntitySpec f;
     f.name = ctx.name();
-    const std::string mount = p.get_string("mount");
+    const std::string guards = p.get_string("guards");
+    const std::string mount = p.get_string("mount").empty() ? guards : p.get_string("mount");
     if (!mount.empty() && !ctx.parent().empty())
       throw p.invalid("mount", "give `parent` or `mount`, not both (parent is '" + ctx.parent() + "')");
     f.parent = mount.empty() ? ctx.parent() : mount;
@@ -55,6 +56,10 @@ class LaserScanner final : public Device {
       ignore_.insert(id);
     }
     ignore_mount_ = p.get_bool("ignore_mount");
+    protective_ = field_of(p, "protective_field");
+    warning_ = field_of(p, "warning_field");
+    growth_ = p.get_double("field_growth");
+    if (!guards.empty()) guard(ctx, guards, p.get_double("warning_speed"));
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) pub_ = nh->advertise<sensor_msgs::LaserScan>("scan", 2);
   }
 
@@ -63,6 +68,10 @@ class LaserScanner final : public Device {
         ctx_->world(), ctx_->world().world_pose(frame_), spec_, [this](EntityId id) { return ignored(id); },
         ctx_->rng());
     ++scans_;
+    if (safety_) {
+      const double grow = growth_ * std::max(0.0, speed_->read());
+      safety_->write(field_state(last_, spec_, protective_, warning_, grow), ctx_->name());
+    }
     if (!pub_) return;
     sensor_msgs::LaserScan m;
     m.header.stamp = ros::Time(info.sim_time);
@@ -91,6 +100,26 @@ class LaserScanner final : public Device {
   const std::vector<float>& last_scan() const { return last_; }  // for tests
 
  private:
+  static Field field_of(const Params& p, const std::string& key) {
+    const auto& v = p.get_list(key);
+    if (v.empty()) return {};
+    if (v.size() != 2) throw p.invalid(key, "must be [length, width] (m), or [] for none");
+    return {v[0], v[1]};
+  }
+
+  // Wired to the AGV's safety inputs, as a safety scanner is to its drive.
+  void guard(DeviceContext& ctx, const std::string& agv, double warning_speed) {
+    std::string why;
+    safety_ = ctx.io_port(agv, "safety", why);
+    emu::IoPort* cap = safety_ ? ctx.io_port(agv, "safety_speed", why) : nullptr;
+    speed_ = cap ? ctx.io_port(agv, "speed_actual", why) : nullptr;
+    if (!speed_) throw ctx.params().invalid("guards", why);
+    if (protective_.length <= 0 && warning_.length <= 0)
+      throw ctx.params().invalid("guards", "guarding an AGV needs a protective_field or a warning_field");
+    if (const std::string refused = cap->write(warning_speed, ctx.name()); !refused.empty())
+      throw ctx.params().invalid("warning_speed", refused);
+  }
+
   // Its own vehicle and what rides on it, and the entities it was told to ignore.
   bool ignored(EntityId id) const {
     if (ignore_.count(id)) return true;
@@ -109,6 +138,10 @@ class LaserScanner final : public Device {
   EntityId frame_ = kNoEntity, mount_ = kNoEntity;
   std::set<EntityId> ignore_;
   bool ignore_mount_ = true;
+  Field protective_, warning_;
+  double growth_ = 0;
+  emu::IoPort* safety_ = nullptr;  // the guarded AGV's safety inputs, and its speed
+  emu::IoPort* speed_ = nullptr;
   std::vector<float> last_;
   std::uint64_t scans_ = 0;
   ros::Publisher pub_;
@@ -135,6 +168,19 @@ EMULATOR_REGISTER_DEVICES(registry) {
       {"mount", ParamType::String, "''",
        "entity it is mounted on, also one a device makes (an AGV's body): its pose is then relative to it"},
       {"ignore_mount", ParamType::Bool, "true", "it does not see what it is mounted on, nor what rides on that"},
+      emu::ParamSpec{"guards", ParamType::String, "''",
+                     "the AGV whose drive its fields slow and stop (mounted on it unless `mount` says otherwise)"}
+          .names_device("agv"),
+      emu::ParamSpec{"protective_field", ParamType::DoubleList, "[]",
+                     "[length, width] m ahead of it: something there stops the guarded AGV"}
+          .in(0, 100),
+      emu::ParamSpec{"warning_field", ParamType::DoubleList, "[]",
+                     "[length, width] m ahead of it: something there caps the AGV's speed"}
+          .in(0, 100),
+      emu::ParamSpec{"warning_speed", ParamType::Double, "0.3", "m/s: the cap in the warning field"}.in(0, 100),
+      emu::ParamSpec{"field_growth", ParamType::Double, "0",
+                     "s: both fields grow by the AGV's speed times this (speed-dependent fields)"}
+          .in(0, 100),
   };
   registry.add(std::move(t));
 }

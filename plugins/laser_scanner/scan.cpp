@@ -58,4 +58,23 @@ std::vector<float> sweep(const emu::RayView& rays, const emu::Pose& pose, const 
   return ranges;
 }
 
+bool Field::contains(double range, double angle, double grow) const {
+  if (length <= 0 || !std::isfinite(range)) return false;
+  const double x = range * std::cos(angle), y = range * std::sin(angle);
+  return x >= 0 && x <= length + grow && std::abs(y) <= width / 2;
+}
+
+int field_state(const std::vector<float>& ranges, const ScanSpec& spec, const Field& protective, const Field& warning,
+                double grow) {
+  int state = 0;
+  for (std::size_t i = 0; i < ranges.size() && state < 2; ++i) {
+    const double a = spec.angle_min() + double(i) * spec.angle_increment();
+    if (protective.contains(ranges[i], a, grow))
+      state = 2;
+    else if (warning.contains(ranges[i], a, grow))
+      state = 1;
+  }
+  return state;
+}
+
 }  // namespace laser_scanner

@@ -27,4 +27,15 @@ struct ScanSpec {
 std::vector<float> sweep(const emu::RayView& rays, const emu::Pose& pose, const ScanSpec& spec,
                          const std::function<bool(emu::EntityId)>& ignored, std::mt19937_64& rng);
 
+// A safety field: a box ahead of the scanner, from its origin along +x, centred across.
+struct Field {
+  double length = 0, width = 0;  // m; length 0: no field
+  bool contains(double range, double angle, double grow) const;
+};
+
+// Which of two fields a sweep has something in: 2 the protective one, 1 only the warning one,
+// 0 neither. Both grow by `grow` m (a speed-dependent field).
+int field_state(const std::vector<float>& ranges, const ScanSpec& spec, const Field& protective, const Field& warning,
+                double grow);
+
 }  // namespace laser_scanner

@@ -55,3 +55,57 @@ TEST(LaserScanner, ASceneThatMakesNoSenseIsRefusedWithTheLine) {
         << e.what();
   }
 }
+
+namespace {
+
+// An AGV circling (2 m radius, 0.5 m/s) with a pillar on its circle, a quarter turn ahead.
+std::string circling(bool fields) {
+  std::string s = R"(
+scene: {name: fields, frame_rate: 100, substeps: 2}
+entities:
+  - {name: floor, shapes: [{box: [20, 20, 0.1]}], pose: {xyz: [0, 0, -0.05]}}
+  - {name: pillar, shapes: [{cylinder: {radius: 0.15, length: 1}}], pose: {xyz: [2, 2, 0.5]}}
+devices:
+  - type: agv
+    name: agv_1
+    params: {behaviour: circle, ros: false}
+)";
+  if (fields)
+    s += R"(  - type: laser_scanner
+    name: safety_scanner
+    pose: {xyz: [0.45, 0, 0.2]}
+    rate: 20
+    params: {guards: agv_1, protective_field: [0.5, 0.7], warning_field: [1.2, 0.8], warning_speed: 0.2}
+)";
+  return s;
+}
+
+}  // namespace
+
+TEST(LaserScanner, ItsFieldsStopAnAgvBeforeAPillarAndLetItGoOnWhenClear) {
+  {
+    Plant control(circling(false));  // without them it runs into the pillar
+    control.run(8);
+    EXPECT_NE(control.events_text().find(R"("event":"bumper","value":true)"), std::string::npos);
+  }
+  Plant plant(circling(true));
+  plant.run(8);
+  const std::string log = plant.events_text();
+  EXPECT_EQ(log.find(R"("event":"bumper","value":true)"), std::string::npos) << "it touched the pillar";
+  const auto warning = log.find(R"("event":"safety","state":"warning")");
+  const auto protective = log.find(R"("event":"safety","state":"protective")");
+  ASSERT_NE(warning, std::string::npos);
+  ASSERT_NE(protective, std::string::npos);
+  EXPECT_LT(warning, protective);  // slowed first, then stopped
+  std::string why;
+  emu::IoPort* speed = plant.emu->io_port("agv_1", "speed_actual", why);
+  ASSERT_TRUE(speed) << why;
+  EXPECT_EQ(speed->read(), 0.0);
+  const emu::Vec3 stopped = plant.at("agv_1");
+  EXPECT_GT((stopped - emu::Vec3(2, 2, stopped.z())).norm(), 0.45 + 0.15);  // its nose short of the pillar
+  // the pillar goes: the field clears and the AGV drives on by itself
+  plant.world().remove(plant.world().id_of("pillar"));
+  plant.run(2);
+  EXPECT_NE(plant.events_text().find(R"("event":"safety","state":"clear","was":"protective")"), std::string::npos);
+  EXPECT_GT((plant.at("agv_1") - stopped).norm(), 0.2);
+}

@@ -154,13 +154,17 @@ class Follower:
         goal = (plan.goal.x, plan.goal.y, plan.goal.theta)
         steer = trip(self.drive_kind, path, goal, self.speed, self.lookahead, self.tolerance,
                      max_wz=self.max_wz, max_accel=self.max_accel, max_alpha=self.max_alpha)
-        # time to drive the path at a fifth of the speed, turns on the spot and the dock
-        deadline = rospy.get_time() + 30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)
+        # time to drive the path at a fifth of the speed, turns on the spot and the dock, counted
+        # in control cycles, not read off the clock: joining a free-mode world that ran on
+        # unwaited, this node's clock can lag it by a backlog of /clock messages, and the jump
+        # when it catches up is not time the trip had
+        cycles_left = int((30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)) * self.rate_hz)
         settled = 0
         while not rospy.is_shutdown():
             if self.bumper:
                 return False, "the bumper was pressed" + (" while docking" if steer.docking else "")
-            if rospy.get_time() > deadline:
+            cycles_left -= 1
+            if cycles_left < 0:
                 return False, "timed out " + ("docking" if steer.docking else "following the path")
             x, y, yaw = self.pose
             if steer.docking and math.hypot(goal[0] - x, goal[1] - y) < self.tolerance and \
