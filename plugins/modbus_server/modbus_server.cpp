@@ -50,7 +50,7 @@ class ModbusServer final : public emu::Device {
     const auto t0 = std::chrono::steady_clock::now();
     for (const Write& w : server_->take_writes())
       if (!ports_[w.point]->write(w.value, "modbus").empty()) ++refused_;
-    emu::read_io_ports(ports_.data(), ports_.size(), values_.data());
+    for (std::size_t i = 0; i < ports_.size(); ++i) values_[i] = ports_[i]->read();
     saturated_ += server_->publish(values_);
     // what serving costs the frame (the sim thread's part; the server's thread is its own)
     exchange_us_ += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

@@ -8,7 +8,6 @@
 // the declaration before the device sees them, and a refused write is an event `bad_command`
 // of the device written to, as a refused ROS command is.
 #pragma once
-#include <cstddef>
 #include <string>
 
 #include "emulator/params.hpp"
@@ -55,8 +54,5 @@ class IoPort {
   // "" when the device took it; else why not, and an event bad_command of the device.
   virtual std::string write(double value, const std::string& via) = 0;
 };
-
-// Every port's read() into out[i], for a server that reads many points each frame.
-void read_io_ports(IoPort* const* ports, std::size_t n, double* out);
 
 }  // namespace emu

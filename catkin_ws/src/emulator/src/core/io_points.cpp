@@ -71,10 +71,6 @@ struct Emulator::IoPortStore {
 
 void Emulator::IoPortStoreDeleter::operator()(IoPortStore* s) const { delete s; }
 
-void read_io_ports(IoPort* const* ports, std::size_t n, double* out) {
-  for (std::size_t i = 0; i < n; ++i) out[i] = ports[i]->read();
-}
-
 void DeviceState::refresh_io() {
   for (auto& p : served) *p.value = read_io_point(*p.spec);
 }
@@ -83,20 +79,27 @@ void DeviceState::invalidate_io() {
   for (auto& p : served) *p.value = std::numeric_limits<double>::quiet_NaN();
 }
 
+namespace {
+
+// A point's range is a parameter's range: one check and one wording serve both.
+ParamSpec as_param(const IoPointSpec& p) {
+  ParamSpec s{p.name, ParamType::Double, "0", p.doc};
+  s.min = p.min;
+  s.max = p.max;
+  return s;
+}
+
+}  // namespace
+
 std::string IoPointSpec::check_write(double value) const {
   if (!writable()) return name + ": an output, not written from outside";
-  if (!std::isfinite(value)) return name + ": must be finite, not " + number(value);
-  if (type == IoType::Bool) return value == 0 || value == 1 ? "" : name + ": must be 0 or 1, not " + number(value);
+  if (const std::string why = as_param(*this).check_number(value); !why.empty()) return name + ": " + why;
+  if (type == IoType::Bool && value != 0 && value != 1) return name + ": must be 0 or 1, not " + number(value);
   if (type == IoType::Int && value != std::floor(value)) return name + ": must be whole, not " + number(value);
-  if (value < min || value > max)
-    return name + ": must be in [" + number(min) + ", " + number(max) + "], not " + number(value);
   return "";
 }
 
-std::string IoPointSpec::range_text() const {
-  if (type == IoType::Bool || (min <= -kDefaultParamBound && max >= kDefaultParamBound)) return "";
-  return "in [" + number(min) + ", " + number(max) + "]";
-}
+std::string IoPointSpec::range_text() const { return type == IoType::Bool ? "" : as_param(*this).range_text(); }
 
 IoPort* Emulator::io_port(const std::string& device_name, const std::string& point, std::string& why) {
   if (!io_ports_) io_ports_.reset(new IoPortStore);
