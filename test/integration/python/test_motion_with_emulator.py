@@ -82,8 +82,11 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
     for arm, m in zip(arms, motions):
         ctl.start(arm.name, m, ctl.commanded(arm.name))
     off_line = [0.0] * 3
+    behind = []  # wall time minus the robots' sim time: grows when the emulator falls behind
+    skipped0 = [a.state.commands_dropped + a.state.frames_clamped for a in arms]
 
     def watch():
+        behind.append(time.monotonic() - max(a.state.sim_time for a in arms))
         for i, (m, a) in enumerate(zip(motions, arms)):
             p = chain.fk(measured(a))[0][:3, 3]  # the arm as the robot reports it
             d = m.target_pose[:3, 3] - starts[i]
@@ -93,11 +96,18 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
 
     late = run(ctl, 10.0, watch)
     assert all(m.success for m in motions), [m.message for m in motions]
-    # within 1 mm of the line while the commands keep their rate; a stall of the test process
-    # (more than three cycles late) makes the robot skip queued targets and cut a chord in
-    # joint space, which is the robot's answer to late commands, not a tracking error
-    assert max(off_line) < (0.001 if late <= 3 * PERIOD else 0.005), (
-        off_line, "latest cycle %.0f ms late" % (1e3 * late))
+    # within 1 mm of the line while the commands keep their rate. A stall on either side makes
+    # the robot brake in a gap of the stream, skip queued targets, or cut a chord in joint
+    # space, which is the robot's answer to late commands, not a tracking error: a stall of the
+    # test process (more than three cycles late), or of the emulator (realtime: a frame over
+    # its period restarts the schedule, so its sim time falls behind the wall clock; the robot
+    # counts the commands it dropped and the frames it clamped)
+    skipped = [a.state.commands_dropped + a.state.frames_clamped - s for a, s in zip(arms, skipped0)]
+    stalled = max(behind) - min(behind)
+    steady = late <= 3 * PERIOD and stalled <= 3 * PERIOD and not any(skipped)
+    assert max(off_line) < (0.001 if steady else 0.005), (
+        off_line, "latest cycle %.0f ms late" % (1e3 * late), "emulator %.0f ms behind" % (1e3 * stalled),
+        "dropped or clamped per arm", skipped)
     assert max(m.position_error for m in motions) < 0.0005
     assert max(m.angle_error for m in motions) < np.radians(0.1)
     # idle, the commands go on (the watchdog wants them) and the arms stay running and still

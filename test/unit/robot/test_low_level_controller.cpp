@@ -110,3 +110,37 @@ TEST(LowLevelController, AJumpIsTakenWithAllJointsInStep) {
   }
   for (size_t j = 0; j < 6; ++j) EXPECT_NEAR(c.positions()[j], goal[j], 1e-12);
 }
+
+TEST(LowLevelController, AGapInTheStreamIsBrakedOnThePath) {
+  // A motion controller's stream along a joint-space line, where a frame or two find no
+  // command (it came late) and the next ones take two, as the robot's token bucket lets it. The arm
+  // brakes in the gap with all joints in step, as a path-keeping stop does, so it stays on
+  // the line and the tool on its path; each joint braking alone would take it off.
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 10.0);
+  std::string why;
+  const std::vector<double> d = {0.5, -0.2, 0.1, 0.05, 0.3, -0.4};  // rad/s: the stream's speed
+  double norm2 = 0;
+  for (double x : d) norm2 += x * x;
+  const double period = 0.008;
+  auto along = [&](int k) {
+    std::vector<double> t(6);
+    for (size_t j = 0; j < 6; ++j) t[j] = d[j] * k * period;
+    return t;
+  };
+  // commands per frame: a one-frame gap, then a two-frame gap
+  std::vector<int> burst(20, 1);
+  for (int n : {0, 2, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 2, 2, 1, 1, 1, 1, 1, 1}) burst.push_back(n);
+  int sent = 0;
+  for (int frame = 0; frame < 200; ++frame) {
+    const bool gap = burst[frame % burst.size()] == 0;
+    for (int n = burst[frame % burst.size()]; n > 0; --n)
+      ASSERT_NE(c.command(along(++sent), why, period), LowLevelController::Verdict::Rejected) << why;
+    c.step(period);
+    const auto q = c.positions();
+    double s = 0, off = 0;
+    for (size_t j = 0; j < 6; ++j) s += q[j] * d[j] / norm2;
+    for (size_t j = 0; j < 6; ++j) off += (q[j] - s * d[j]) * (q[j] - s * d[j]);
+    EXPECT_LT(std::sqrt(off), 1e-9) << "frame " << frame << (gap ? " (the gap)" : "");
+  }
+}
