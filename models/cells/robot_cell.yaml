@@ -48,6 +48,8 @@ devices:
       urdf: ../robots/arm5_finger_gripper.urdf
       initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
       udp_port: 50101
+      rtde_port: 30004            # and RTDE, as a UR controller on host 127.0.0.2 would
+      rtde_address: 127.0.0.2
   - type: robot
     name: robot_2
     pose: {xyz: [0, 1.5, 0.5], rpy: [0, 0, 3.14159265]}
@@ -55,6 +57,8 @@ devices:
       urdf: ../robots/arm5_wide_gripper.urdf
       initial: [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]
       udp_port: 50102
+      rtde_port: 30004
+      rtde_address: 127.0.0.3
   - type: workpiece_producer
     name: tray_1_feed             # drops workpieces into tray_1 on order
     pose: {xyz: [0.5, -0.25, 0.4]}

@@ -160,6 +160,12 @@ std::vector<double> LowLevelController::velocities() const {
   return v;
 }
 
+std::vector<double> LowLevelController::targets() const {
+  std::vector<double> v;
+  for (const auto& s : servos_) v.push_back(s.target());
+  return v;
+}
+
 bool LowLevelController::moving() const {
   for (const auto& s : servos_)
     if (s.velocity() != 0 || s.position() != s.target()) return true;

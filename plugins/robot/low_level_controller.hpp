@@ -37,6 +37,7 @@ class LowLevelController {
   size_t dof() const { return servos_.size(); }
   std::vector<double> positions() const;
   std::vector<double> velocities() const;
+  std::vector<double> targets() const;  // where the servos are headed
   bool clamped_this_step() const { return clamped_now_; }
   bool moving() const;
 

@@ -1,6 +1,7 @@
 // robot: an arm described by URDF with its emulated low-level controller (README.md). The
 // controller logic is in low_level_controller.*; this file ties it to the world (links as
-// kinematic entities, the gripper, collisions) and to its two interfaces, UDP and ROS.
+// kinematic entities, the gripper, collisions) and to its interfaces: UDP, ROS and, when asked
+// for, a UR controller's RTDE (rtde_*).
 #include <emulator_msgs/RobotStatus.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -22,6 +24,7 @@
 #include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
 #include "low_level_controller.hpp"
+#include "rtde_server.hpp"
 #include "udp_socket.hpp"
 
 namespace {
@@ -57,11 +60,19 @@ class Robot final : public Device {
         throw p.invalid("udp_port", e.what());
       }
     }
+    if (const long port = p.get_int("rtde_port"); port > 0) {
+      if (arm_.dof() > 6)
+        throw p.invalid("rtde_port", "RTDE reports six joints; " + urdf_path_ + " has " + std::to_string(arm_.dof()));
+      rtde_ = std::make_unique<rtde::Server>();
+      std::string why;
+      if (!rtde_->start(p.get_string("rtde_address"), int(port), why)) throw p.invalid("rtde_port", why);
+    }
     if (ros::NodeHandle* nh = emu::ros_node(ctx)) advertise(*nh);
     place_links(true);
   }
 
   void pre_step(const StepInfo& info) override {
+    if (rtde_) read_rtde();
     read_udp();
     run_control_cycles(info.dt);
     if (controller_->step(info.dt)) {
@@ -79,6 +90,7 @@ class Robot final : public Device {
 
   void post_step(const StepInfo& info) override {
     reply_udp(info.sim_time);
+    if (rtde_) publish_rtde(info);
     if (joint_pub_) publish_joints(info.sim_time);
     if (status_dirty_ || mode_published_ != controller_->mode()) publish_status();
   }
@@ -109,6 +121,8 @@ class Robot final : public Device {
     overrun_ = commands_ = rejected_ = dropped_ = clamped_frames_ = collisions_ = 0;
     clamped_last_ = false;
     clamp_why_.clear();
+    rtde_outputs_ = {};
+    tcp_last_.reset();
     place_links(true);
     publish_status();
     publish_held();
@@ -134,16 +148,9 @@ class Robot final : public Device {
     }
   }
 
-  // The gripper's valve is a level: closing it grasps what is in the grasp volume (or closes on
-  // nothing: grasp_failed), opening it lets go.
   double read_io(const std::string& point) const override { return point == "holding" ? held_ != 0 : gripper_in_; }
   std::string write_io(const std::string&, double value) override {
-    const bool close = value != 0;
-    if (close == gripper_in_) return "";
-    gripper_in_ = close;
-    std::string message;
-    if (close && !held_) grasp(message);
-    if (!close && held_) release(message);
+    set_gripper_valve(value != 0);
     return "";
   }
 
@@ -157,6 +164,7 @@ class Robot final : public Device {
     out.emplace_back("udp_queued", std::to_string(queue_.size()));
     out.emplace_back("collisions", std::to_string(collisions_));
     out.emplace_back("held", held_ ? ctx_->workpieces().skin_name(held_) : "");
+    if (rtde_) out.emplace_back("rtde_clients", std::to_string(rtde_->clients()));
   }
 
   // --- commands, from either interface -----------------------------------------------------
@@ -349,6 +357,57 @@ class Robot final : public Device {
     }
   }
 
+  // --- RTDE ------------------------------------------------------------------------------------
+  // What clients wrote since the last frame, applied in order; standard digital output 0 is the
+  // gripper's valve, as it is wired on a UR arm's control box.
+  void read_rtde() {
+    for (const rtde::Note& n : rtde_->take_notes()) {
+      JsonFields f;
+      f.add("via", "rtde").add("client", n.client);
+      if (!n.why.empty()) f.add("error", n.why);
+      ctx_->event(n.event, f);
+    }
+    for (const rtde::InputPackage& in : rtde_->take_inputs()) {
+      rtde::apply_inputs(in.recipe, in.values, rtde_outputs_);
+      set_gripper_valve(rtde_outputs_.digital_output_bits & 1);
+    }
+  }
+
+  void publish_rtde(const StepInfo& info) {
+    rtde::ArmSnapshot s;
+    s.timestamp = info.sim_time;
+    const auto q = controller_->positions(), v = controller_->velocities(), t = controller_->targets();
+    for (size_t i = 0; i < q.size(); ++i) {
+      s.actual_q[i] = q[i], s.actual_qd[i] = v[i], s.target_q[i] = t[i];
+      s.target_qd[i] = target_last_.size() == t.size() && info.dt > 0 ? (t[i] - target_last_[i]) / info.dt : 0;
+    }
+    target_last_ = t;
+    const Pose tcp = link_poses_[size_t(tool_)];  // in the base link's frame, as UR reports it
+    s.actual_tcp_pose = ur_pose(tcp);
+    if (tcp_last_ && info.dt > 0) {
+      const Vec3 lin = (tcp.p - tcp_last_->p) / info.dt;
+      const Eigen::AngleAxisd turn(tcp.q * tcp_last_->q.conjugate());
+      const Vec3 ang = turn.axis() * turn.angle() / info.dt;
+      s.actual_tcp_speed = {lin.x(), lin.y(), lin.z(), ang.x(), ang.y(), ang.z()};
+    }
+    tcp_last_ = tcp;
+    arm_.forward(t, target_poses_);
+    s.target_tcp_pose = ur_pose(target_poses_[size_t(tool_)]);
+    const Mode m = controller_->mode();
+    s.runtime_state = m == Mode::Running ? 2 : m == Mode::ProtectiveStop ? 4 : 1;  // PLAYING, PAUSED, STOPPED
+    s.robot_status_bits = 1u | (m == Mode::Running ? 2u : 0u);                     // power on, program running
+    s.safety_mode = broken_ ? 9 : m == Mode::ProtectiveStop ? 3 : 1;               // FAULT, PROTECTIVE_STOP, NORMAL
+    s.safety_status_bits = broken_ ? 1u << 9 : m == Mode::ProtectiveStop ? 1u << 2 : 1u;
+    rtde_->publish(s, rtde_outputs_);
+  }
+
+  // x, y, z and the rotation vector (axis times angle), UR's pose format
+  static std::array<double, 6> ur_pose(const Pose& p) {
+    const Eigen::AngleAxisd r(p.q);
+    const Vec3 rv = r.axis() * r.angle();
+    return {p.p.x(), p.p.y(), p.p.z(), rv.x(), rv.y(), rv.z()};
+  }
+
   // --- ROS -------------------------------------------------------------------------------------
   void advertise(ros::NodeHandle& nh) {
     nh.setParam("robot_description", urdf_text_);
@@ -424,6 +483,17 @@ class Robot final : public Device {
   }
 
   // --- the gripper ---------------------------------------------------------------------------
+  // The gripper's valve is a level, whether the gripper_closed IO point or RTDE's digital output
+  // 0 sets it: closing grasps what is in the grasp volume (or closes on nothing: grasp_failed),
+  // opening lets go.
+  void set_gripper_valve(bool close) {
+    if (close == gripper_in_) return;
+    gripper_in_ = close;
+    std::string message;
+    if (close && !held_) grasp(message);
+    if (!close && held_) release(message);
+  }
+
   // The workpiece whose origin lies in the grasp volume, nearest its centre; 0 if none.
   std::uint32_t in_grasp_volume() const {
     const World& w = ctx_->world();
@@ -496,8 +566,14 @@ class Robot final : public Device {
   int tool_ = -1;
   Vec3 grasp_size_, grasp_offset_;
   std::uint32_t held_ = 0;
-  bool gripper_in_ = false;                       // the gripper_closed IO input's level
+  bool gripper_in_ = false;                       // the gripper valve: IO point gripper_closed, RTDE DO 0
   bool broken_ = false, gripper_failed_ = false;  // faults
+
+  std::unique_ptr<rtde::Server> rtde_;
+  rtde::ControllerOutputs rtde_outputs_;  // what RTDE clients have set
+  std::optional<Pose> tcp_last_;          // for the TCP speed
+  std::vector<double> target_last_;
+  std::vector<Pose> target_poses_;
 
   UdpSocket udp_;
   sockaddr_in client_{};
@@ -528,7 +604,8 @@ EMULATOR_REGISTER_DEVICES(registry) {
   auto t = emu::DeviceType::of<Robot>("robot");
   t.doc =
       "an arm from URDF with its low-level controller: UDP and /<name>/joint_command in, "
-      "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}";
+      "/<name>/joint_states out, watchdog and /<name>/reset, /<name>/gripper/{grasp,release}; "
+      "RTDE as a UR controller speaks it (rtde_port)";
   t.params = {
       {"urdf", ParamType::String, "", "the arm's URDF file (relative to the scene file)"},
       {"tool_link", ParamType::String, "tcp", "link that grasps (its frame is the tool frame)"},
@@ -548,6 +625,10 @@ EMULATOR_REGISTER_DEVICES(registry) {
           .above_zero(10000),
       emu::ParamSpec{"udp_port", ParamType::Int, "0", "UDP port of the low-level controller (0: no UDP)"}.in(0, 65535),
       {"udp_address", ParamType::String, "127.0.0.1", "address to listen on (0.0.0.0: every interface)"},
+      emu::ParamSpec{"rtde_port", ParamType::Int, "0",
+                     "TCP port of a UR controller's RTDE interface (0: none; a real one is on 30004)"}
+          .in(0, 65535),
+      {"rtde_address", ParamType::String, "127.0.0.1", "address RTDE listens on (0.0.0.0: every interface)"},
   };
   t.faults = {
       {"breakdown", "a protective stop that /<name>/reset cannot clear until the fault ends (then it can)", {}},

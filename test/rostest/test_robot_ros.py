@@ -1,10 +1,12 @@
 #!/usr/bin/python3
-"""The robot cell through ROS: a linear tool move (accuracy, straightness), joint_states and tf
-against robot_state_publisher, pick and place of a workpiece, the watchdog when the motion
-controller is killed mid-move, and bad commands."""
+"""The robot cell through ROS: a linear tool move (accuracy, straightness), RTDE (ur_rtde)
+against joint_states and tf while the arm moves, joint_states and tf against
+robot_state_publisher, pick and place of a workpiece, the watchdog when the motion controller
+is killed mid-move, and bad commands."""
 import math
 import os
 import signal
+import sys
 import time
 import xmlrpc.client
 
@@ -23,7 +25,13 @@ from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from actionlib import SimpleGoalState
+from sensor_msgs.msg import JointState
+
 from ros_helpers import Collector, Scenario, event_fields, wait_service
+
+sys.path.append(os.path.join(os.path.dirname(os.path.realpath(__file__)), ".."))  # test/, past the devel link
+from ur_rtde_client import MISSING, rtde_receive  # noqa: E402 (the venv's ur_rtde)
 
 BASE = "robot_1/base_link"
 TCP = "robot_1/tcp"
@@ -51,10 +59,12 @@ class SimClock:
 
 
 class TcpPath:
-    """Every pose of robot_1/tcp in its base frame that /tf carried (every frame here)."""
+    """Every pose of robot_1/tcp in its base frame that /tf carried (every frame it moved), as
+    points and by stamp (sim time, rounded to the microsecond: position, quaternion)."""
 
     def __init__(self):
         self.points = []
+        self.stamped = {}
         self.recording = False
         rospy.Subscriber("/tf", TFMessage, self._on, queue_size=100)
 
@@ -63,8 +73,9 @@ class TcpPath:
             return
         for t in msg.transforms:
             if t.child_frame_id == TCP and t.header.frame_id == BASE:
-                tr = t.transform.translation
+                tr, r = t.transform.translation, t.transform.rotation
                 self.points.append((tr.x, tr.y, tr.z))
+                self.stamped[round(t.header.stamp.to_sec(), 6)] = (np.array(self.points[-1]), [r.x, r.y, r.z, r.w])
 
 
 def pose_goal(frame, xyz, q):
@@ -120,7 +131,51 @@ class RobotCell(Scenario):
         along = (pts - start) @ d
         self.assertGreater(along.max(), np.linalg.norm(goal_xyz - start) - 0.001)
 
-    def step_2_joint_states_and_tf_agree_through_robot_state_publisher(self):
+    def step_2_rtde_reports_what_ros_does_while_the_arm_moves(self):
+        # each arm's RTDE face (rtde_port, on its own address) read by ur_rtde during a move:
+        # the joints as /<robot>/joint_states has them and the tool as /tf has it, frame by frame
+        self.assertIsNotNone(rtde_receive, MISSING)
+        joints = Collector("/robot_1/joint_states", JointState)
+        idle = Collector("/robot_2/joint_states", JointState)
+        r, other = rtde_receive.RTDEReceiveInterface("127.0.0.2"), rtde_receive.RTDEReceiveInterface("127.0.0.3")
+        try:
+            start, q = lookup(self.tf, BASE, TCP)
+            goal = pose_goal(BASE, start + [-0.06, 0.05, 0.04], q)
+            self.path.stamped = {}
+            self.path.recording = True
+            self.move.send_goal(MoveGoal(mode="linear", pose=goal, speed=0.1))
+            samples = []
+            while self.move.simple_state != SimpleGoalState.DONE:
+                t = r.getTimestamp()
+                sample = (round(t, 6), r.getActualQ(), r.getActualTCPPose())
+                if r.getTimestamp() == t:  # not torn by a package arriving between the reads
+                    samples.append(sample)
+                time.sleep(0.003)
+            time.sleep(0.1)
+            self.path.recording = False
+            self.assertTrue(self.move.get_result().success)
+            self.assertLess(np.linalg.norm(np.array(other.getActualQ()) - idle.msgs[-1].position), 1e-9)
+        finally:
+            r.disconnect()
+            other.disconnect()
+        by_stamp = {round(m.header.stamp.to_sec(), 6): m.position for m in joints.msgs}
+        matched = [s for s in samples if s[0] in by_stamp]
+        self.assertGreater(len(matched), 100, "%d of %d samples matched a joint state" % (len(matched), len(samples)))
+        moved = 0
+        for t, q, pose in matched:
+            self.assertLess(np.abs(np.array(q) - by_stamp[t]).max(), 1e-6, t)
+            if t not in self.path.stamped:
+                continue  # /tf carries what moved: a frame the arm stood still has no tool pose
+            xyz, o = self.path.stamped[t]
+            self.assertLess(np.linalg.norm(np.array(pose[:3]) - xyz), 1e-6, t)
+            rv = np.array(pose[3:])  # the rotation vector, as a quaternion
+            a = np.linalg.norm(rv)
+            qr = np.append(np.sin(a / 2) * rv / a, np.cos(a / 2))
+            self.assertLess(angle(qr, o), 1e-6, t)
+            moved += 1
+        self.assertGreater(moved, 50, "only %d samples in frames that moved the tool" % moved)
+
+    def step_3_joint_states_and_tf_agree_through_robot_state_publisher(self):
         # robot_state_publisher builds the tree from the URDF the emulator published and the
         # joint_states it sends; the emulator's own /tf must match it link by link
         for link in ("upper_arm_link", "forearm_link", "wrist_3_link", "tcp"):
@@ -129,7 +184,7 @@ class RobotCell(Scenario):
             self.assertLess(np.linalg.norm(mine - theirs), 1e-4, link)
             self.assertLess(angle(qm, qt), 1e-3, link)
 
-    def step_3_pick_from_the_tray_and_place_on_the_table(self):
+    def step_4_pick_from_the_tray_and_place_on_the_table(self):
         produce = wait_service("/tray_1_feed/produce", Produce)
         r = produce(workpiece_type="bracket")
         self.assertTrue(r.accepted, r.message)
@@ -163,7 +218,7 @@ class RobotCell(Scenario):
         self.assertTrue(held)
         self.assertEqual(self.events_of("robot_1", "collision"), [])
 
-    def step_4_watchdog_stops_the_arm_when_the_motion_controller_dies(self):
+    def step_5_watchdog_stops_the_arm_when_the_motion_controller_dies(self):
         start, q = lookup(self.tf, BASE, TCP)
         self.move.send_goal(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([-0.15, 0.1, 0.05]), q),
                                      speed=0.1))
@@ -195,7 +250,7 @@ class RobotCell(Scenario):
         self.assertTrue(r.success, r.message)
         self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - (held + np.array([0, 0, 0.05]))), 0.0005)
 
-    def step_5_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
+    def step_6_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
         pub = rospy.Publisher("/robot_2/joint_command", JointTrajectoryPoint, queue_size=1, latch=True)
         status = Collector("/robot_2/status", RobotStatus)
         time.sleep(0.5)
