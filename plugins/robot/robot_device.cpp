@@ -374,6 +374,10 @@ class Robot final : public Device {
   }
 
   void publish_rtde(const StepInfo& info) {
+    if (!rtde_->streaming()) {
+      tcp_last_.reset(), target_last_.clear();  // the speeds start afresh with the next client
+      return;
+    }
     rtde::ArmSnapshot s;
     s.timestamp = info.sim_time;
     const auto q = controller_->positions(), v = controller_->velocities(), t = controller_->targets();

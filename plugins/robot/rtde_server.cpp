@@ -299,6 +299,9 @@ void Server::serve() {
         s.closing = true;
       }
     }
+    int streaming = 0;
+    for (const Session& s : sessions) streaming += s.started && !s.outputs.empty() && !s.closing;
+    streaming_ = streaming;
     for (auto it = sessions.begin(); it != sessions.end();) {
       if (!it->closing) {
         ++it;

@@ -32,8 +32,10 @@ class Server {
   // Binds address:port and serves from a thread; false (with why) when it cannot.
   bool start(const std::string& address, int port, std::string& why);
 
-  // Sim thread, once a frame: the controller's state now.
+  // Sim thread, once a frame: the controller's state now. Only worth making while a client is
+  // started (`streaming`): a frame with nobody to send to costs the arm nothing.
   void publish(const ArmSnapshot& s, const ControllerOutputs& o);
+  bool streaming() const { return streaming_ > 0; }
   // Sim thread: what clients wrote since the last call, in order, and what happened.
   std::vector<InputPackage> take_inputs();
   std::vector<Note> take_notes();
@@ -56,7 +58,7 @@ class Server {
   std::uint64_t frame_ = 0;
   std::vector<InputPackage> inputs_;
   std::vector<Note> notes_;
-  std::atomic<int> clients_{0};
+  std::atomic<int> clients_{0}, streaming_{0};
   std::atomic<std::uint64_t> refused_{0};
   std::atomic<bool> stop_{false};
   std::thread thread_;

@@ -86,3 +86,12 @@ def test_the_modbus_benchmark_runs(tmp_path):
     (client,) = rows_of(tmp_path / "modbus_client.csv")
     assert int(client["requests"]) > 50  # the client read all the while
     assert len(os.listdir(tmp_path / "modbus_logs")) == 3
+
+
+def test_the_rtde_benchmark_runs(tmp_path):
+    run("bench_rtde.py", tmp_path, "--smoke")
+    rows = rows_of(tmp_path / "rtde.csv")
+    assert [r["way"] for r in rows] == ["no RTDE", "RTDE, no client", "ur_rtde at 500 Hz"]
+    assert all(int(r["frames"]) > 100 for r in rows), rows
+    assert float(rows[2]["client_saw_sim_s"]) > 0.5  # the client read all the while
+    assert len(os.listdir(tmp_path / "rtde_logs")) == 3
