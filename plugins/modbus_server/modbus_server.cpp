@@ -34,6 +34,7 @@ class ModbusServer final : public emu::Device {
         throw emu::ConfigError(what + m.device + "/" + m.point + ": " + misfit);
       if (m.scale == 0) m.scale = port->spec().type == emu::IoType::Float ? 1000 : 1;
       ports_.push_back(port);
+      slots_.push_back(port->value_slot());
       specs.push_back(&port->spec());
     }
     values_.assign(map.size(), 0.0);
@@ -50,8 +51,16 @@ class ModbusServer final : public emu::Device {
     const auto t0 = std::chrono::steady_clock::now();
     for (const Write& w : server_->take_writes())
       if (!ports_[w.point]->write(w.value, "modbus").empty()) ++refused_;
-    for (std::size_t i = 0; i < ports_.size(); ++i) values_[i] = ports_[i]->read();
-    saturated_ += server_->publish(values_);
+    // Most points keep their value from frame to frame (a sensor is dark for seconds): only the
+    // changed ones are encoded into the image. NaN (a faulted device) never equals itself, so
+    // it is written every frame it lasts.
+    changed_.clear();
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      const double v = *slots_[i];
+      if (v != values_[i] || !published_) values_[i] = v, changed_.push_back(i);
+    }
+    published_ = true;
+    if (!changed_.empty()) saturated_ += server_->publish(values_, changed_);
     // what serving costs the frame (the sim thread's part; the server's thread is its own)
     exchange_us_ += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     ++exchanges_;
@@ -91,7 +100,10 @@ class ModbusServer final : public emu::Device {
  private:
   DeviceContext* ctx_ = nullptr;
   std::vector<emu::IoPort*> ports_;
-  std::vector<double> values_;
+  std::vector<const double*> slots_;  // each port's value, read without a call
+  std::vector<double> values_;        // as last published
+  std::vector<std::size_t> changed_;  // this frame's changed points
+  bool published_ = false;
   std::unique_ptr<TcpServer> server_;
   std::uint64_t refused_ = 0, saturated_ = 0, exchanges_ = 0;
   double exchange_us_ = 0;

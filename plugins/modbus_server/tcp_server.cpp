@@ -191,10 +191,10 @@ void TcpServer::queue_writes(const std::uint8_t* req, int header) {
   }
 }
 
-std::size_t TcpServer::publish(const std::vector<double>& values) {
+std::size_t TcpServer::publish(const std::vector<double>& values, const std::vector<std::size_t>& changed) {
   std::size_t saturated = 0;
   std::lock_guard<std::mutex> lock(m_);
-  for (std::size_t i = 0; i < map_.size(); ++i) {
+  for (std::size_t i : changed) {
     bool sat = false;
     const std::uint16_t w = encode(map_[i], specs_[i]->type, values[i], &sat);
     saturated += sat;

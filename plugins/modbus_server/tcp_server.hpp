@@ -35,8 +35,9 @@ class TcpServer {
   ~TcpServer();
   bool start(const std::string& address, int port, std::string& why);
 
-  // Sim thread: the points' values now (values[i] for map[i]); returns how many saturated.
-  std::size_t publish(const std::vector<double>& values);
+  // Sim thread: the points' values now (values[i] for map[i]), of which only `changed` (indices)
+  // differ from the last call; returns how many of those saturated.
+  std::size_t publish(const std::vector<double>& values, const std::vector<std::size_t>& changed);
   // Sim thread: what clients wrote since the last call, in order.
   std::vector<Write> take_writes();
   void clear_writes();

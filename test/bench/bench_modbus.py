@@ -9,7 +9,13 @@ than 5 % to the frame time. Besides the frame times (which on a shared machine v
 run to run than that), the server times its own part of each frame (`exchange_ms_mean`, from its
 `served` event), and `exchange_share` is that against the rest of the frame.
 
+Frame times on a shared machine vary by 20 % from run to run, more than the target. So
+`--instructions` also counts what serving costs the sim thread in instructions, which do not
+vary: callgrind runs the scene in free mode for 200 and 700 frames, with and without the server
+(no client), and the difference of the differences is per frame (modbus_instructions.csv).
+
   test/bench/bench_modbus.py [--points 1000] [--seconds 10] [--runs 3] [--out bench_out] [--smoke]
+                             [--instructions]
 
 Writes modbus.csv, modbus_client.csv and modbus.png; every run's stderr in modbus_logs/.
 """
@@ -17,6 +23,7 @@ import argparse
 import csv
 import json
 import os
+import re
 import subprocess
 import threading
 import time
@@ -103,6 +110,33 @@ def run_once(way, n, seconds, out, k):
     return wall, cpu, latencies, served[0]["exchange_us_mean"] if served else 0.0
 
 
+def instructions(n, out):
+    """Instructions a frame, without and with the server, by callgrind (no client: the server's
+    thread sleeps in select(); what it costs the frame is the sim thread's exchange and the
+    core's refresh of every served point)."""
+    rows = []
+    for way in WAYS[:2]:
+        path = os.path.join(out, "modbus_cg_%d.yaml" % n)
+        scene(n, free_port(), way != WAYS[0], path)
+        total = {}
+        for frames in (200, 700):
+            log = os.path.join(out, "modbus_logs", "callgrind_%s_%d.stderr" % (way.split(",")[0].replace(" ", "_"),
+                                                                               frames))
+            with open(log, "w") as f:
+                subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", EMULATOR, path,
+                                "--no-ros", "--mode", "free", "--duration", str(frames / 100), "--out",
+                                os.path.join(out, "modbus_runs", "callgrind")], stdout=f, stderr=subprocess.STDOUT,
+                               check=True, timeout=1800)
+            total[frames] = int(re.search(r"Collected : (\d+)", open(log).read()).group(1))
+        rows.append({"way": way, "points": n, "instructions_per_frame": round((total[700] - total[200]) / 500)})
+    rows[1]["per_point"] = round((rows[1]["instructions_per_frame"] - rows[0]["instructions_per_frame"]) / n, 1)
+    rows[1]["vs_no_server"] = round(rows[1]["instructions_per_frame"] / rows[0]["instructions_per_frame"], 3)
+    rows[0]["per_point"], rows[0]["vs_no_server"] = 0, 1.0
+    write_csv(os.path.join(out, "modbus_instructions.csv"), rows)
+    for r in rows:
+        print(r, flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=1000)
@@ -110,6 +144,7 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--out", default="bench_out")
     ap.add_argument("--smoke", action="store_true", help="100 points, 2 s, one run each")
+    ap.add_argument("--instructions", action="store_true", help="also count the instructions a frame (callgrind)")
     a = ap.parse_args()
     if a.smoke:
         a.points, a.seconds, a.runs = 100, 2.0, 1
@@ -156,6 +191,8 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "modbus.png"), dpi=110)
     print("wrote modbus.csv, modbus.png in %s" % a.out)
+    if a.instructions:
+        instructions(a.points, a.out)
 
 
 if __name__ == "__main__":

@@ -51,6 +51,9 @@ class IoPort {
   // The point's value at the end of the last frame, or after the last write through a port of
   // its device (bool: 0 or 1); NaN while its device is faulted or before it first ran.
   virtual double read() = 0;
+  // Where read() reads from, for a server reading thousands of points a frame: a plain load
+  // each instead of a call. Valid as long as the emulator; written only on the sim thread.
+  virtual const double* value_slot() const = 0;
   // "" when the device took it; else why not, and an event bad_command of the device.
   virtual std::string write(double value, const std::string& via) = 0;
 };

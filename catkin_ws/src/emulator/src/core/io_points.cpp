@@ -42,37 +42,53 @@ std::string number(double v) {
 }
 
 // A port is a point of one device; it holds the device's record, which lives as long as the
-// emulator, and the point's value as the record last read it (DeviceState::served).
+// emulator, and a slot with the point's value as the record last read it (DeviceState::served).
 class DevicePort final : public IoPort {
  public:
-  DevicePort(DeviceState& target, const IoPointSpec& spec) : target_(target), spec_(spec) {
+  DevicePort(DeviceState& target, const IoPointSpec& spec, double& slot) : target_(target), spec_(spec), value_(slot) {
     value_ = target_.read_io_point(spec_);
     target_.served.push_back({&spec_, &value_});
   }
   const IoPointSpec& spec() const override { return spec_; }
   const std::string& device() const override { return target_.name(); }
   double read() override { return value_; }
+  const double* value_slot() const override { return &value_; }
   std::string write(double value, const std::string& via) override { return target_.write_io_point(spec_, value, via); }
 
  private:
   DeviceState& target_;
   const IoPointSpec& spec_;
-  double value_ = std::numeric_limits<double>::quiet_NaN();
+  double& value_;
 };
 
 }  // namespace
 
-// The ports side by side (a deque never moves what it holds): the values a frame refreshes and a
-// server reads are then a few cache lines, not one line per port somewhere on the heap.
+// The ports side by side, and their values apart from them, packed (a deque never moves what it
+// holds): the values a frame refreshes and a server reads are then eight to a cache line, not one
+// line per port somewhere on the heap. A server reading a thousand points after the sim thread
+// slept through a frame period meets them cold: the fewer lines, the fewer misses.
 struct Emulator::IoPortStore {
+  std::deque<double> values;
   std::deque<DevicePort> ports;
   std::map<std::pair<std::string, std::string>, DevicePort*> by_name;
 };
 
 void Emulator::IoPortStoreDeleter::operator()(IoPortStore* s) const { delete s; }
 
+// The device's points in one loop, its state checked once: a server reads every point every
+// frame, and on a scene of a thousand idle devices the call per point was most of what serving
+// cost (bench_modbus.py --instructions).
 void DeviceState::refresh_io() {
-  for (auto& p : served) *p.value = read_io_point(*p.spec);
+  if (!configured || is_faulted || !device) return invalidate_io();
+  try {
+    for (auto& p : served) {
+      const double v = device->read_io(p.spec->name);
+      *p.value = p.spec->type == IoType::Bool ? (v != 0 ? 1.0 : 0.0) : v;
+    }
+  } catch (const std::exception& e) {
+    emu->mark_faulted(*this, "read_io", e.what());
+    invalidate_io();
+  }
 }
 
 void DeviceState::invalidate_io() {
@@ -112,7 +128,8 @@ IoPort* Emulator::io_port(const std::string& device_name, const std::string& poi
   }
   std::string names;
   for (const auto& p : target->type->io_points) {
-    if (p.name == point) return io_ports_->by_name[key] = &io_ports_->ports.emplace_back(*target, p);
+    if (p.name == point)
+      return io_ports_->by_name[key] = &io_ports_->ports.emplace_back(*target, p, io_ports_->values.emplace_back(0.0));
     names += (names.empty() ? "" : ", ") + p.name;
   }
   why = "device '" + device_name + "' (" + target->type->name + ") has no IO point '" + point + "' (" +
@@ -121,9 +138,8 @@ IoPort* Emulator::io_port(const std::string& device_name, const std::string& poi
 }
 
 double DeviceState::read_io_point(const IoPointSpec& point) {
-  // Not through run_hook: a server reads every point every frame (a thousand of them cost the
-  // frame a few percent at most only if each read is a call or two), and a read is not a call of
-  // the device's to be timed and counted. A throw still faults the device, as in any hook.
+  // Not through run_hook (nor refresh_io): a read is not a call of the device's to be timed and
+  // counted. A throw still faults the device, as in any hook.
   if (!configured || is_faulted || !device) return std::numeric_limits<double>::quiet_NaN();
   try {
     const double v = device->read_io(point.name);
