@@ -94,22 +94,26 @@ bool LowLevelController::step(double dt) {
 // command, a jump), clamping each joint alone would take the tool off its path: the joints
 // would arrive out of step. So every joint's wanted velocity is scaled by one factor, the
 // largest that keeps all of them within their limits, and the arm stays on the line in joint
-// space between where it is and where it was sent. Where no common factor exists (the arm
-// reached its target still moving, because a stream's command came a frame or two late, or
-// it passed it), the arm brakes with all joints in step, as a path-keeping stop does: each
-// joint's speed cut by the same ratio, so it carries on along the path it was on instead of
-// leaving it, and heads for the target once it is slow enough for a common factor.
+// space between where it is and where it was sent. Where no common factor exists and the arm
+// stands on its target or has passed it still moving (a stream's command came a frame or two
+// late: every joint would have to stop or turn back), it brakes with all joints in step, as a
+// path-keeping stop does: each joint's speed cut by the same ratio, so it carries on along the
+// path it was on instead of leaving it, and heads for the target once it is slow enough for a
+// common factor. Otherwise (a target ahead but nearer than one frame at this speed), each
+// joint is held within its own limits, as near its target as they let it.
 void LowLevelController::advance_together(double dt) {
   const size_t n = servos_.size();
   std::vector<double> want(n);
   double lo = 0, hi = 1;
-  double keep = 0;  // the least share of its speed every joint can brake to in this step
+  double keep = 0;     // the least share of its speed every joint can brake to in this step
+  bool passed = true;  // every joint on its target, or moving away from it
   for (size_t i = 0; i < n; ++i) {
     const JointServo& s = servos_[i];
     want[i] = (s.target() - s.position()) / dt;  // there in this step
     const double w = want[i], dv = s.limits().acceleration * dt, v0 = s.velocity();
     const double vmax = std::min(s.limits().velocity, s.braking_speed(dt));
     if (std::abs(v0) > 0) keep = std::max(keep, 1 - dv / std::abs(v0));
+    if (w * v0 > 0) passed = false;
     if (std::abs(w) < 1e-15) {
       if (std::abs(v0) > dv) lo = 2, hi = 0;  // it must brake: no common factor
       continue;
@@ -120,11 +124,12 @@ void LowLevelController::advance_together(double dt) {
     lo = std::max(lo, a);
     hi = std::min(hi, b);
   }
-  if (lo > hi) {
+  if (lo > hi && passed) {
     for (auto& s : servos_) s.advance(keep * s.velocity(), dt);
     return;
   }
-  for (size_t i = 0; i < n; ++i) servos_[i].advance(hi * want[i], dt);
+  const double k = lo <= hi ? hi : 1.0;
+  for (size_t i = 0; i < n; ++i) servos_[i].advance(k * want[i], dt);
 }
 
 bool LowLevelController::protective_stop(const std::string& reason) {
