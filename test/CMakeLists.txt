@@ -42,12 +42,17 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(laser_unit_tests ${laser_sources})
   target_link_libraries(laser_unit_tests laser_sweep gtest_main)
 
+  file(GLOB tracker_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/agv_tracker/test_*.cpp")
+  catkin_add_gtest(agv_tracker_unit_tests ${tracker_sources})
+  target_link_libraries(agv_tracker_unit_tests agv_sighting gtest_main)
+
   file(GLOB integration_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
   catkin_add_gtest(emulator_integration_tests ${integration_sources})
   target_link_libraries(emulator_integration_tests emulator_core emulator_python robot_controller gtest_main)
   target_compile_definitions(emulator_integration_tests PRIVATE ${EMULATOR_TEST_DEFS})
   add_dependencies(emulator_integration_tests presence_sensor robot feeder plant_camera conveyor agv turntable workpiece_consumer floor_map
     laser_scanner
+    agv_tracker
     modbus_server)
 
   # rostest nodes are found by roslaunch in the package's devel lib folder.

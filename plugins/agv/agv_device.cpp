@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/String.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
 #include <deque>
@@ -73,6 +74,8 @@ class Agv final : public Device {
       bumper_pub_ = nh->advertise<std_msgs::Bool>("bumper", 1, true);
       docked_pub_ = nh->advertise<std_msgs::String>("docked", 1, true);
       safety_pub_ = nh->advertise<std_msgs::String>("safety", 1, true);
+      tf_pub_ = nh->advertise<tf2_msgs::TFMessage>("/tf", 100);
+      localizer_ = p.get_bool("localizer");
       publish_bumper();
       publish_docked();
       publish_safety();
@@ -292,18 +295,41 @@ class Agv final : public Device {
     px += localizer_bias_.x();
     py += localizer_bias_.y();
     pyaw += localizer_bias_.z();
-    ps.pose = to_msg(Pose(Vec3(px, py, z_), Quat(Eigen::AngleAxisd(pyaw, Vec3::UnitZ()))));
-    if (!localizer_lost_) pose_pub_.publish(ps);
+    const Pose estimate(Vec3(px, py, z_), Quat(Eigen::AngleAxisd(pyaw, Vec3::UnitZ())));
+    ps.pose = to_msg(estimate);
+    const bool localized = localizer_ && !localizer_lost_;
+    if (localized) pose_pub_.publish(ps);
     nav_msgs::Odometry od;
     od.header = ps.header;
     od.header.frame_id = ctx_->name() + "/odom";
-    od.child_frame_id = ctx_->name();
-    od.pose.pose = to_msg(Pose(Vec3(odom_[0], odom_[1], z_), Quat(Eigen::AngleAxisd(odom_[2], Vec3::UnitZ()))));
+    od.child_frame_id = ctx_->name() + "/base_link";
+    const Pose odom(Vec3(odom_[0], odom_[1], z_), Quat(Eigen::AngleAxisd(odom_[2], Vec3::UnitZ())));
+    od.pose.pose = to_msg(odom);
     const auto& v = drive_->velocity();
     od.twist.twist.linear.x = v.vx;
     od.twist.twist.linear.y = v.vy;
     od.twist.twist.angular.z = v.wz;
     odom_pub_.publish(od);
+    // REP 105: odom -> base_link from the odometry, and map -> odom from the localizer's
+    // estimate, so that map -> base_link is where the AGV believes it is. The scene's `world` is
+    // the map (the true body is world -> <name>). Without a localizer a controller publishes
+    // world -> odom itself, from what it fuses.
+    tf2_msgs::TFMessage tf;
+    tf.transforms.push_back(transform(t, od.header.frame_id, od.child_frame_id, odom));
+    if (localized) tf.transforms.push_back(transform(t, "world", od.header.frame_id, estimate * odom.inverse()));
+    tf_pub_.publish(tf);
+  }
+
+  static geometry_msgs::TransformStamped transform(double t, const std::string& parent, const std::string& child,
+                                                   const Pose& p) {
+    geometry_msgs::TransformStamped m;
+    m.header.stamp = ros::Time(t);
+    m.header.frame_id = parent;
+    m.child_frame_id = child;
+    m.transform.translation.x = p.p.x(), m.transform.translation.y = p.p.y(), m.transform.translation.z = p.p.z();
+    m.transform.rotation.x = p.q.x(), m.transform.rotation.y = p.q.y(), m.transform.rotation.z = p.q.z();
+    m.transform.rotation.w = p.q.w();
+    return m;
   }
 
   void update_docked() {
@@ -372,7 +398,8 @@ class Agv final : public Device {
   bool drive_failed_ = false, localizer_lost_ = false;  // faults
   Vec3 localizer_bias_ = Vec3::Zero();                  // x, y (m), yaw (rad)
   ros::Subscriber cmd_sub_;
-  ros::Publisher pose_pub_, odom_pub_, bumper_pub_, docked_pub_, safety_pub_;
+  ros::Publisher pose_pub_, odom_pub_, bumper_pub_, docked_pub_, safety_pub_, tf_pub_;
+  bool localizer_ = true;
 };
 
 }  // namespace
@@ -397,6 +424,8 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"cmd_timeout", ParamType::Double, "0.5", "s without a cmd_vel: the drive stops"}.above_zero(60),
         emu::ParamSpec{"pose_rate", ParamType::Double, "20", "Hz of /<name>/pose and /<name>/odom"}.above_zero(1000),
         {"noise", ParamType::Bool, "false", "localization noise and latency, odometry drift (seeded)"},
+        {"localizer", ParamType::Bool, "true",
+         "false: no /<name>/pose and no world -> <name>/odom: a controller localizes from odometry and a tracker"},
         emu::ParamSpec{"pos_sigma", ParamType::Double, "0.005", "m, localization noise (with noise)"}.in(0, 10),
         emu::ParamSpec{"yaw_sigma", ParamType::Double, "0.003", "rad, localization noise (with noise)"}.in(0, 3.2),
         emu::ParamSpec{"latency", ParamType::Double, "0.05", "s, localization latency (with noise)"}.in(0, 10),
