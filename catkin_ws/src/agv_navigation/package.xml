@@ -13,4 +13,5 @@
   <depend>nav_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>emulator_msgs</depend>
+  <exec_depend>tf2_ros</exec_depend>
 </package>

@@ -11,6 +11,15 @@ agv_navigation.steering's, for the AGV's `~drive`: omni (pure pursuit on positio
 heading for yaw) or differential (a Reeds-Shepp path, leg by leg between its cusps, by pure
 pursuit on curvature; a dock that turns on the spot).
 
+Where the AGV is: its localizer's /<agv>/pose (`~localization: pose`, the default), or, for an
+AGV without one (its `localizer: false`), an external tracker's sightings fused with the AGV's
+odometry (`~localization: tracker`, `~tracker: <agv_tracker device>`; agv_navigation.localization),
+the follower then publishing REP 105's world -> <agv>/odom on /tf.
+
+The AGV's safety scanner (/<agv>/safety) is obeyed as well as felt: in a warning the follower
+asks for at most `~warning_speed`; while the protective field holds the AGV the trip waits
+(its time does not run) for up to `~safety_timeout` s, then gives up.
+
 With ~traffic, the path is planned clear of the AGVs that stand still (/traffic_manager/parked)
 and reserved before the AGV moves; a reservation not granted within ~reserve_timeout s (another
 AGV parked on the path meanwhile, or a long queue) is given up and the trip planned again, up
@@ -20,11 +29,15 @@ import math
 import threading
 
 import rospy
+import tf2_ros
 from emulator_msgs.lockstep import LockstepClient, due, sleep_until
+from emulator_msgs.msg import TrackedPoses
 from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequest, Release, Reserve
-from geometry_msgs.msg import Pose2D, PoseStamped, Twist, Vector3
+from geometry_msgs.msg import Pose2D, PoseStamped, TransformStamped, Twist, Vector3
+from nav_msgs.msg import Odometry
 from std_msgs.msg import Bool, String
 
+from agv_navigation.localization import TrackerOdometry
 from agv_navigation.steering import trip, wrap, yaw_of
 
 
@@ -50,8 +63,23 @@ class Follower:
         self.docked = ""
         self.bumper = False
         self.lock = threading.Lock()
+        self.lock_fuser = threading.Lock()  # the odometry's and the tracker's callbacks both feed it
         self.cmd = rospy.Publisher("/%s/cmd_vel" % self.agv, Twist, queue_size=1)
-        rospy.Subscriber("/%s/pose" % self.agv, PoseStamped, self.on_pose, queue_size=1)
+        self.localization = rospy.get_param("~localization", "pose")
+        if self.localization == "pose":
+            rospy.Subscriber("/%s/pose" % self.agv, PoseStamped, self.on_pose, queue_size=1)
+        elif self.localization == "tracker":
+            self.fuser = TrackerOdometry(gain=rospy.get_param("~tracker_gain", 0.5))
+            self.tf = tf2_ros.TransformBroadcaster()
+            rospy.Subscriber("/%s/odom" % self.agv, Odometry, self.on_odom, queue_size=20)
+            rospy.Subscriber("/%s/poses" % rospy.get_param("~tracker"), TrackedPoses, self.on_tracked,
+                             queue_size=20)
+        else:
+            raise ValueError("~localization must be pose or tracker, not %r" % (self.localization,))
+        self.safety = "clear"
+        self.warning_speed = rospy.get_param("~warning_speed", 0.3)
+        self.safety_timeout = rospy.get_param("~safety_timeout", 60.0)
+        rospy.Subscriber("/%s/safety" % self.agv, String, lambda m: setattr(self, "safety", m.data))
         rospy.Subscriber("/%s/docked" % self.agv, String, lambda m: setattr(self, "docked", m.data))
         rospy.Subscriber("/%s/bumper" % self.agv, Bool, lambda m: setattr(self, "bumper", m.data))
         rospy.wait_for_service("/planner/plan")
@@ -82,6 +110,29 @@ class Follower:
 
     def on_pose(self, m):
         self.pose = (m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation))
+
+    def on_odom(self, m):
+        p = m.pose.pose
+        with self.lock_fuser:
+            est = self.fuser.on_odometry(m.header.stamp.to_sec(), (p.position.x, p.position.y, yaw_of(p.orientation)))
+            c = self.fuser.correction
+        if est is None:
+            return
+        self.pose = est
+        t = TransformStamped()  # REP 105: world (the map) -> odom, from what the tracker says
+        t.header.stamp = m.header.stamp
+        t.header.frame_id = "world"
+        t.child_frame_id = m.header.frame_id
+        t.transform.translation.x, t.transform.translation.y = c[0], c[1]
+        t.transform.rotation.z, t.transform.rotation.w = math.sin(c[2] / 2), math.cos(c[2] / 2)
+        self.tf.sendTransform(t)
+
+    def on_tracked(self, m):
+        for seen in m.poses:
+            if seen.agv == self.agv:
+                p = seen.pose.pose
+                with self.lock_fuser:
+                    self.fuser.on_sighting(m.header.stamp.to_sec(), (p.position.x, p.position.y, yaw_of(p.orientation)))
 
     def send(self, vx, vy, wz):
         self.cmd.publish(Twist(linear=Vector3(vx, vy, 0), angular=Vector3(0, 0, wz)))
@@ -159,10 +210,18 @@ class Follower:
         # unwaited, this node's clock can lag it by a backlog of /clock messages, and the jump
         # when it catches up is not time the trip had
         cycles_left = int((30 + 5 * len(path) * 0.05 / max(self.speed, 0.05)) * self.rate_hz)
+        held_left = int(self.safety_timeout * self.rate_hz)
         settled = 0
         while not rospy.is_shutdown():
             if self.bumper:
                 return False, "the bumper was pressed" + (" while docking" if steer.docking else "")
+            if self.safety == "protective":  # the AGV's own stop holds it: the trip waits
+                held_left -= 1
+                if held_left < 0:
+                    return False, "held by its protective field for %.0f s" % self.safety_timeout
+                self.send(0, 0, 0)
+                self.tick()
+                continue
             cycles_left -= 1
             if cycles_left < 0:
                 return False, "timed out " + ("docking" if steer.docking else "following the path")
@@ -175,7 +234,11 @@ class Follower:
                     break
             else:
                 settled = 0
-                self.send(*steer.command(self.pose))
+                vx, vy, wz = steer.command(self.pose)
+                v = math.hypot(vx, vy)
+                if self.safety == "warning" and v > self.warning_speed:  # as the AGV will cap it
+                    vx, vy = vx * self.warning_speed / v, vy * self.warning_speed / v
+                self.send(vx, vy, wz)
             self.tick()
         # the AGV itself says where it is docked
         end = rospy.get_time() + 3
