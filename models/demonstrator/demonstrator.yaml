@@ -171,6 +171,18 @@ devices:
     max_accel: [0.5, 0.5, 1.0]
     cmd_timeout: 0.5
     color: orange
+- type: laser_scanner
+  name: agv_1_safety
+  rate: 20
+  pose:
+    xyz: [0.46, 0.0, 0.2]
+  params:
+    guards: agv_1
+    beams: 271
+    protective_field: [0.1, 0.7]
+    warning_field: [0.4, 0.8]
+    warning_speed: 0.2
+    field_growth: 0.5
 - type: agv
   name: agv_2
   pose:
@@ -180,6 +192,18 @@ devices:
     max_accel: [0.5, 0.5, 1.0]
     cmd_timeout: 0.5
     color: orange
+- type: laser_scanner
+  name: agv_2_safety
+  rate: 20
+  pose:
+    xyz: [0.46, 0.0, 0.2]
+  params:
+    guards: agv_2
+    beams: 271
+    protective_field: [0.1, 0.7]
+    warning_field: [0.4, 0.8]
+    warning_speed: 0.2
+    field_growth: 0.5
 - type: agv
   name: agv_3
   pose:
@@ -189,6 +213,18 @@ devices:
     max_accel: [0.5, 0.5, 1.0]
     cmd_timeout: 0.5
     color: orange
+- type: laser_scanner
+  name: agv_3_safety
+  rate: 20
+  pose:
+    xyz: [0.46, 0.0, 0.2]
+  params:
+    guards: agv_3
+    beams: 271
+    protective_field: [0.1, 0.7]
+    warning_field: [0.4, 0.8]
+    warning_speed: 0.2
+    field_growth: 0.5
 - type: pnf_chain
   name: pnf
   params:

@@ -4,7 +4,7 @@ definition, into two files:
 
 - `demonstrator.yaml`, the emulator's scene: two CNC cells (machine, turntable with two boxes,
   camera over the robot-side box, loading robot), buffer and task areas on the floor, three
-  AGVs, two unloading robots at the power-and-free (PnF) conveyor's loading stops, the
+  AGVs (each guarded by a safety laser scanner), two unloading robots at the power-and-free (PnF) conveyor's loading stops, the
   overhead PnF loop with carriers, stops and presence sensors, and the floor map;
 - `stations.yaml`, what the production controllers are configured with, as a plant's
   engineering data would be: names of devices and areas, and taught robot poses (in each
@@ -142,6 +142,11 @@ def build():
         devices.append({"type": "agv", "name": agv, "pose": pose(x, y, 0.0),
                         "params": {"max_speed": [1.0, 0.5, 1.0], "max_accel": [0.5, 0.5, 1.0], "cmd_timeout": 0.5,
                                    "color": "orange"}})
+        # its safety scanner on its nose, at 20 Hz: something 0.1 m ahead stops it, 0.4 m ahead
+        # slows it to 0.2 m/s; both fields grow with speed (0.5 s of travel), as on a real AGV
+        devices.append({"type": "laser_scanner", "name": agv + "_safety", "rate": 20, "pose": pose(0.46, 0.0, 0.2),
+                        "params": {"guards": agv, "beams": 271, "protective_field": [0.1, 0.7],
+                                   "warning_field": [0.4, 0.8], "warning_speed": 0.2, "field_growth": 0.5}})
     # --- the PnF conveyor: a loop at the far right, its first leg past the unloading robots ----
     # The track's arc length s starts at its first point, written in the middle of the first leg
     # (y = 0) so that s is exact there, and runs in the direction of the points (+y on the first
