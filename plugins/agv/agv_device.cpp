@@ -311,12 +311,12 @@ class Agv final : public Device {
     od.twist.twist.angular.z = v.wz;
     odom_pub_.publish(od);
     // REP 105: odom -> base_link from the odometry, and map -> odom from the localizer's
-    // estimate, so that map -> base_link is where the AGV believes it is. The scene's `world` is
-    // the map (the true body is world -> <name>). Without a localizer a controller publishes
-    // world -> odom itself, from what it fuses.
+    // estimate, so that map -> base_link is where the AGV believes it is (the true body is
+    // world -> <name>; the ROS bridge puts map on the world, identity). Without a localizer a
+    // controller publishes map -> odom itself, from what it fuses.
     tf2_msgs::TFMessage tf;
     tf.transforms.push_back(transform(t, od.header.frame_id, od.child_frame_id, odom));
-    if (localized) tf.transforms.push_back(transform(t, "world", od.header.frame_id, estimate * odom.inverse()));
+    if (localized) tf.transforms.push_back(transform(t, "map", od.header.frame_id, estimate * odom.inverse()));
     tf_pub_.publish(tf);
   }
 
@@ -425,7 +425,7 @@ EMULATOR_REGISTER_DEVICES(registry) {
         emu::ParamSpec{"pose_rate", ParamType::Double, "20", "Hz of /<name>/pose and /<name>/odom"}.above_zero(1000),
         {"noise", ParamType::Bool, "false", "localization noise and latency, odometry drift (seeded)"},
         {"localizer", ParamType::Bool, "true",
-         "false: no /<name>/pose and no world -> <name>/odom: a controller localizes from odometry and a tracker"},
+         "false: no /<name>/pose and no map -> <name>/odom: a controller localizes from odometry and a tracker"},
         emu::ParamSpec{"pos_sigma", ParamType::Double, "0.005", "m, localization noise (with noise)"}.in(0, 10),
         emu::ParamSpec{"yaw_sigma", ParamType::Double, "0.003", "rad, localization noise (with noise)"}.in(0, 3.2),
         emu::ParamSpec{"latency", ParamType::Double, "0.05", "s, localization latency (with noise)"}.in(0, 10),

@@ -52,10 +52,10 @@ class TrackedNavigation(unittest.TestCase):
         seen = [p for m in self.tracked.msgs for p in m.poses if p.agv == "agv_1"]
         self.assertGreater(len(seen), 0.8 * len(self.tracked.msgs))
         self.assertAlmostEqual(seen[-1].pose.covariance[0], 0.003 ** 2, places=9)
-        # REP 105: world -> agv_1/odom (the follower's fusion) -> agv_1/base_link (odometry)
+        # REP 105: map -> agv_1/odom (the follower's fusion) -> agv_1/base_link (odometry)
         # is where it believes it is: within its docking tolerance of the truth, and odometry
         # alone is not (it drifts 2 % and 0.01 rad/s)
-        bx, by, _ = true_pose(self.tf, "agv_1/base_link")
+        bx, by, _ = true_pose(self.tf, "agv_1/base_link")  # through world -> map -> agv_1/odom
         self.assertLess(math.hypot(bx - x, by - y), 0.03, "believes %.3f %.3f, is at %.3f %.3f" % (bx, by, x, y))
         odom = self.tf.lookup_transform("agv_1/odom", "agv_1/base_link", rospy.Time(0), rospy.Duration(5))
         self.assertGreater(math.hypot(odom.transform.translation.x - x, odom.transform.translation.y - y), 0.005)

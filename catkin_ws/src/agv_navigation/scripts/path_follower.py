@@ -14,7 +14,7 @@ pursuit on curvature; a dock that turns on the spot).
 Where the AGV is: its localizer's /<agv>/pose (`~localization: pose`, the default), or, for an
 AGV without one (its `localizer: false`), an external tracker's sightings fused with the AGV's
 odometry (`~localization: tracker`, `~tracker: <agv_tracker device>`; agv_navigation.localization),
-the follower then publishing REP 105's world -> <agv>/odom on /tf.
+the follower then publishing REP 105's map -> <agv>/odom on /tf.
 
 The AGV's safety scanner (/<agv>/safety) is obeyed as well as felt: in a warning the follower
 asks for at most `~warning_speed`; while the protective field holds the AGV the trip waits
@@ -119,9 +119,9 @@ class Follower:
         if est is None:
             return
         self.pose = est
-        t = TransformStamped()  # REP 105: world (the map) -> odom, from what the tracker says
+        t = TransformStamped()  # REP 105: map -> odom, from what the tracker says
         t.header.stamp = m.header.stamp
-        t.header.frame_id = "world"
+        t.header.frame_id = "map"
         t.child_frame_id = m.header.frame_id
         t.transform.translation.x, t.transform.translation.y = c[0], c[1]
         t.transform.rotation.z, t.transform.rotation.w = math.sin(c[2] / 2), math.cos(c[2] / 2)

@@ -278,6 +278,15 @@ void RosBridge::publish_tf_static() {
   w.for_each([&](const Entity& e) {
     if (e.spec.body == BodyType::Static) msg.transforms.push_back(transform_of(w, e, stamp));
   });
+  // REP 105's map is the scene's world: AGVs' localizers publish map -> <agv>/odom
+  if (!w.find("map")) {
+    geometry_msgs::TransformStamped map;
+    map.header.stamp = stamp;
+    map.header.frame_id = "world";
+    map.child_frame_id = "map";
+    map.transform.rotation.w = 1;
+    msg.transforms.push_back(map);
+  }
   tf_static_pub_.publish(msg);
 }
 
