@@ -84,5 +84,6 @@ class TrackedNavigation(unittest.TestCase):
         self.assertGreater(x + 0.45, 3.2 - 0.45, "stopped %.2f m short: the field is 0.4 m" % (3.2 - x - 0.45))
         self.assertEqual([e for e in self.events.msgs if e.device == "agv_2" and e.event == "bumper"], [])
 
+
 if __name__ == "__main__":
     rostest.rosrun("emulator", "agv_nav_tracked", TrackedNavigation)
