@@ -4,8 +4,9 @@ definition, into two files:
 
 - `demonstrator.yaml`, the emulator's scene: two CNC cells (machine, turntable with two boxes,
   camera over the robot-side box, loading robot), buffer and task areas on the floor, three
-  AGVs (each guarded by a safety laser scanner), two unloading robots at the power-and-free (PnF) conveyor's loading stops, the
-  overhead PnF loop with carriers, stops and presence sensors, and the floor map;
+  AGVs (each guarded by a safety laser scanner), two unloading robots at the power-and-free
+  (PnF) conveyor's loading stops, the overhead PnF loop with carriers, stops and presence
+  sensors, and the floor map;
 - `stations.yaml`, what the production controllers are configured with, as a plant's
   engineering data would be: names of devices and areas, and taught robot poses (in each
   robot's base frame). The controllers never read the scene.
