@@ -174,6 +174,7 @@ devices:
 - type: laser_scanner
   name: agv_1_safety
   rate: 20
+  phase: 0.0
   pose:
     xyz: [0.46, 0.0, 0.2]
   params:
@@ -195,6 +196,7 @@ devices:
 - type: laser_scanner
   name: agv_2_safety
   rate: 20
+  phase: 0.01
   pose:
     xyz: [0.46, 0.0, 0.2]
   params:
@@ -216,6 +218,7 @@ devices:
 - type: laser_scanner
   name: agv_3_safety
   rate: 20
+  phase: 0.02
   pose:
     xyz: [0.46, 0.0, 0.2]
   params:

@@ -145,7 +145,9 @@ def build():
                                    "color": "orange"}})
         # its safety scanner on its nose, at 20 Hz: something 0.1 m ahead stops it, 0.4 m ahead
         # slows it to 0.2 m/s; both fields grow with speed (0.5 s of travel), as on a real AGV
-        devices.append({"type": "laser_scanner", "name": agv + "_safety", "rate": 20, "pose": pose(0.46, 0.0, 0.2),
+        # (not in phase: each scans in its own frame of the five in its period)
+        devices.append({"type": "laser_scanner", "name": agv + "_safety", "rate": 20,
+                        "phase": round(0.01 * AGVS.index(agv), 3), "pose": pose(0.46, 0.0, 0.2),
                         "params": {"guards": agv, "beams": 271, "protective_field": [0.1, 0.7],
                                    "warning_field": [0.4, 0.8], "warning_speed": 0.2, "field_growth": 0.5}})
     # --- the PnF conveyor: a loop at the far right, its first leg past the unloading robots ----

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """What AGVs' laser scanners cost the frame: N AGVs (1, 10 and 30 by default) wandering in a
-hall with walls and pillars, free mode at 100 Hz frames, two ways taking turns: without
-scanners, and each AGV carrying a 541-beam scanner at 10 Hz (a safety scanner's rate). Per way
+hall with walls and pillars, free mode at 100 Hz frames, three ways taking turns: without
+scanners, each AGV carrying a 541-beam scanner at 10 Hz (a safety scanner's rate), and the same
+with the scanners' phases staggered over the ten frames of their period (`phase:`). Per way
 and count, the best of three runs by mean frame time: the frame's wall time (mean, p99, max),
 the mean of the frames in which the scanners scan, and the cost of a beam (what the scanners
 added to the frames, over the beams they cast). The target (issue 19): 10 AGVs each with a
@@ -23,11 +24,11 @@ import yaml
 from benchlib import DEVEL_BIN, percentile, write_csv
 
 EMULATOR = os.path.join(DEVEL_BIN, "emulator", "emulator")
-WAYS = ("no scanners", "541 beams at 10 Hz")
+WAYS = ("no scanners", "541 beams at 10 Hz", "the same, phases staggered")
 HALL = 24.0  # m
 
 
-def scene(n, scanners):
+def scene(n, scanners, staggered=False):
     cols = int(math.ceil(math.sqrt(n)))
     step = (HALL - 6) / max(cols, 1)
     entities = [{"name": "floor", "shapes": [{"box": [HALL + 2, HALL + 2, 0.1], "pose": {"xyz": [0, 0, -0.05]}}]}]
@@ -47,15 +48,17 @@ def scene(n, scanners):
         if scanners:
             devices.append({"type": "laser_scanner", "name": "scanner_%d" % i, "rate": 10,
                             "pose": {"xyz": [0.45, 0, 0.2]}, "params": {"mount": "agv_%d" % i, "beams": 541}})
+            if staggered:  # each in its own frame of the ten in its period, as unsynchronized scanners are
+                devices[-1]["phase"] = (i % 10) * 0.01
     return {"scene": {"name": "laser_bench_%d" % n, "frame_rate": 100, "substeps": 1, "seed": 1},
             "entities": entities, "devices": devices}
 
 
 def run_once(way, n, seconds, out, k):
-    name = "%s_%d_%d" % ("scanners" if way == WAYS[1] else "none", n, k)
+    name = "%s_%d_%d" % (("none", "scanners", "staggered")[WAYS.index(way)], n, k)
     path = os.path.join(out, "laser_%s.yaml" % name)
     with open(path, "w") as f:
-        yaml.safe_dump(scene(n, way == WAYS[1]), f)
+        yaml.safe_dump(scene(n, way != WAYS[0], way == WAYS[2]), f)
     run_dir = os.path.join(out, "laser_runs", name)
     os.makedirs(os.path.join(out, "laser_logs"), exist_ok=True)
     with open(os.path.join(out, "laser_logs", name + ".stderr"), "w") as log:
@@ -93,8 +96,8 @@ def main():
             mean, wall, frames = best[way]
             # a 10 Hz device runs in every tenth 100 Hz frame: the phase whose frames are longest
             by_phase = [[w for w, f in zip(wall, frames) if f % 10 == ph] for ph in range(10)]
-            scan = max(by_phase, key=lambda ws: sum(ws) / max(len(ws), 1)) if way == WAYS[1] else []
-            beams = n * 541 * len(wall) / 10 if way == WAYS[1] else 0
+            scan = max(by_phase, key=lambda ws: sum(ws) / max(len(ws), 1)) if way != WAYS[0] else []
+            beams = n * 541 * len(wall) / 10 if way != WAYS[0] else 0
             rows.append({"agvs": n, "way": way, "frames": len(wall), "frame_ms_mean": round(mean, 4),
                          "frame_ms_p99": round(percentile(wall, 0.99), 4), "frame_ms_max": round(max(wall), 4),
                          "scan_frame_ms_mean": round(sum(scan) / len(scan), 4) if scan else 0,
@@ -106,12 +109,12 @@ def main():
     counts = sorted({r["agvs"] for r in rows})
     for i, way in enumerate(WAYS):
         sel = [r for r in rows if r["way"] == way]
-        ax.bar([counts.index(r["agvs"]) + (i - 0.5) * 0.4 for r in sel], [r["frame_ms_mean"] for r in sel], 0.4,
+        ax.bar([counts.index(r["agvs"]) + (i - 1) * 0.27 for r in sel], [r["frame_ms_max"] for r in sel], 0.27,
                label=way)
     ax.axhline(0, color="black", lw=0.5)
     ax.set_xticks(range(len(counts)))
     ax.set_xticklabels(["%d AGVs" % c for c in counts])
-    ax.set_ylabel("frame wall time, mean (ms)")
+    ax.set_ylabel("frame wall time, max (ms)")
     ax.set_title("AGVs with laser scanners, free mode at 100 Hz frames (best of %d)" % a.runs)
     ax.legend()
     fig.tight_layout()

@@ -44,6 +44,27 @@ TEST(LaserScanner, RidesOnItsAgvAndScansAtItsRate) {
   for (const auto& d : plant.emu->device_infos()) EXPECT_FALSE(d.faulted) << d.name << ": " << d.fault;
 }
 
+TEST(LaserScanner, ScannersOutOfPhaseScanInTheirOwnFrames) {
+  // a second scanner at the same rate, half a period later: 10 scans in the first second for
+  // the first (0.1 .. 1.0 s), 9 for the second (0.15 .. 0.95 s), never in the same frame
+  std::string s = kScene;
+  s += R"(  - type: laser_scanner
+    name: lidar_late
+    pose: {xyz: [-0.3, 0, 0.2], rpy: [0, 0, 3.14159]}
+    rate: 10
+    phase: 0.05
+    params: {mount: agv_1, beams: 181, fov: 3.14159}
+)";
+  Plant plant(s);
+  plant.run(1.0);
+  EXPECT_EQ(diagnostic(*plant.emu, "lidar", "scans"), "10");
+  EXPECT_EQ(diagnostic(*plant.emu, "lidar_late", "scans"), "9");
+  plant.emu->reset();  // and after a reset, the same again
+  plant.run(1.0);
+  EXPECT_EQ(diagnostic(*plant.emu, "lidar", "scans"), "10");
+  EXPECT_EQ(diagnostic(*plant.emu, "lidar_late", "scans"), "9");
+}
+
 TEST(LaserScanner, ASceneThatMakesNoSenseIsRefusedWithTheLine) {
   std::string bad = kScene;
   bad.replace(bad.find("fov: 3.14159"), 12, "fov: 3.14159, range_min: 30");

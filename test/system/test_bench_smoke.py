@@ -100,7 +100,7 @@ def test_the_rtde_benchmark_runs(tmp_path):
 def test_the_laser_benchmark_runs(tmp_path):
     run("bench_laser.py", tmp_path, "--smoke")
     rows = rows_of(tmp_path / "laser.csv")
-    assert [r["way"] for r in rows] == ["no scanners", "541 beams at 10 Hz"]
+    assert [r["way"] for r in rows] == ["no scanners", "541 beams at 10 Hz", "the same, phases staggered"]
     assert all(int(r["frames"]) > 100 for r in rows), rows
     assert float(rows[1]["ns_per_beam"]) > 0  # the scanners did cast their beams
-    assert len(os.listdir(tmp_path / "laser_logs")) == 2
+    assert len(os.listdir(tmp_path / "laser_logs")) == 3

@@ -125,6 +125,12 @@ TEST(SceneErrors, NameFileAndLine) {
       "letter, levels separated by /)");
   EXPECT_EQ(error_of("entities:\n  - name: a\n    body: dynamic\n"),
             "scene.yaml:2: entity 'a': a dynamic body needs at least one shape");
+  EXPECT_EQ(error_of("devices:\n  - type: x\n    name: d\n    phase: 0.01\n"),
+            "scene.yaml:4: device 'd': phase (s) offsets the calls of a device with a rate; give it a rate");
+  EXPECT_EQ(error_of("devices:\n  - type: x\n    name: d\n    rate: 10\n    phase: 0.1\n"),
+            "scene.yaml:5: device 'd': phase (s) must be below one period of its rate (0.100000 s)");
+  EXPECT_EQ(error_of("devices:\n  - type: x\n    name: d\n    rate: 10\n    phase: -0.01\n"),
+            "scene.yaml:5: device 'd': phase (s): must be in [0, 0.1], not -0.01");
 }
 
 TEST(SceneErrors, YamlSyntaxMissingMeshMissingInclude) {

@@ -32,6 +32,7 @@ struct DeviceSpec {
   std::string parent;  // entity it is mounted on ("" = world)
   Pose pose;           // relative to the parent
   double rate = 0;     // Hz of sim time; 0 = every frame
+  double phase = 0;    // s its calls are offset by, in [0, 1 / rate): devices of one rate need not run in one frame
   YAML::Node params;   // validated against the type's declared parameters when created
   SourceLoc where;
 };

@@ -22,6 +22,7 @@ struct DeviceState final : DeviceContext {
   bool is_faulted = false;
   double period = 0;     // 0: every frame
   double next_due = 0;   // run time of the next call
+  double phase = 0;      // s its calls are offset by
   double last_call = 0;  // run time of the previous call
   std::uint64_t calls = 0;
   double busy_ms = 0;

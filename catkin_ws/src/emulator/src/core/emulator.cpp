@@ -154,7 +154,8 @@ std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsig
   if (!spec.parent.empty()) d->world_pose = world_->world_pose(world_->id_of(spec.parent)) * spec.pose;
   d->rng_.seed(seed ^ stable_hash(spec.name));
   d->period = spec.rate > 0 ? 1.0 / spec.rate : 0;
-  d->next_due = d->period;  // first call one period in, so every call sees the same dt
+  d->phase = d->period > 0 ? spec.phase : 0;
+  d->next_due = d->period + d->phase;  // first call one period in (and its phase), then every period
   return d;
 }
 
@@ -322,7 +323,7 @@ void Emulator::reset() {
   plan_faults(nullptr);
   for (auto& d : devices_) {
     d->rng_.seed(seed_ ^ stable_hash(d->spec.name));
-    d->next_due = d->period;  // as at the start, in run time
+    d->next_due = d->period + d->phase;  // as at the start, in run time
     d->last_call = 0;
     if (!d->configured) continue;  // it never ran: nothing to go back to
     if (d->is_faulted) {

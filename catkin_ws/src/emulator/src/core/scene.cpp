@@ -324,7 +324,7 @@ struct Loader {
 
   void device(const YAML::Node& n, const std::string& file) {
     SourceLoc at = loc_of(n, file);
-    check_keys(n, at, "device", {"type", "name", "parent", "pose", "rate", "params"});
+    check_keys(n, at, "device", {"type", "name", "parent", "pose", "rate", "phase", "params"});
     if (!n["type"]) fail(at, "device without a type");
     if (!n["name"]) fail(at, "device without a name");
     DeviceSpec d;
@@ -340,6 +340,13 @@ struct Loader {
     }
     if (n["pose"]) d.pose = parse_pose(n["pose"], loc_of(n["pose"], file));
     if (n["rate"]) d.rate = get_positive(n["rate"], at, what + ": rate (Hz)", 10000);
+    if (n["phase"]) {
+      const SourceLoc pat = loc_of(n["phase"], file);
+      if (d.rate <= 0) fail(pat, what + ": phase (s) offsets the calls of a device with a rate; give it a rate");
+      d.phase = parse_number(n["phase"], pat, what + ": phase (s)", 0, 1.0 / d.rate);
+      if (d.phase >= 1.0 / d.rate)
+        fail(pat, what + ": phase (s) must be below one period of its rate (" + std::to_string(1.0 / d.rate) + " s)");
+    }
     if (n["params"]) d.params = n["params"];
     scene.devices.push_back(d);
   }
