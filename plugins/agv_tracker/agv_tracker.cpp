@@ -89,8 +89,9 @@ class AgvTracker final : public Device {
     std::vector<Sighting> truth;
     std::vector<Vec3> origins, dirs;
     std::vector<const Tracked*> candidates;
+    std::vector<Pose> bodies;
     for (const Tracked& t : tracked_) {
-      const Pose body = w.world_pose(t.body);
+      const Pose& body = w.world_pose(t.body);
       const Vec3 marker = body * Vec3(0, 0, t.marker);
       if (!camera_.sees(marker)) {
         ++out_of_view_;
@@ -99,17 +100,18 @@ class AgvTracker final : public Device {
       origins.push_back(camera_.pose.p);
       dirs.push_back(marker - camera_.pose.p);
       candidates.push_back(&t);
+      bodies.push_back(body);
     }
     // a ray to each AGV's LEDs: what it meets first, if not that AGV or what rides on it, hides it
     const auto hits = candidates.empty() ? std::vector<std::optional<RayHit>>() : w.raycast_batch(origins, dirs, 1e4);
     for (std::size_t i = 0; i < candidates.size(); ++i) {
       const Tracked& t = *candidates[i];
       const double to_marker = dirs[i].norm();
-      if (hits[i] && hits[i]->distance < to_marker - 1e-3 && !rides_on(hits[i]->entity, t.body)) {
+      if (hits[i] && hits[i]->distance < to_marker - 1e-3 && !w.is_within(hits[i]->entity, t.body)) {
         ++hidden_;
         continue;
       }
-      const Pose body = w.world_pose(t.body);
+      const Pose& body = bodies[i];
       const Vec3 x = body.q * Vec3::UnitX();
       truth.push_back({t.name, {body.p.x(), body.p.y(), std::atan2(x.y(), x.x())}});
     }
@@ -120,16 +122,6 @@ class AgvTracker final : public Device {
     sighted_ += pic.seen.size();
     ++pictures_;
     outbox_.add(std::move(pic));
-  }
-
-  bool rides_on(EntityId id, EntityId body) const {
-    const World& w = ctx_->world();
-    for (EntityId e = id; e != kNoEntity;) {
-      if (e == body) return true;
-      const Entity* en = w.get(e);
-      e = en ? en->parent : kNoEntity;
-    }
-    return false;
   }
 
   void publish(const Picture& pic) {

@@ -123,14 +123,7 @@ class LaserScanner final : public Device {
   // Its own vehicle and what rides on it, and the entities it was told to ignore.
   bool ignored(EntityId id) const {
     if (ignore_.count(id)) return true;
-    if (!ignore_mount_ || mount_ == kNoEntity) return false;
-    const World& w = ctx_->world();
-    for (EntityId e = id; e != kNoEntity;) {
-      if (e == mount_) return true;
-      const Entity* en = w.get(e);
-      e = en ? en->parent : kNoEntity;
-    }
-    return false;
+    return ignore_mount_ && mount_ != kNoEntity && ctx_->world().is_within(id, mount_);
   }
 
   DeviceContext* ctx_ = nullptr;

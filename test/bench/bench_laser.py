@@ -21,7 +21,7 @@ import subprocess
 import matplotlib.pyplot as plt
 import yaml
 
-from benchlib import DEVEL_BIN, percentile, write_csv
+from benchlib import DEVEL_BIN, best_of, percentile, write_csv
 
 EMULATOR = os.path.join(DEVEL_BIN, "emulator", "emulator")
 WAYS = ("no scanners", "541 beams at 10 Hz", "the same, phases staggered")
@@ -84,13 +84,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows = []
     for n in [int(x) for x in a.agvs.split(",")]:
-        best = {}
-        for k in range(a.runs):
-            for way in WAYS:
-                wall, frames = run_once(way, n, a.seconds, a.out, k)
-                mean = sum(wall) / len(wall)
-                if way not in best or mean < best[way][0]:
-                    best[way] = (mean, wall, frames)
+        best = best_of(a.runs, WAYS, lambda way, k: run_once(way, n, a.seconds, a.out, k))
         base = best[WAYS[0]][0]
         for way in WAYS:
             mean, wall, frames = best[way]

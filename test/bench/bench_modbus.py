@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt
 from pymodbus.client import ModbusTcpClient
 from pymodbus.exceptions import ConnectionException
 
-from benchlib import DEVEL_BIN, free_port, percentile, stop_group, write_csv
+from benchlib import DEVEL_BIN, best_of, free_port, percentile, stop_group, write_csv
 
 EMULATOR = os.path.join(DEVEL_BIN, "emulator", "emulator")
 WAYS = ("no server", "server, no client", "client at 100 Hz")
@@ -150,15 +150,7 @@ def main():
         a.points, a.seconds, a.runs = 100, 2.0, 1
     os.makedirs(a.out, exist_ok=True)
     rows, client_rows = [], []
-    # the ways take turns (a, b, c, a, b, c, ...): a machine that is busier for a minute then
-    # slows every way alike, instead of the one that happened to run in that minute
-    best = {}
-    for k in range(a.runs):
-        for way in WAYS:
-            wall, cpu, lat, exchange = run_once(way, a.points, a.seconds, a.out, k)
-            mean = sum(wall) / len(wall)
-            if way not in best or mean < best[way][0]:
-                best[way] = (mean, wall, cpu, lat, exchange)
+    best = best_of(a.runs, WAYS, lambda way, k: run_once(way, a.points, a.seconds, a.out, k))
     for way in WAYS:
         _, wall, cpu, lat, exchange = best[way]
         rows.append({"way": way, "points": a.points, "frames": len(wall),

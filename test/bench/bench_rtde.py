@@ -21,7 +21,7 @@ import time
 
 import matplotlib.pyplot as plt
 
-from benchlib import DEVEL_BIN, ROOT, percentile, stop_group, write_csv
+from benchlib import DEVEL_BIN, ROOT, best_of, percentile, stop_group, write_csv
 from ur_rtde_client import MISSING, rtde_receive
 
 EMULATOR = os.path.join(DEVEL_BIN, "emulator", "emulator")
@@ -116,13 +116,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows = []
     for n in [int(x) for x in a.arms.split(",")]:
-        best = {}
-        for k in range(a.runs):
-            for way in WAYS:  # taking turns: a busier minute slows every way alike
-                wall, cpu, process_cpu, counts = run_once(way, n, a.seconds, a.out, k)
-                mean = sum(wall) / len(wall)
-                if way not in best or mean < best[way][0]:
-                    best[way] = (mean, wall, cpu, process_cpu, counts)
+        best = best_of(a.runs, WAYS, lambda way, k: run_once(way, n, a.seconds, a.out, k))
         for way in WAYS:
             mean, wall, cpu, process_cpu, counts = best[way]
             rows.append({"arms": n, "way": way, "frames": len(wall), "frame_ms_mean": round(mean, 4),

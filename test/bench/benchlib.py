@@ -23,6 +23,21 @@ def write_csv(path, rows):
         w.writerows(rows)
 
 
+def best_of(runs, ways, run):
+    """Each way run `runs` times, the ways taking turns (a, b, c, a, b, c, ...: a machine busier
+    for a minute then slows every way alike, not the one that ran in that minute). `run(way, k)`
+    returns a tuple whose first value is the run's frame times; per way the run with the least
+    mean of them, as (mean, *its values)."""
+    best = {}
+    for k in range(runs):
+        for way in ways:
+            values = run(way, k)
+            mean = sum(values[0]) / len(values[0])
+            if way not in best or mean < best[way][0]:
+                best[way] = (mean, *values)
+    return best
+
+
 def percentile(values, q):
     v = sorted(values)
     return v[min(len(v) - 1, int(q * (len(v) - 1)))] if v else 0.0

@@ -58,6 +58,14 @@ class Plant {
     for (int i = 0; i < frames; ++i) emu->step();
   }
   Vec3 at(const std::string& entity) { return world().world_pose(world().id_of(entity)).p; }
+  // One of a device's diagnostics ("" if it has no such key).
+  std::string diagnostic(const std::string& device, const std::string& key) {
+    for (const auto& d : emu->device_infos())
+      if (d.name == device)
+        for (const auto& [k, v] : d.values)
+          if (k == key) return v;
+    return "";
+  }
   // Every line of events.jsonl so far.
   std::vector<std::string> events() {
     emu->events().flush();

@@ -26,24 +26,16 @@ devices:
     params: {fov: [0.8, 0.8], latency: 0.2}
 )";
 
-std::string diagnostic(emu::Emulator& emu, const std::string& device, const std::string& key) {
-  for (const auto& d : emu.device_infos())
-    if (d.name == device)
-      for (const auto& [k, v] : d.values)
-        if (k == key) return v;
-  return "";
-}
-
 }  // namespace
 
 TEST(AgvTracker, SeesWhatIsInViewAndNotHiddenAtItsRate) {
   Plant plant(kScene);
   plant.run(2.0);
   // 20 pictures: the circling AGV in each, the far one out of view, the covered one hidden
-  EXPECT_EQ(diagnostic(*plant.emu, "ceiling_camera", "pictures"), "20");
-  EXPECT_EQ(diagnostic(*plant.emu, "ceiling_camera", "sighted"), "20");
-  EXPECT_EQ(diagnostic(*plant.emu, "ceiling_camera", "out_of_view"), "20");
-  EXPECT_EQ(diagnostic(*plant.emu, "ceiling_camera", "hidden"), "20");
+  EXPECT_EQ(plant.diagnostic("ceiling_camera", "pictures"), "20");
+  EXPECT_EQ(plant.diagnostic("ceiling_camera", "sighted"), "20");
+  EXPECT_EQ(plant.diagnostic("ceiling_camera", "out_of_view"), "20");
+  EXPECT_EQ(plant.diagnostic("ceiling_camera", "hidden"), "20");
   for (const auto& d : plant.emu->device_infos()) EXPECT_FALSE(d.faulted) << d.name << ": " << d.fault;
 }
 

@@ -25,22 +25,14 @@ devices:
     params: {mount: agv_1, beams: 181, fov: 3.14159}
 )";
 
-std::string diagnostic(emu::Emulator& emu, const std::string& device, const std::string& key) {
-  for (const auto& d : emu.device_infos())
-    if (d.name == device)
-      for (const auto& [k, v] : d.values)
-        if (k == key) return v;
-  return "";
-}
-
 }  // namespace
 
 TEST(LaserScanner, RidesOnItsAgvAndScansAtItsRate) {
   Plant plant(kScene);
   const emu::Vec3 start = plant.at("lidar");
   plant.run(2.0);
-  EXPECT_EQ(diagnostic(*plant.emu, "lidar", "scans"), "20");  // 10 Hz for 2 s
-  EXPECT_GT((plant.at("lidar") - start).norm(), 0.05);        // the frame moved with the AGV
+  EXPECT_EQ(plant.diagnostic("lidar", "scans"), "20");  // 10 Hz for 2 s
+  EXPECT_GT((plant.at("lidar") - start).norm(), 0.05);  // the frame moved with the AGV
   for (const auto& d : plant.emu->device_infos()) EXPECT_FALSE(d.faulted) << d.name << ": " << d.fault;
 }
 
@@ -57,12 +49,12 @@ TEST(LaserScanner, ScannersOutOfPhaseScanInTheirOwnFrames) {
 )";
   Plant plant(s);
   plant.run(1.0);
-  EXPECT_EQ(diagnostic(*plant.emu, "lidar", "scans"), "10");
-  EXPECT_EQ(diagnostic(*plant.emu, "lidar_late", "scans"), "9");
+  EXPECT_EQ(plant.diagnostic("lidar", "scans"), "10");
+  EXPECT_EQ(plant.diagnostic("lidar_late", "scans"), "9");
   plant.emu->reset();  // and after a reset, the same again
   plant.run(1.0);
-  EXPECT_EQ(diagnostic(*plant.emu, "lidar", "scans"), "10");
-  EXPECT_EQ(diagnostic(*plant.emu, "lidar_late", "scans"), "9");
+  EXPECT_EQ(plant.diagnostic("lidar", "scans"), "10");
+  EXPECT_EQ(plant.diagnostic("lidar_late", "scans"), "9");
 }
 
 TEST(LaserScanner, ASceneThatMakesNoSenseIsRefusedWithTheLine) {

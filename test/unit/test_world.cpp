@@ -36,6 +36,13 @@ TEST(World, ParentingComposesPosesAndChildrenFollow) {
   EXPECT_NEAR((w.world_pose(hook).p - Vec3(3.5, 0, 0)).norm(), 0, 1e-12);
   EXPECT_FALSE(w.get(hook)->static_chain);  // it rides on something that moves
   EXPECT_EQ(w.moving_count(), 2u);
+  // what hangs below an entity is within it; the entity is within itself; nothing else is
+  EntityId tag = w.add(box("tag", BodyType::Static, Vec3(0.01, 0.01, 0.01), at(0, 0, 0.1), "hook"));
+  EXPECT_TRUE(w.is_within(tag, carrier));
+  EXPECT_TRUE(w.is_within(hook, carrier));
+  EXPECT_TRUE(w.is_within(carrier, carrier));
+  EXPECT_FALSE(w.is_within(carrier, hook));
+  EXPECT_FALSE(w.is_within(kNoEntity, carrier));
   // a static entity cannot be moved, and says so
   EntityId floor = w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
   try {

@@ -61,6 +61,8 @@ class World : public RayView {
   const Entity* get(EntityId id) const;
   const Entity* find(const std::string& name) const;
   EntityId id_of(const std::string& name) const;  // kNoEntity if none
+  // `id` is `root` or hangs below it (what rides on a vehicle, a robot's links under its base).
+  bool is_within(EntityId id, EntityId root) const;
   size_t entity_count() const { return entities_.size(); }
   size_t moving_count() const { return moving_.size(); }             // not static: kinematic, dynamic, riders
   const std::vector<EntityId>& moving() const { return moving_; }    // sorted by id

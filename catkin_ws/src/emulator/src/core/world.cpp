@@ -378,6 +378,15 @@ const Entity* World::get(EntityId id) const {
   return f == entities_.end() ? nullptr : f->second.get();
 }
 
+bool World::is_within(EntityId id, EntityId root) const {
+  for (EntityId e = id; e != kNoEntity;) {
+    if (e == root) return true;
+    const Entity* en = get(e);
+    e = en ? en->parent : kNoEntity;
+  }
+  return false;
+}
+
 const Entity* World::find(const std::string& name) const {
   auto f = by_name_.find(name);
   return f == by_name_.end() ? nullptr : get(f->second);
