@@ -15,7 +15,8 @@ times) and the fraction ever found in or under the plate (ring_watch, every 25th
 
   test/bench/bench_feeder.py [--rates 2,5,10,20,40,60,80] [--min-fps 5] [--budget 900] [--out DIR]
 
-Writes feeder_flow.csv, feeder_barrier.csv and feeder_experiments.png. Measures; asserts nothing.
+Writes feeder_flow.csv, feeder_barrier.csv and feeder_experiments.png, and every run's stderr in
+DIR/feeder_logs/. Measures; asserts nothing.
 """
 import argparse
 import csv
@@ -23,6 +24,7 @@ import json
 import os
 import re
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -44,7 +46,7 @@ def scene_text(rate, barriers, barrier_height, watch_out):
     return s
 
 
-def run(rate, seconds, barriers, barrier_height, work, stop_on_consume=False):
+def run(rate, seconds, barriers, barrier_height, work, logs, stop_on_consume=False):
     tag = "%s_%g" % ("barrier" if barriers else "flow", rate)
     path = os.path.join(work, tag + ".yaml")
     watch = os.path.join(work, tag + "_watch.json")
@@ -54,17 +56,18 @@ def run(rate, seconds, barriers, barrier_height, work, stop_on_consume=False):
     cmd = [EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(seconds), "--python-path", DEVICES,
            "--out", out]
     t0 = time.time()
-    if stop_on_consume:
-        # stop at the first ring in the box: the last pocket overflowed
-        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log_path = os.path.join(logs, tag + ".stderr")
+    with open(log_path, "w") as log:
+        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
         events = os.path.join(out, "events.jsonl")
         while p.poll() is None:
-            time.sleep(2.0)
-            if os.path.exists(events) and '"event":"consumed"' in open(events).read():
+            time.sleep(0.5)
+            # the barrier run stops at the first ring in the box: the last pocket overflowed
+            if stop_on_consume and os.path.exists(events) and '"event":"consumed"' in open(events).read():
                 p.terminate()
         p.wait()
-    else:
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if p.returncode != 0 and not (stop_on_consume and p.returncode == -15):
+        sys.exit("the emulator failed on the feeder at %g rings/s (exit %d): see %s" % (rate, p.returncode, log_path))
     wall = time.time() - t0
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
     produced, consumed = {}, {}
@@ -90,7 +93,8 @@ def speed(produced, consumed):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rates", default="2,5,10,20,40,60,80")
-    ap.add_argument("--seconds", type=float, default=25.0, help="sim time per free-flow run (steady state from 15 s)")
+    ap.add_argument("--seconds", type=float, default=25.0,
+                    help="sim time per free-flow run (its steady state: the last 40 %%)")
     ap.add_argument("--min-fps", type=float, default=5.0)
     ap.add_argument("--budget", type=float, default=900.0, help="wall seconds for the free-flow runs")
     ap.add_argument("--barrier-rate", type=float, default=20.0)
@@ -100,11 +104,13 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     flow = []
+    logs = os.path.join(a.out, "feeder_logs")  # every run's stderr
+    os.makedirs(logs, exist_ok=True)
     started = time.time()
     with tempfile.TemporaryDirectory() as work:
         for rate in [float(x) for x in a.rates.split(",")]:
-            perf, produced, consumed, watched, wall = run(rate, a.seconds, False, 0, work)
-            steady = [r for r in perf if float(r["sim_time"]) >= a.seconds - 10]
+            perf, produced, consumed, watched, wall = run(rate, a.seconds, False, 0, work, logs)
+            steady = [r for r in perf if float(r["sim_time"]) >= a.seconds * 0.6]
             frames = [float(r["frame_wall_ms"]) for r in steady]
             counts = [alive_at(float(r["sim_time"]), produced, consumed) for r in steady[::25]]
             v, n_transits = speed(produced, consumed)
@@ -123,8 +129,8 @@ def main():
             if row["fps"] < a.min_fps or time.time() - started > a.budget:
                 break
         # barrier: one run, a constant rate, until the last pocket overflows
-        perf, produced, consumed, watched, wall = run(a.barrier_rate, a.barrier_seconds, True, a.barrier_height, work,
-                                                      stop_on_consume=True)
+        perf, produced, consumed, watched, wall = run(a.barrier_rate, a.barrier_seconds, True, a.barrier_height,
+                                                      work, logs, stop_on_consume=True)
     barrier = []
     for r in perf[::50]:
         t = float(r["sim_time"])

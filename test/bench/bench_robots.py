@@ -1,25 +1,30 @@
 #!/usr/bin/python3
-"""The paper's third experiment (section 6.3, robots): N emulated arms in one emulator, all
+"""The paper's third experiment (section 6.2, robots): N emulated arms in one emulator, all
 driven at 125 Hz from one motion-control process through pick-and-place cycles of straight
-tool moves (approach, descend, lift, carry, descend, lift). The paper's motion-control PC
-managed 10 robots before the motion became jagged.
+tool moves (approach, descend, lift, carry, descend, lift). The paper drove them from a remote
+PC over a switched 100 Mb/s network, and that PC managed 10 robots before the motion became
+jagged; `--remote netns` puts the controller on a second host on this machine (a network
+namespace behind a veth link, `--link-rate 100mbit` to shape it like the paper's network).
 
-For N from 1 to 100 it measures, on this machine, in one run:
+For each N it measures, the least disturbed of `--runs` runs:
 - control cycles of the motion-control loop that started late (more than one period after
   their time) or were skipped altogether;
 - command-to-motion latency: wall time from sending a command to receiving the state of the
-  frame that applied it (the emulator answers each command at the end of that frame), p50/p99;
-- the emulator's frame time (p50, p99) and overruns, from its perf.csv;
-- the motion controller's own time per cycle.
+  frame that applied it (the emulator answers each command at the end of that frame), p50/p99/max;
+- the emulator's frame time (p50, p99, max) and overruns, from its perf.csv;
+- the motion controller's own time per cycle;
+- the CPU of each side, as a share of one core (the paper's second measure).
 
-  test/bench/bench_robots.py [--counts 1,10,25,50,100] [--seconds 10] [--out DIR]
+  test/bench/bench_robots.py [--counts 1,10,25,50,100] [--seconds 10] [--runs 3]
+                             [--remote none|netns|auto] [--link-rate 100mbit] [--out DIR]
 
-Writes robots.csv and robots.png. Measures; asserts nothing. The emulator runs without ROS
-(realtime, 125 Hz frames); the controller is motion_control's JointDataController, as the
-motion_controller node runs it.
+Writes robots.csv and robots.png; every run's stderr (both sides) in DIR/robots_logs/.
+Measures; asserts nothing. The emulator runs without ROS (realtime, 125 Hz frames); the
+controller is motion_control's JointDataController, as the motion_controller node runs it.
 """
 import argparse
 import csv
+import json
 import os
 import select
 import subprocess
@@ -30,6 +35,7 @@ import time
 import numpy as np
 
 from benchlib import ROOT, free_ports, percentile, write_csv
+from netns import RemoteHost
 
 sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src"))
 from motion_control.controller import Arm, JointDataController, Motion  # noqa: E402
@@ -70,25 +76,27 @@ class TimedUdpRobot(UdpRobot):
         return newest
 
 
-def start_emulator(n, seconds, workdir, logs):
-    """The emulator with n arms, once every arm is configured (its socket bound). The free ports
-    were free when asked for, and another process may take one before the emulator binds it:
-    then the emulator says so and exits, and it is started again on other ports."""
+def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
+    """The emulator with n arms listening on `address`, once every arm is configured (its socket
+    bound). The free ports were free when asked for, and another process may take one before the
+    emulator binds it: then the emulator says so and exits, and it is started again on other
+    ports."""
     for attempt in range(4):
         ports = free_ports(n, udp=True)
         cols = int(np.ceil(np.sqrt(n)))
         devices = "".join("  - {type: robot, name: robot_%d, pose: {xyz: [%.1f, %.1f, 0.5]}, "
-                          "params: {urdf: %s, initial: %s, udp_port: %d}}\n"
-                          % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k]) for k in range(n))
+                          "params: {urdf: %s, initial: %s, udp_port: %d, udp_address: '%s'}}\n"
+                          % (k, 2.0 * (k % cols), 2.0 * (k // cols), URDF, HOME, ports[k], address)
+                          for k in range(n))
         scene = os.path.join(workdir, "robots_%d.yaml" % n)
         with open(scene, "w") as f:
             f.write("scene: {frame_rate: 125, substeps: 1}\ndevices:\n" + devices)
-        out = os.path.join(workdir, "out_%d" % n)
+        out = os.path.join(workdir, "out_%d_%d" % (n, run))
         log_path = os.path.join(logs, "robots_%d.stderr" % n)
-        with open(log_path, "a") as log:  # every attempt's stderr is kept
-            log.write("--- attempt %d, ports %d..%d\n" % (attempt + 1, min(ports), max(ports)))
+        with open(log_path, "a") as log:  # every run's and attempt's stderr is kept
+            log.write("--- run %d, attempt %d, ports %d..%d\n" % (run + 1, attempt + 1, min(ports), max(ports)))
             emu = subprocess.Popen([EMULATOR, scene, "--no-ros", "--mode", "realtime", "--duration",
-                                    str(seconds + 4), "--out", out], stdout=subprocess.DEVNULL, stderr=log)
+                                    str(seconds + 6), "--out", out], stdout=subprocess.DEVNULL, stderr=log)
         events = os.path.join(out, "events.jsonl")
         deadline = time.time() + 30 + 0.2 * n
         while time.time() < deadline and emu.poll() is None:
@@ -103,16 +111,21 @@ def start_emulator(n, seconds, workdir, logs):
             emu.kill()
             emu.wait()
             sys.exit("the emulator did not configure %d arms in time: see %s" % (n, log_path))
-        if "udp_port" not in open(log_path).read().split("--- attempt")[-1]:
+        if "udp_port" not in open(log_path).read().split("--- run")[-1]:
             sys.exit("the emulator failed with %d arms (exit %d): see %s" % (n, emu.returncode, log_path))
     sys.exit("the emulator could not bind %d UDP ports in 4 tries: see %s" % (n, log_path))
 
 
-def run(n, seconds, workdir, logs):
-    emu, ports, out = start_emulator(n, seconds, workdir, logs)
+WARM = 1.0  # s before measuring: the first states come back
+
+
+def drive(host, ports, seconds):
+    """The motion-control side: one JointDataController for all the arms at `host`:`ports`, at
+    125 Hz for `seconds` after a second of warm-up. What it saw, and its own CPU time."""
+    n = len(ports)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
-    links = [TimedUdpRobot("127.0.0.1", p, 6) for p in ports]
+    links = [TimedUdpRobot(host, p, 6) for p in ports]
     arms = [Arm("robot_%d" % k, chain, links[k]) for k in range(n)]
     ctl = JointDataController(arms, PERIOD)
     for a in arms:
@@ -140,23 +153,25 @@ def run(n, seconds, workdir, logs):
     late = missed = cycles = failed = 0
     cycle_ms = []
     t0 = time.perf_counter()
+    cpu0 = None
     k = 0
-    warm = 1.0  # s before measuring: the first states come back
     while True:
         now = time.perf_counter() - t0
-        if now > seconds + warm:
+        if now > seconds + WARM:
             break
+        if cpu0 is None and now > WARM:
+            cpu0, wall0 = time.process_time(), time.perf_counter()
         due = t0 + k * PERIOD
         lateness = time.perf_counter() - due
         if lateness > PERIOD:
             skip = int(lateness / PERIOD)
-            if now > warm:
+            if now > WARM:
                 late += 1
                 missed += skip - 1 if skip > 1 else 0
             k += skip
         c0 = time.perf_counter()
         ctl.cycle(k * PERIOD)
-        if now > warm:
+        if now > WARM:
             cycle_ms.append((time.perf_counter() - c0) * 1000)
             cycles += 1
         for i in range(n):
@@ -165,7 +180,7 @@ def run(n, seconds, workdir, logs):
                 if m is not None and not m.success:
                     failed += 1
                 next_move(i)
-        if now <= warm:
+        if now <= WARM:
             for link in links:
                 link.latencies.clear()
         k += 1
@@ -177,24 +192,56 @@ def run(n, seconds, workdir, logs):
             ready, _, _ = select.select(socks, [], [], wait)
             for s in ready:
                 links[socks.index(s)].poll()
+    cpu_share = (time.process_time() - cpu0) / (time.perf_counter() - wall0)
     lat = [x * 1000 for link in links for x in link.latencies]
-    emu.terminate()
-    emu.wait(20)
     for link in links:
         link.close()
-    perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
-    frames = [float(r["frame_wall_ms"]) for r in perf[int(125 * warm):]]
-    overruns = int(perf[-1]["overruns"]) if perf else 0
     return {
-        "robots": n, "cycles": cycles, "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
+        "cycles": cycles, "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
         "moves_done": sum(step) - n,
         "latency_p50_ms": round(percentile(lat, 0.5), 3), "latency_p99_ms": round(percentile(lat, 0.99), 3),
         "latency_max_ms": round(max(lat), 3) if lat else 0.0, "latency_samples": len(lat),
-        "frame_p50_ms": round(percentile(frames, 0.5), 4), "frame_p99_ms": round(percentile(frames, 0.99), 4),
-        "overruns": overruns,
         "controller_cycle_p50_ms": round(percentile(cycle_ms, 0.5), 3),
         "controller_cycle_p99_ms": round(percentile(cycle_ms, 0.99), 3),
+        "controller_cpu_share": round(cpu_share, 4),
     }
+
+
+def run(n, seconds, workdir, logs, remote=None, k=0):
+    """One run with n arms: the controller in this process, or on `remote` (a RemoteHost)."""
+    emu, ports, out = start_emulator(n, seconds, workdir, logs, remote.local_address if remote else "127.0.0.1", k)
+    if remote:
+        p = subprocess.run(remote.command(["/usr/bin/python3", os.path.abspath(__file__), "--drive",
+                                           remote.local_address, "--ports", ",".join(map(str, ports)),
+                                           "--seconds", str(seconds)]), capture_output=True, text=True)
+        with open(os.path.join(logs, "robots_%d.controller.stderr" % n), "a") as log:
+            log.write("--- run %d\n%s" % (k + 1, p.stderr))
+        if p.returncode != 0:
+            emu.kill()
+            emu.wait()
+            sys.exit("the remote controller failed with %d arms (exit %d): see %s" % (n, p.returncode, log.name))
+        seen = json.loads(p.stdout.strip().splitlines()[-1])
+    else:
+        seen = drive("127.0.0.1", ports, seconds)
+    emu.terminate()
+    emu.wait(20)
+    perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
+    timed = perf[int(125 * WARM):]
+    frames = [float(r["frame_wall_ms"]) for r in timed]
+    # the process's CPU between the ends of frames: all of it, the sleeps' wakeups included
+    emu_cpu = sum(float(r["frame_cpu_ms"]) for r in timed) / max(1e-9, 1000 * len(timed) / 125.0)
+    return dict({"robots": n}, **seen, **{
+        "frame_p50_ms": round(percentile(frames, 0.5), 4), "frame_p99_ms": round(percentile(frames, 0.99), 4),
+        "frame_max_ms": round(max(frames), 4) if frames else 0.0,
+        "overruns": int(perf[-1]["overruns"]) if perf else 0,
+        "emulator_cpu_share": round(emu_cpu, 4),
+    })
+
+
+def best_run(n, seconds, workdir, logs, runs, remote=None):
+    """The least disturbed of `runs` runs: fewest late and missed cycles, then the lowest p99."""
+    rows = [run(n, seconds, workdir, logs, remote, k) for k in range(runs)]
+    return dict(min(rows, key=lambda r: (r["late_cycles"] + r["missed_cycles"], r["latency_p99_ms"])), runs=runs)
 
 
 def plot(path, rows):
@@ -202,7 +249,7 @@ def plot(path, rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     n = [r["robots"] for r in rows]
-    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    fig, ax = plt.subplots(1, 4, figsize=(18, 4))
     ax[0].plot(n, [r["latency_p50_ms"] for r in rows], "o-", label="p50")
     ax[0].plot(n, [r["latency_p99_ms"] for r in rows], "s--", label="p99")
     ax[0].axhline(PERIOD * 1000, color="grey", ls=":", lw=0.8, label="one frame (8 ms)")
@@ -211,31 +258,64 @@ def plot(path, rows):
     ax[1].plot(n, [r["missed_cycles"] for r in rows], "s--", label="skipped cycles")
     ax[1].set_ylabel("control cycles (of %d s at 125 Hz)" % int(rows[0]["cycles"] / 125 + 0.5))
     ax[2].plot(n, [r["frame_p99_ms"] for r in rows], "o-", label="emulator frame p99")
+    ax[2].plot(n, [r["frame_max_ms"] for r in rows], "^:", label="emulator frame max")
     ax[2].plot(n, [r["controller_cycle_p99_ms"] for r in rows], "s--", label="motion-control cycle p99")
     ax[2].set_ylabel("ms")
+    # the paper's measure: CPU amortized over the problem size
+    ax[3].plot(n, [100 * r["controller_cpu_share"] / r["robots"] for r in rows], "o-", label="motion control")
+    ax[3].plot(n, [100 * r["emulator_cpu_share"] / r["robots"] for r in rows], "s--", label="emulator")
+    ax[3].set_ylabel("CPU per robot (% of a core)")
+    ax[3].set_yscale("log")
     for a in ax:
         a.set_xlabel("robots")
         a.grid(True, alpha=0.3)
         a.legend()
-    fig.suptitle("N robots at 125 Hz from one motion-control process")
+    fig.suptitle("N robots at 125 Hz from one motion-control process (%s)" % rows[0]["link"])
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--counts", default="1,10,25,50,100")
     ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--runs", type=int, default=3, help="runs per count; the least disturbed is reported")
+    ap.add_argument("--remote", choices=("none", "netns", "auto"), default="none",
+                    help="where the motion controller runs: this process; another network namespace, over a "
+                         "veth link, as the paper's remote PC (needs root); auto: netns if it can be made here")
+    ap.add_argument("--link-rate", default=None, help="shape the remote link, e.g. 100mbit (the paper's network)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
+    ap.add_argument("--drive", metavar="HOST", help=argparse.SUPPRESS)  # the remote side, started by the bench
+    ap.add_argument("--ports", help=argparse.SUPPRESS)
     a = ap.parse_args()
+    if a.drive:
+        print(json.dumps(drive(a.drive, [int(p) for p in a.ports.split(",")], a.seconds)), flush=True)
+        return
     logs = os.path.join(a.out, "robots_logs")  # the emulator's stderr of every run
     os.makedirs(logs, exist_ok=True)
+    remote = None
+    link = "loopback, one process"
+    if a.remote != "none":
+        ok, why = RemoteHost.available()
+        if not ok and a.remote == "netns":
+            sys.exit("--remote netns: " + why)
+        if ok:
+            remote = RemoteHost(a.link_rate).__enter__()
+            link = remote.describe()
+        else:
+            link = "loopback, one process (no network namespace here: %s)" % why
+    print("the motion controller:", link, flush=True)
     rows = []
-    with tempfile.TemporaryDirectory() as work:
-        for n in [int(x) for x in a.counts.split(",")]:
-            r = run(n, a.seconds, work, logs)
-            print(r, flush=True)
-            rows.append(r)
+    try:
+        with tempfile.TemporaryDirectory() as work:
+            for n in [int(x) for x in a.counts.split(",")]:
+                r = dict(best_run(n, a.seconds, work, logs, a.runs, remote), link=link)
+                print(r, flush=True)
+                rows.append(r)
+    finally:
+        if remote:
+            remote.__exit__(None, None, None)
     write_csv(os.path.join(a.out, "robots.csv"), rows)
     plot(os.path.join(a.out, "robots.png"), rows)
     print("wrote", os.path.join(a.out, "robots.csv"), "and robots.png")

@@ -57,7 +57,7 @@ def test_the_planner_benchmark_runs(tmp_path):
 
 
 def test_the_robot_benchmark_runs(tmp_path):
-    run("bench_robots.py", tmp_path, "--counts", "1,2", "--seconds", "2")
+    run("bench_robots.py", tmp_path, "--counts", "1,2", "--seconds", "2", "--runs", "1")
     rows = rows_of(tmp_path / "robots.csv")
     assert [int(r["robots"]) for r in rows] == [1, 2]
     assert all(int(r["failed_moves"]) == 0 and int(r["moves_done"]) > 0 for r in rows), rows
@@ -104,3 +104,20 @@ def test_the_laser_benchmark_runs(tmp_path):
     assert all(int(r["frames"]) > 100 for r in rows), rows
     assert float(rows[1]["ns_per_beam"]) > 0  # the scanners did cast their beams
     assert len(os.listdir(tmp_path / "laser_logs")) == 3
+
+
+def test_the_experiments_command_writes_its_folder(tmp_path):
+    p = subprocess.run(["/usr/bin/python3", os.path.join(BENCH, "experiments.py"), "--smoke", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    for f in ("agv.csv", "fig7_agvs.png", "feeder_flow.csv", "feeder_barrier.csv", "fig8_feeder.png", "robots.csv",
+              "fig9_robots.png", "summary.md"):
+        assert (tmp_path / f).exists(), f
+    # the fleet grew until the threshold or the plan's end; each count larger than the last
+    counts = [int(r["agvs"]) for r in rows_of(tmp_path / "agv.csv")]
+    assert counts == sorted(counts) and counts[0] == 1
+    robots = rows_of(tmp_path / "robots.csv")
+    assert [int(r["robots"]) for r in robots] == [1, 2]
+    assert all(int(r["failed_moves"]) == 0 and 0 < float(r["controller_cpu_share"]) for r in robots), robots
+    assert os.listdir(tmp_path / "feeder_logs")
+    assert "6.2 Remote robots" in (tmp_path / "summary.md").read_text()
