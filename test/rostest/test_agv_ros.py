@@ -6,11 +6,12 @@ import time
 import rospy
 import rostest
 from emulator_msgs.msg import Event
+from emulator_msgs.srv import AddDevices
 from geometry_msgs.msg import PoseStamped, Twist, Vector3
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from ros_helpers import Collector, Scenario, wait_events
+from ros_helpers import Collector, Scenario, wait_events, wait_service
 
 
 def yaw_of(q):
@@ -88,6 +89,40 @@ class AgvLowLevel(Scenario):
         self.drive(0.5, 0, 0, 1.0)
         time.sleep(0.3)
         self.assertAlmostEqual(self.pose.msgs[-1].pose.position.x, x, places=6)
+
+    def step_4_an_agv_added_while_running_is_driven_like_the_scenes_own(self):
+        add = wait_service("/emulator/add_devices", AddDevices)
+        pose2 = Collector("/agv_2/pose", PoseStamped)
+        odom2 = Collector("/agv_2/odom", Odometry)
+        r = add(yaml="- {type: agv, name: agv_2, pose: {xyz: [-2, 2, 0]}}\n")
+        self.assertTrue(r.success, r.message)
+        self.assertEqual(list(r.added), ["agv_2"])
+        self.assertTrue(pose2.wait_for(lambda m: len(m) > 2, 10), "no /agv_2/pose")
+        self.assertAlmostEqual(pose2.msgs[-1].pose.position.x, -2.0, places=6)
+        cmd2 = rospy.Publisher("/agv_2/cmd_vel", Twist, queue_size=10)
+        deadline = time.time() + 10
+        while cmd2.get_num_connections() == 0 and time.time() < deadline:
+            time.sleep(0.05)
+        for _ in range(20):
+            cmd2.publish(Twist(linear=Vector3(0, 0.3, 0)))
+            time.sleep(0.05)
+        self.assertTrue(odom2.wait_for(lambda m: m and abs(m[-1].twist.twist.linear.y) > 0.1, 5))
+        self.assertTrue(wait_events(self.events, lambda ev: any(d == "agv_2" and e == "device_added" for d, e, _ in ev),
+                                    5))
+        # refused with the entry's line, and nothing added; the emulator runs on
+        r = add(yaml="- {type: agv, name: agv_3}\n- {type: agv, name: agv_4, params: {max_speed: [0, 0, 0]}}\n")
+        self.assertFalse(r.success)
+        self.assertIn("add_devices request:2: device 'agv_4': parameter 'max_speed'", r.message)
+        self.assertEqual(list(r.added), [])
+        r = add(yaml="- {type: agv, name: agv_2}\n")
+        self.assertFalse(r.success)
+        self.assertIn("a device named 'agv_2' is already in the plant", r.message)
+
+        def refusal(ev):
+            return any(d == "emulator" and e == "bad_command" and f.get("service") == "add_devices" for d, e, f in ev)
+        self.assertTrue(wait_events(self.events, refusal, 5))
+        n = len(pose2.msgs)
+        self.assertTrue(pose2.wait_for(lambda m: len(m) > n + 5, 5))
 
 
 if __name__ == "__main__":

@@ -4,6 +4,6 @@ find_package(catkin REQUIRED COMPONENTS message_generation geometry_msgs std_msg
 catkin_python_setup()
 add_message_files(FILES Event.msg PnfStopState.msg MachineState.msg TurntableState.msg LocatedWorkpiece.msg Region.msg RegionArray.msg RobotStatus.msg Footprint.msg LockstepAck.msg
   TrackedPose.msg TrackedPoses.msg)
-add_service_files(FILES Step.srv ResetDevice.srv InjectFault.srv ClearFault.srv Spawn.srv Remove.srv SetRoute.srv Produce.srv Locate.srv PlanPath.srv GoTo.srv Reserve.srv Release.srv Parked.srv)
+add_service_files(FILES Step.srv ResetDevice.srv InjectFault.srv ClearFault.srv Spawn.srv Remove.srv SetRoute.srv Produce.srv Locate.srv PlanPath.srv GoTo.srv Reserve.srv Release.srv Parked.srv AddDevices.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs nav_msgs)
 catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs std_msgs nav_msgs)

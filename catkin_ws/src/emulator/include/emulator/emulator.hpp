@@ -78,6 +78,19 @@ class Emulator {
   // device's reset() runs in call order (a device faulted by an error gets that chance too: it
   // runs again unless reset() fails). Sim time and frame numbers go on; run time starts at 0.
   void reset();
+  // Devices added to the running plant (between frames, on the sim thread), entries as a scene
+  // file's `devices:` (see parse_devices, which checks them). Each is configured as at the start
+  // and joins the plant: scheduled from now, in call order by its priority, and a reset takes it
+  // back to the state it was added in. Not served by IO servers made at the start. All entries
+  // are checked before any is configured; a device whose configure() fails is not added, and
+  // what it made is removed. Returns the names added and, if any failed, why (`error`).
+  struct Added {
+    std::vector<std::string> names;
+    std::string error;
+  };
+  Added add_devices(const std::vector<DeviceSpec>& specs);
+  // The same from YAML text; errors name `origin` and the line.
+  Added add_devices(const std::string& yaml_text, const std::string& origin);
   // One device's reset() (its active faults stay, and are told again). "" done, else why not.
   std::string reset_device(const std::string& name);
   // A declared fault of `device` begins now for `duration` s of sim time (0: until cleared),
@@ -127,7 +140,10 @@ class Emulator {
   std::unique_ptr<DeviceState> make_device(const DeviceSpec& spec, unsigned long seed,
                                            std::vector<std::string>& errors);
   void link_needs(std::vector<std::string>& errors);
-  void configure_device(DeviceState& d, std::vector<std::string>& errors);
+  void link_needs_of(DeviceState& d, const std::map<std::string, DeviceState*>& by_name,
+                     std::vector<std::string>& errors);
+  // `fault_event`: whether a failure is the scene's device_fault (at the start) or only refused
+  void configure_device(DeviceState& d, std::vector<std::string>& errors, bool fault_event = true);
   void throw_if_errors(const std::vector<std::string>& errors) const;
   // faults (emulator_faults.cpp)
   DeviceState* state_of(const std::string& name);

@@ -1,6 +1,7 @@
 // Scene files (YAML, human-written, under models/): settings, includes, static geometry, free
 // bodies, regions and devices. Every error names the file and line.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,13 @@ struct Scene {
 // Throws ConfigError("file:line: what is wrong") on any error. `fault_plans`: files of a
 // `faults:` list only (--faults), added to the scene's own.
 Scene load_scene(const std::string& path, const std::vector<std::string>& fault_plans = {});
+
+// Device entries for a running emulator (Emulator::add_devices): YAML text of one entry, a list
+// of them, or {devices: [...]}, checked as a scene file's are; errors say "origin:line: ...".
+// Names are unique among the entries (the caller checks them against its devices);
+// `entity_exists`: whether a parent is in the world.
+std::vector<DeviceSpec> parse_devices(const std::string& yaml_text, const std::string& origin,
+                                      const std::function<bool(const std::string&)>& entity_exists);
 
 // Shared by the scene loader and devices: read a pose written as
 //   {xyz: [x, y, z], rpy: [r, p, y]}  or  {xyz: [...], quat: [x, y, z, w]}  or  [x, y, z].

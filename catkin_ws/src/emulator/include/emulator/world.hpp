@@ -134,6 +134,10 @@ class World : public RayView {
   // The world as it stands now becomes the one restore_initial() goes back to (the emulator
   // marks it once its devices are configured, before frame 1).
   void mark_initial();
+  // Entities made since `first` (an id next_id() gave) join the marked state as they stand: a
+  // device added to the running emulator is part of the plant a reset goes back to.
+  void mark_initial_since(EntityId first);
+  EntityId next_id() const { return next_id_; }
   // Back to the marked state (the emulator's reset): what was made since is removed (its remove
   // listeners are told), what was removed since comes back under its own id, and every entity
   // has its marked pose, velocity and service state again; contacts start afresh (no end events)
@@ -156,6 +160,7 @@ class World : public RayView {
   bool space_is_kinematic(const Entity& e) const;  // its geoms are in the kinematic space
   template <class F>
   void query_geoms(EntityId id, F&& pair) const;  // world.cpp: touching_now, deepest_overlap
+  void choose_broad_phase();                      // for the kinematic geoms there are now (world.cpp)
 
   PhysicsSettings settings_;
   std::unique_ptr<Impl> impl_;
@@ -176,6 +181,7 @@ class World : public RayView {
   };
   std::map<EntityId, Marked> initial_;
   static constexpr int kQuadtreeAbove = 2000;  // kinematic geoms: a quadtree beyond, a sweep below
+  int quadtree_built_for_ = 0;                 // kinematic geoms when the quadtree was built (0: none)
   bool marked_ = false;
   EntityId next_id_ = 1;
   std::uint64_t frame_ = 0;
@@ -194,6 +200,8 @@ class World : public RayView {
 class SteppedWorld final : public World {
  public:
   using World::mark_initial;
+  using World::mark_initial_since;
+  using World::next_id;
   using World::PairEvent;
   using World::restore_initial;
   using World::set_read_only;

@@ -164,21 +164,7 @@ std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsig
 void Emulator::link_needs(std::vector<std::string>& errors) {
   std::map<std::string, DeviceState*> by_name;
   for (auto& d : devices_) by_name[d->spec.name] = d.get();
-  for (auto& d : devices_)
-    for (const auto& spec : d->type->params) {
-      if (spec.device_type.empty()) continue;
-      const std::string name = d->params_.get_string(spec.name);
-      if (name.empty()) continue;
-      auto f = by_name.find(name);
-      if (f == by_name.end() || f->second->type->name != spec.device_type) {
-        const std::string why = "no " + spec.device_type + " named '" + name + "' in this scene";
-        errors.push_back(d->params_.invalid(spec.name, why).what());
-        d->is_faulted = true;
-        d->fault_reason = why;
-        continue;
-      }
-      d->needs[name] = f->second;
-    }
+  for (auto& d : devices_) link_needs_of(*d, by_name, errors);
   // a cycle would leave no order: name it
   std::map<DeviceState*, int> mark;  // 1 on the path, 2 done
   std::function<bool(DeviceState*, std::string&)> cyclic = [&](DeviceState* d, std::string& path) {
@@ -202,13 +188,32 @@ void Emulator::link_needs(std::vector<std::string>& errors) {
   }
 }
 
-void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors) {
+void Emulator::link_needs_of(DeviceState& d, const std::map<std::string, DeviceState*>& by_name,
+                             std::vector<std::string>& errors) {
+  for (const auto& spec : d.type->params) {
+    if (spec.device_type.empty()) continue;
+    const std::string name = d.params_.get_string(spec.name);
+    if (name.empty()) continue;
+    auto f = by_name.find(name);
+    if (f == by_name.end() || f->second->type->name != spec.device_type) {
+      const std::string why = "no " + spec.device_type + " named '" + name + "' in this scene";
+      errors.push_back(d.params_.invalid(spec.name, why).what());
+      d.is_faulted = true;
+      d.fault_reason = why;
+      continue;
+    }
+    d.needs[name] = f->second;
+  }
+}
+
+void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors, bool fault_event) {
   if (d.is_faulted) return;  // named a device that is not there
   auto fail = [&](const std::string& msg, const std::string& why) {
     errors.push_back(msg);
     d.is_faulted = true;
     d.fault_reason = why;
-    events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
+    if (fault_event)
+      events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
   };
   for (auto& [name, other] : d.needs)
     if (other->is_faulted) {

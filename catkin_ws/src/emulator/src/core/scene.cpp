@@ -4,6 +4,7 @@
 #include <limits>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <regex>
 #include <set>
@@ -124,6 +125,12 @@ void get_material(const YAML::Node& n, const SourceLoc& at, const std::string& w
 struct Loader {
   Scene scene;
   std::set<std::string> entity_names, device_names, region_names;
+  // Whether a device's parent is there. In a scene file: an entity declared before it; for
+  // devices added to a running emulator, an entity of its world.
+  std::function<bool(const std::string&)> entity_exists = [this](const std::string& n) {
+    return entity_names.count(n) > 0;
+  };
+  std::string parent_rule = "is not an entity declared before it";
   std::set<std::string> open_files;  // include cycle detection
 
   void load(const std::string& path, bool top, const SourceLoc& included_from) {
@@ -335,8 +342,8 @@ struct Loader {
     const std::string what = "device '" + d.name + "'";
     if (n["parent"]) {
       d.parent = get_string(n["parent"], at, what + ": parent");
-      if (!entity_names.count(d.parent))
-        fail(loc_of(n["parent"], file), what + ": parent '" + d.parent + "' is not an entity declared before it");
+      if (!entity_exists(d.parent))
+        fail(loc_of(n["parent"], file), what + ": parent '" + d.parent + "' " + parent_rule);
     }
     if (n["pose"]) d.pose = parse_pose(n["pose"], loc_of(n["pose"], file));
     if (n["rate"]) d.rate = get_positive(n["rate"], at, what + ": rate (Hz)", 10000);
@@ -494,6 +501,31 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
   if (e.body == BodyType::Dynamic && e.shapes.empty()) fail(at, what + ": a dynamic body needs at least one shape");
   if (e.sensor && e.body == BodyType::Dynamic) fail(at, what + ": a sensor cannot be a dynamic body");
   return e;
+}
+
+std::vector<DeviceSpec> parse_devices(const std::string& yaml_text, const std::string& origin,
+                                      const std::function<bool(const std::string&)>& entity_exists) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  reject_duplicate_keys(root, origin);
+  YAML::Node list;  // a fresh node: assigning to one that is in the document would alter the document
+  if (root.IsMap() && root["devices"] && root.size() == 1)
+    list = root["devices"];
+  else if (root.IsMap())  // one entry
+    list.push_back(root);
+  else
+    list = root;
+  if (!list.IsSequence() || list.size() == 0)
+    throw ConfigError(origin + ":1: expected a device entry or a list of them ({type, name, ...})");
+  Loader l;
+  l.entity_exists = entity_exists;
+  l.parent_rule = "is not an entity of the running world";
+  for (const auto& d : list) l.device(d, origin);
+  return std::move(l.scene.devices);
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& fault_plans) {

@@ -920,43 +920,54 @@ void World::step(int substeps, std::uint64_t frame) {
   std::swap(impl_->touching, impl_->touching_before);
 }
 
+void World::choose_broad_phase() {
+  // The broad phase for what devices move: a sweep along x is cheapest for hundreds of geoms,
+  // but it tests every pair that shares an x interval, and a fleet on a grid shares them by the
+  // column (10,000 AGVs: 100 a column, the cost per AGV rose 3x from 1,000). A quadtree costs a
+  // traversal each frame (0.03 ms: the idle demonstrator's frame 0.047 ms became 0.08) and
+  // scales. It spans the geoms as they are, so a fleet that grew to half as many again (devices
+  // added while running) gets a tree over where it is now: a geom outside the tree's extents is
+  // kept at its root, where every pair is tested (10,000 trolleys on a 9 x 7 km loop: 0.58 s).
+  const int n = dSpaceGetNumGeoms(impl_->kinematic);
+  const bool quad = dSpaceGetClass(impl_->kinematic) == dQuadTreeSpaceClass;
+  if (n <= kQuadtreeAbove || (quad && 2 * n < 3 * quadtree_built_for_)) return;
+  std::vector<dGeomID> geoms;  // a quadtree cannot list its geoms (dSpaceGetGeom): the entities can
+  for (const auto& [id, ph] : impl_->phys)
+    for (dGeomID g : ph.geoms)
+      if (dGeomGetSpace(g) == impl_->kinematic) geoms.push_back(g);
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (dGeomID g : geoms) {
+    dReal aabb[6];
+    dGeomGetAABB(g, aabb);
+    lo = lo.cwiseMin(Vec3(aabb[0], aabb[2], aabb[4]));
+    hi = hi.cwiseMax(Vec3(aabb[1], aabb[3], aabb[5]));
+  }
+  const Vec3 mid = (lo + hi) / 2, half = ((hi - lo) / 2).array() * 1.2 + 10.0;
+  dVector3 c = {mid.x(), mid.y(), mid.z(), 0}, ext = {2 * half.x(), 2 * half.y(), 2 * half.z(), 0};
+  dSpaceID tree = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
+  for (dGeomID g : geoms) {
+    dSpaceRemove(impl_->kinematic, g);
+    dSpaceAdd(tree, g);
+  }
+  dSpaceDestroy(impl_->kinematic);
+  impl_->kinematic = tree;
+  quadtree_built_for_ = n;
+}
+
 void World::mark_initial() {
-  // The broad phase for what devices move, chosen for the scene as configured: a sweep along x
-  // is cheapest for hundreds of geoms, but it tests every pair that shares an x interval, and a
-  // fleet on a grid shares them by the column (10,000 AGVs: 100 a column, the cost per AGV rose
-  // 3x from 1,000). A quadtree costs a traversal each frame (0.03 ms: the idle demonstrator's
-  // frame 0.047 ms became 0.08) and scales.
-  if (dSpaceGetNumGeoms(impl_->kinematic) > kQuadtreeAbove && dSpaceGetClass(impl_->kinematic) != dQuadTreeSpaceClass) {
-    // over where they are (with room to move): a geom outside the tree's extents is kept at its
-    // root, where every pair is tested (10,000 trolleys on a 9 x 7 km loop: 0.58 s a frame)
-    std::vector<dGeomID> geoms;
-    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-    for (int i = 0; i < dSpaceGetNumGeoms(impl_->kinematic); ++i) {
-      dGeomID g = dSpaceGetGeom(impl_->kinematic, i);
-      geoms.push_back(g);
-      dReal aabb[6];
-      dGeomGetAABB(g, aabb);
-      lo = lo.cwiseMin(Vec3(aabb[0], aabb[2], aabb[4]));
-      hi = hi.cwiseMax(Vec3(aabb[1], aabb[3], aabb[5]));
-    }
-    const Vec3 mid = (lo + hi) / 2, half = ((hi - lo) / 2).array() * 1.2 + 10.0;
-    dVector3 c = {mid.x(), mid.y(), mid.z(), 0}, ext = {2 * half.x(), 2 * half.y(), 2 * half.z(), 0};
-    dSpaceID quad = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
-    for (dGeomID g : geoms) {
-      dSpaceRemove(impl_->kinematic, g);
-      dSpaceAdd(quad, g);
-    }
-    dSpaceDestroy(impl_->kinematic);
-    impl_->kinematic = quad;
-  }
   initial_.clear();
-  for (EntityId id : order_) {
-    const Entity& e = *entities_.at(id);
-    initial_[id] = Marked{e.spec, e.local, linear_velocity(id), angular_velocity(id),
-                          e.spec.body != BodyType::Dynamic || is_active(id)};
-  }
+  mark_initial_since(0);
   impl_->initial_rand_seed = impl_->rand_seed;
   marked_ = true;
+}
+
+void World::mark_initial_since(EntityId first) {
+  choose_broad_phase();
+  for (auto it = order_.lower_bound(first); it != order_.end(); ++it) {
+    const Entity& e = *entities_.at(*it);
+    initial_[*it] = Marked{e.spec, e.local, linear_velocity(*it), angular_velocity(*it),
+                           e.spec.body != BodyType::Dynamic || is_active(*it)};
+  }
 }
 
 void World::restore_initial() {

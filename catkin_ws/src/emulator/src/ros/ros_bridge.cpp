@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <emulator_msgs/AddDevices.h>
 #include <emulator_msgs/ClearFault.h>
 #include <emulator_msgs/Event.h>
 #include <emulator_msgs/InjectFault.h>
@@ -123,6 +124,18 @@ void RosBridge::attach(Pacer& pacer) {
             res.message = emu_.reset_device(req.device);
             res.success = res.message.empty();
             if (res.success) res.message = "reset";
+            return true;
+          }));
+  control_services_.push_back(
+      sim.advertiseService<emulator_msgs::AddDevices::Request, emulator_msgs::AddDevices::Response>(
+          "add_devices", [this](emulator_msgs::AddDevices::Request& req, emulator_msgs::AddDevices::Response& res) {
+            const auto added = emu_.add_devices(req.yaml, "add_devices request");
+            res.added = added.names;
+            res.success = added.error.empty();
+            res.message = res.success ? "added " + std::to_string(added.names.size()) : added.error;
+            if (!res.success)
+              emu_.events().write("emulator", "bad_command",
+                                  JsonFields().add("service", "add_devices").add("error", added.error));
             return true;
           }));
   control_services_.push_back(

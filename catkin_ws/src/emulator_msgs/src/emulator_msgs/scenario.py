@@ -20,7 +20,7 @@ import time
 import rosgraph
 import rospy
 from emulator_msgs.msg import Event
-from emulator_msgs.srv import ClearFault, InjectFault, ResetDevice, Step
+from emulator_msgs.srv import AddDevices, ClearFault, InjectFault, ResetDevice, Step
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -70,6 +70,7 @@ class Emulator:
         self._reset_device = self._service("reset_device", ResetDevice, timeout)
         self._inject = self._service("faults/inject", InjectFault, timeout)
         self._clear = self._service("faults/clear", ClearFault, timeout)
+        self._add_devices = self._service("add_devices", AddDevices, timeout)
         self.mode = rospy.get_param(self.ns + "/mode", "realtime")
 
     def _service(self, name, cls, timeout):
@@ -119,6 +120,16 @@ class Emulator:
         r = self._reset_device(device=device)
         if not r.success:
             raise Refused(r.message)
+
+    def add_devices(self, entries):
+        """Devices added to the running plant: `entries` as a scene's `devices:` (YAML text, or
+        a list of dicts). Returns their names; any refusal raises Refused with every reason."""
+        import yaml
+        text = entries if isinstance(entries, str) else yaml.safe_dump(list(entries))
+        r = self._add_devices(yaml=text)
+        if not r.success:
+            raise Refused(r.message)
+        return list(r.added)
 
     # --- faults ---------------------------------------------------------------------------
     def inject(self, device, fault, duration=0.0, **params):
