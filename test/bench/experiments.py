@@ -22,39 +22,44 @@ it). Measures; asserts nothing.
 """
 import argparse
 import csv
+import math
 import os
 import platform
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
+import yaml
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import bench_agv  # noqa: E402
-from benchlib import ROOT, plt, write_csv  # noqa: E402
+from benchlib import ROOT, free_port, percentile, plt, stop_group, write_csv  # noqa: E402
 
 PYTHON = "/usr/bin/python3"
 
 # per mode: AGV counts to try (stopping below --min-fps), runs per point, sim seconds per run;
 # the feeder's and the robots' benchmark options
 PLANS = {
-    "smoke": {"agvs": [1, 10, 100], "agv_runs": 1, "agv_seconds": 1,
+    "smoke": {"agvs": [1, 10, 100], "agv_runs": 1, "agv_seconds": 1, "grow_frames": 50,
               "feeder": ["--rates", "5", "--seconds", "4", "--budget", "30", "--barrier-seconds", "3"],
               "robots": ["--counts", "1,2", "--seconds", "2", "--runs", "1"]},
-    "quick": {"agvs": [1, 3, 10, 30, 100, 300, 1000, 3000, 10000], "agv_runs": 2, "agv_seconds": 5,
+    "quick": {"agvs": [1, 3, 10, 30, 100, 300, 1000, 3000, 10000], "agv_runs": 2, "agv_seconds": 5, "grow_frames": 200,
               "feeder": ["--rates", "2,10,40", "--seconds", "20", "--budget", "300", "--barrier-seconds", "90"],
               "robots": ["--counts", "1,5,10,25,50", "--seconds", "5", "--runs", "2"]},
     "full": {"agvs": [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000, 20000, 50000], "agv_runs": 3,
-             "agv_seconds": 10,
+             "agv_seconds": 10, "grow_frames": 500,
              "feeder": [],
              "robots": ["--counts", "1,2,5,10,20,50,100", "--seconds", "10", "--runs", "3"]},
 }
 
 
-def agv_experiment(plan, min_fps, out):
-    """Section 6.3: the fleet grows until the frame rate falls below min_fps."""
+def agv_experiment(plan, min_fps, out, grown):
+    """Section 6.3, a run per count: the fleet grows until the frame rate falls below min_fps.
+    `grown`: the rows of the one-run experiment, drawn beside."""
     logs = os.path.join(out, "agv_logs")
     os.makedirs(logs, exist_ok=True)
     rows = []
@@ -69,12 +74,17 @@ def agv_experiment(plan, min_fps, out):
     write_csv(os.path.join(out, "agv.csv"), rows)
     n = [r["agvs"] for r in rows]
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
-    ax[0].loglog(n, [r["fps"] for r in rows], "o-")
+    g = [r["agvs"] for r in grown]
+    ax[0].loglog(n, [r["fps"] for r in rows], "o-", label="a run per count")
+    ax[1].semilogx(g, [r["us_per_agv"] for r in grown], "^:", label="added while running (one run)")
+    ax[2].semilogx(g, [r["cpu_us_per_agv"] for r in grown], "^:", label="added while running (one run)")
+    if grown:
+        ax[0].loglog(g, [r["fps"] for r in grown], "^:", label="added while running (one run)")
     ax[0].axhline(min_fps, color="grey", ls=":", lw=0.8, label="the threshold, %g frames/s" % min_fps)
     ax[0].set_ylabel("frame rate, free mode (frames/s)")
-    ax[1].semilogx(n, [r["us_per_agv"] for r in rows], "o-", label="wall (median frame)")
+    ax[1].semilogx(n, [r["us_per_agv"] for r in rows], "o-", label="a run per count (median frame)")
     ax[1].set_ylabel("amortized cycle time per AGV (us)")
-    ax[2].semilogx(n, [r["cpu_us_per_agv"] for r in rows], "s--", label="process CPU (median frame)")
+    ax[2].semilogx(n, [r["cpu_us_per_agv"] for r in rows], "s--", label="a run per count (process CPU)")
     ax[2].set_ylabel("amortized CPU per AGV and frame (us)")
     for a in ax:
         a.set_xlabel("AGVs")
@@ -84,6 +94,92 @@ def agv_experiment(plan, min_fps, out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig7_agvs.png"), dpi=110)
     plt.close(fig)
+    return rows
+
+
+def grow_scene(max_agvs):
+    side = max(20.0, math.ceil(math.sqrt(max_agvs)) * 3.0 + 20)
+    return {"scene": {"name": "agv_fleet_growing", "frame_rate": 100, "substeps": 1, "seed": 1},
+            "entities": [{"name": "floor", "shapes": [{"box": [side, side, 0.1], "pose": {"xyz": [0, 0, -0.05]}}]}]}
+
+
+def agv_entries(first, last, cols):
+    """AGVs first..last-1 on the growing grid, wandering by themselves (no ROS traffic each)."""
+    rows = []
+    for i in range(first, last):
+        x, y = (i % cols) * 3.0 - cols * 1.5, (i // cols) * 3.0 - cols * 1.5
+        rows.append("- {type: agv, name: agv_%d, pose: {xyz: [%g, %g, 0], rpy: [0, 0, %.4f]}, "
+                    "params: {behaviour: wander, ros: false}}" % (i, x, y, (0.7 * i) % (2 * math.pi)))
+    return "\n".join(rows) + "\n"
+
+
+def perf_rows(out):
+    try:
+        with open(os.path.join(out, "perf.csv")) as f:
+            return list(csv.DictReader(f))
+    except OSError:
+        return []
+
+
+def agv_growth_experiment(plan, min_fps, out):
+    """Section 6.3 as the paper ran it: one emulator run, AGVs added while it runs (through
+    /emulator/add_devices), the frame rate logged against the count until it falls below min_fps."""
+    import rospy
+    from emulator_msgs.srv import AddDevices
+    counts = plan["agvs"]
+    cols = int(math.ceil(math.sqrt(counts[-1])))
+    work = os.path.join(out, "agv_growth_run")
+    os.makedirs(work, exist_ok=True)
+    scene_path = os.path.join(work, "scene.yaml")
+    with open(scene_path, "w") as f:
+        yaml.safe_dump(grow_scene(counts[-1]), f)
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1")
+    env.pop("ROS_HOSTNAME", None)
+    os.environ.update(ROS_MASTER_URI=env["ROS_MASTER_URI"], ROS_IP="127.0.0.1")
+    log = open(os.path.join(out, "agv_growth.stderr"), "w")
+    # /tf and /clock all but off: the fleet is timed, not its publication
+    emu = subprocess.Popen([bench_agv.EMULATOR, scene_path, "--mode", "free", "--start-master", "--tf-rate", "0.01",
+                            "--clock-rate", "1", "--out", work], env=env, stdout=subprocess.DEVNULL, stderr=log,
+                           start_new_session=True)
+    rows = []
+    try:
+        rospy.init_node("experiments", anonymous=True, disable_signals=True)  # waits for the emulator's master
+        rospy.wait_for_service("/emulator/add_devices", timeout=60)
+        add = rospy.ServiceProxy("/emulator/add_devices", AddDevices)
+        have = 0
+        for n in counts:
+            r = add(yaml=agv_entries(have, n, cols))
+            if not r.success:
+                sys.exit("adding AGVs %d..%d was refused: %s" % (have, n - 1, r.message))
+            have = n
+            # frames with the whole fleet: at least a second of sim time, a tenth of it to settle
+            deadline = time.time() + 120
+            while time.time() < deadline:
+                timed = [x for x in perf_rows(work) if int(x["devices"]) == n]
+                if len(timed) >= plan["grow_frames"] + 10:
+                    break
+                time.sleep(0.2)
+            timed = timed[10:]
+            if not timed:
+                sys.exit("no frames with %d AGVs within 2 minutes: see %s" % (n, log.name))
+            frames = [float(x["frame_wall_ms"]) for x in timed]
+            ms = statistics.median(frames)
+            cpu = statistics.median(float(x["frame_cpu_ms"]) for x in timed)
+            row = {"agvs": n, "fps": 1000 / ms if ms > 0 else 0, "frame_ms_median": ms,
+                   "frame_ms_p99": percentile(frames, 0.99), "frame_ms_max": max(frames), "us_per_agv": 1000 * ms / n,
+                   "cpu_us_per_agv": 1000 * cpu / n,
+                   "moving_share": round(statistics.mean(int(x["moved_entities"]) for x in timed) / n, 4),
+                   "frames": len(timed)}
+            print("  %5d AGVs added while running: %.0f frames/s, %.3f us per AGV" % (n, row["fps"], row["us_per_agv"]),
+                  flush=True)
+            rows.append(row)
+            if row["fps"] < min_fps:
+                break
+    finally:
+        stop_group(emu)
+        log.close()
+    write_csv(os.path.join(out, "agv_growth.csv"), rows)
     return rows
 
 
@@ -135,8 +231,12 @@ def summary(out, mode, min_fps, took):
         f.write("# The paper's experiments, %s run\n\n%s. Took %.0f s.\n\n" % (mode, machine(), took))
         f.write("## 6.3 Internally controlled AGVs (fig7_agvs.png)\n\nUntil the frame rate fell below %g frames/s; "
                 "each point the least disturbed of its runs.\n\n" % min_fps)
-        f.write(table(agv, ["agvs", "fps", "frame_ms_median", "frame_ms_p99", "frame_ms_max", "us_per_agv",
-                            "cpu_us_per_agv", "moving_share"]))
+        cols = ["agvs", "fps", "frame_ms_median", "frame_ms_p99", "frame_ms_max", "us_per_agv", "cpu_us_per_agv",
+                "moving_share"]
+        f.write("Added while the emulator runs (one run, /emulator/add_devices):\n\n")
+        f.write(table(rows_of(os.path.join(out, "agv_growth.csv")), cols))
+        f.write("\nA run per count:\n\n")
+        f.write(table(agv, cols))
         f.write("\n## 6.4 Vibrating feeder (fig8_feeder.png)\n\nFree flow, steady states:\n\n")
         f.write(table(flow, ["rate_per_s", "rings_on_feeder", "fps", "frame_ms_mean", "frame_ms_p99",
                              "us_per_ring_per_frame", "forward_speed", "under_plate_fraction"]))
@@ -165,8 +265,10 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
     if "agv" in only:
-        print("6.3: AGVs", flush=True)
-        agv_experiment(plan, a.min_fps, a.out)
+        print("6.3: AGVs added while the emulator runs", flush=True)
+        grown = agv_growth_experiment(plan, a.min_fps, a.out)
+        print("6.3: AGVs, a run per count", flush=True)
+        agv_experiment(plan, a.min_fps, a.out, grown)
     if "feeder" in only:
         print("6.4: the vibrating feeder", flush=True)
         run_bench("bench_feeder.py", plan["feeder"], a.out, "feeder.log")

@@ -110,12 +110,16 @@ def test_the_experiments_command_writes_its_folder(tmp_path):
     p = subprocess.run(["/usr/bin/python3", os.path.join(BENCH, "experiments.py"), "--smoke", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout + p.stderr
-    for f in ("agv.csv", "fig7_agvs.png", "feeder_flow.csv", "feeder_barrier.csv", "fig8_feeder.png", "robots.csv",
-              "fig9_robots.png", "summary.md"):
+    for f in ("agv_growth.csv", "agv.csv", "fig7_agvs.png", "feeder_flow.csv", "feeder_barrier.csv", "fig8_feeder.png",
+              "robots.csv", "fig9_robots.png", "summary.md"):
         assert (tmp_path / f).exists(), f
     # the fleet grew until the threshold or the plan's end; each count larger than the last
     counts = [int(r["agvs"]) for r in rows_of(tmp_path / "agv.csv")]
     assert counts == sorted(counts) and counts[0] == 1
+    # the paper's way: one run, the AGVs added while it ran, each count timed on frames of its own
+    grown = rows_of(tmp_path / "agv_growth.csv")
+    assert [int(r["agvs"]) for r in grown] == [1, 10, 100]
+    assert all(int(r["frames"]) >= 50 and float(r["moving_share"]) > 0.5 for r in grown), grown
     robots = rows_of(tmp_path / "robots.csv")
     assert [int(r["robots"]) for r in robots] == [1, 2]
     assert all(int(r["failed_moves"]) == 0 and 0 < float(r["controller_cpu_share"]) for r in robots), robots
