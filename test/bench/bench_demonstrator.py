@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """The demonstrator's performance: the whole plant (models/demonstrator, 100 Hz frames) with all
-its production controllers, running the short order list, once per mode:
+its production controllers, running the short order list, in each mode (the least disturbed of
+`--runs` runs, the modes taking turns):
 
 - realtime (x1): the emulator's frame time p50 / p99 / max and overruns (target: none), from its
   perf.csv;
@@ -9,17 +10,18 @@ its production controllers, running the short order list, once per mode:
 - both: the CPU each process used, as a share of one core over the run, and the emulator's share
   of all the CPU the run used (is the emulator, or are the controllers, the cost?).
 
-  test/bench/bench_demonstrator.py [--modes realtime,free] [--orders FILE] [--max-sim-time S] [--out DIR]
+  test/bench/bench_demonstrator.py [--modes realtime,free] [--orders FILE] [--max-sim-time S] [--runs 3]
+                                   [--out DIR]
 
 Writes demonstrator.csv (one row per mode), demonstrator_cpu.csv (one row per mode and process)
-and demonstrator.png. Measures; asserts nothing. Each run has a master of its own on a free
-loopback port and its own ROS_HOME.
+and demonstrator.png; every run's logs in DIR/demonstrator_runs/. Measures; asserts nothing. Each
+run has a master of its own on a free loopback port and its own ROS_HOME.
 """
 import argparse
 import json
 import os
+import shutil
 import subprocess
-import tempfile
 import time
 
 import matplotlib.pyplot as plt
@@ -75,12 +77,12 @@ def last_sim_time(perf):
         return None
 
 
-def run(mode, orders, max_sim_time, workdir):
-    out = os.path.join(workdir, mode)
+def run(mode, orders, max_sim_time, workdir, k=0):
+    out = os.path.join(workdir, "%s_%d" % (mode, k + 1))
     os.makedirs(out, exist_ok=True)
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
-               ROS_HOME=os.path.join(workdir, "ros_home_" + mode))
+               ROS_HOME=os.path.join(out, "ros_home"))
     cmd = ["roslaunch", "-p", str(port), "production_control", "demonstrator.launch", "mode:=" + mode,
            "rate_factor:=1", "orders:=" + orders, "max_sim_time:=%g" % max_sim_time, "out:=" + out]
     launch = subprocess.Popen(cmd, env=env, stdout=open(os.path.join(out, "roslaunch.log"), "w"),
@@ -134,6 +136,12 @@ def run(mode, orders, max_sim_time, workdir):
     return row, cpu_rows, frames
 
 
+def less_disturbed(a, b):
+    if a["mode"] == "free":
+        return a["real_time_factor"] > b["real_time_factor"]
+    return (a["overruns"], a["frame_ms_p99"]) < (b["overruns"], b["frame_ms_p99"])
+
+
 def plot(path, runs):
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     for mode, (row, cpu_rows, frames) in runs.items():
@@ -170,20 +178,29 @@ def main():
     ap.add_argument("--modes", default="realtime,free")
     ap.add_argument("--orders", default=os.path.join(ROOT, "models", "demonstrator", "orders", "short.yaml"))
     ap.add_argument("--max-sim-time", type=float, default=600)
+    ap.add_argument("--runs", type=int, default=3, help="runs per mode, the modes taking turns; the least disturbed "
+                    "is reported (free: the highest real-time factor; realtime: fewest overruns, then the lowest p99)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    workdir = tempfile.mkdtemp(prefix="bench_demonstrator_")
+    workdir = os.path.join(a.out, "demonstrator_runs")  # every run's logs (roslaunch's, each node's)
+    shutil.rmtree(workdir, ignore_errors=True)
     runs = {}
-    for mode in a.modes.split(","):
-        runs[mode] = run(mode, os.path.abspath(a.orders), a.max_sim_time, workdir)
-        print(json.dumps(runs[mode][0]), flush=True)
-        for r in runs[mode][1][:6]:
+    for k in range(a.runs):
+        for mode in a.modes.split(","):
+            r = run(mode, os.path.abspath(a.orders), a.max_sim_time, workdir, k)
+            print(json.dumps(dict(r[0], run=k + 1)), flush=True)
+            if mode not in runs or less_disturbed(r[0], runs[mode][0]):
+                runs[mode] = r
+    for mode, (row, cpu_rows, _) in runs.items():
+        row["runs"] = a.runs
+        print("best %s:" % mode, json.dumps(row))
+        for r in cpu_rows[:6]:
             print("   %-22s %6.1f s CPU, %.2f of a core" % (r["process"], r["cpu_s"], r["core_share"]))
     write_csv(os.path.join(a.out, "demonstrator.csv"), [r[0] for r in runs.values()])
     write_csv(os.path.join(a.out, "demonstrator_cpu.csv"), [c for r in runs.values() for c in r[1]])
     plot(os.path.join(a.out, "demonstrator.png"), runs)
-    print("wrote demonstrator.csv, demonstrator_cpu.csv, demonstrator.png in", a.out, "(runs in %s)" % workdir)
+    print("wrote demonstrator.csv, demonstrator_cpu.csv, demonstrator.png in", a.out, "(runs' logs in %s)" % workdir)
 
 
 if __name__ == "__main__":
