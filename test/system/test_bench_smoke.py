@@ -72,10 +72,11 @@ def test_the_soak_and_statics_benchmarks_run(tmp_path):
 
 
 def test_the_demonstrator_benchmark_runs(tmp_path):
-    run("bench_demonstrator.py", tmp_path, "--modes", "free", "--max-sim-time", "20")
+    run("bench_demonstrator.py", tmp_path, "--modes", "free", "--max-sim-time", "20", "--runs", "1")
     (row,) = rows_of(tmp_path / "demonstrator.csv")
     assert row["mode"] == "free" and float(row["sim_s"]) >= 20 and float(row["real_time_factor"]) > 0
     assert "emulator" in {r["process"] for r in rows_of(tmp_path / "demonstrator_cpu.csv")}
+    assert (tmp_path / "demonstrator_runs" / "free_1" / "roslaunch.log").exists()  # its logs kept
 
 
 def test_the_modbus_benchmark_runs(tmp_path):
@@ -125,3 +126,20 @@ def test_the_experiments_command_writes_its_folder(tmp_path):
     assert all(int(r["failed_moves"]) == 0 and 0 < float(r["controller_cpu_share"]) for r in robots), robots
     assert os.listdir(tmp_path / "feeder_logs")
     assert "6.2 Remote robots" in (tmp_path / "summary.md").read_text()
+
+
+def test_the_feeder_comparison_runs_the_emulator_against_plain_ode(tmp_path):
+    p = subprocess.run(["/usr/bin/python3", os.path.join(BENCH, "feeder", "compare.py"), "--engines", "emulator,ode",
+                        "--counts", "10", "--variants", "free,barrier", "--runs", "1", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    rows = {(r["engine"], r["variant"]): r for r in rows_of(tmp_path / "feeder_compare.csv")}
+    assert set(rows) == {(e, v) for e in ("emulator", "ode") for v in ("free", "barrier")}
+    for v in ("free", "barrier"):
+        emu, ode = rows[("emulator", v)], rows[("ode", v)]
+        # one scene: the plain-ODE program is the emulator's feeder, so its rings move the same
+        assert abs(float(emu["forward_speed"]) - float(ode["forward_speed"])) <= 0.05 * float(ode["forward_speed"])
+        assert int(emu["on_plate_end"]) == int(ode["on_plate_end"]) == 10
+        for r in (emu, ode):  # the physics steps alone are part of the whole frames
+            assert 0 < float(r["steps_ms_per_step"]) <= float(r["ms_per_step"])
+    assert "emulator/ode cost" in (tmp_path / "feeder_compare.txt").read_text()

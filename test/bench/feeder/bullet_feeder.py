@@ -13,7 +13,7 @@ Modelling choices (README.md has the reasons):
   wave itself. A static body moved with resetBasePositionAndOrientation would teleport instead
   (zero velocity in contacts), and Bullet treats a mass-0 body as static, not kinematic.
 - O-rings: maximal-coordinate rigid bodies (btRigidBody), one shared compound shape of eight
-  capsules, mass RING_MASS, inertia of the capsules (feeder_common.ring_inertia), sleeping off.
+  capsules, mass RING_MASS, inertia of the capsules (feeder_common.ring_inertia), sleeping off unless --sleep.
 - Solver: PyBullet's defaults (sequential impulse, 50 iterations, its ERP and split impulse
   settings); fixedTimeStep = PHYSICS_DT, one substep.
 """
@@ -38,7 +38,7 @@ def _capsule_quat(axis):
     return spec.quat_from_rpy(-math.pi / 2, 0.0, yaw)
 
 
-def build(n, variant, seed=1):
+def build(n, variant, seed=1, sleep=False):
     cid = p.connect(p.DIRECT)
     p.resetSimulation(physicsClientId=cid)
     p.setGravity(0, 0, spec.GRAVITY, physicsClientId=cid)
@@ -104,9 +104,11 @@ def build(n, variant, seed=1):
         r = p.createMultiBody(spec.RING_MASS, ring_shape, basePosition=pos,
                               baseOrientation=quat, useMaximalCoordinates=True,
                               physicsClientId=cid)
+        # rings sleep only when the comparison lets every engine's rest bodies sleep (--sleep)
         p.changeDynamics(r, -1, mass=spec.RING_MASS, localInertiaDiagonal=inertia, linearDamping=0.0,
                          angularDamping=0.0,
-                         activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+                         activationState=(p.ACTIVATION_STATE_ENABLE_SLEEPING if sleep
+                                          else p.ACTIVATION_STATE_DISABLE_SLEEPING),
                          physicsClientId=cid)
         dyn(r, -1, f_ring)
         p.setCollisionFilterGroupMask(r, -1, GROUP_RING, GROUP_RING | GROUP_FIXED,
@@ -115,8 +117,8 @@ def build(n, variant, seed=1):
     return cid, plate, rings, drive
 
 
-def run(n, variant, seed=1):
-    cid, plate, rings, drive = build(n, variant, seed)
+def run(n, variant, seed=1, sleep=False):
+    cid, plate, rings, drive = build(n, variant, seed, sleep)
     last = [None]
 
     def settle_step():

@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
-"""The feeder of the paper's section 6.4 in three physics engines, one command:
+"""The feeder of the paper's section 6.4 in the emulator, plain ODE, Bullet and MuJoCo, one command:
 
     bench_out/venv/bin/python test/bench/feeder/compare.py [--counts 10,25,...]
-        [--variants free,barrier] [--engines emulator,bullet,mujoco] [--out bench_out/feeder]
+        [--variants free,barrier] [--engines emulator,ode,bullet,mujoco] [--out bench_out/feeder]
+
+(emulator and ode need no venv: `--engines emulator,ode` runs with /usr/bin/python3.) Plain ODE
+is the emulator's scene written straight against the same ODE (ode_feeder.cpp): the table's
+"emulator/ode cost" columns are what the emulator's core costs on top of its physics library.
 
 Every (engine, variant, N) runs in its own subprocess (no memory or threads carried between
 runs); each engine module's run(n, variant, seed) builds spec.py's scene, settles it, vibrates
-it for VIBRATE_TIME and times the vibration. Writes feeder_compare.csv (spec.RESULT_FIELDS),
+it for VIBRATE_TIME and times the vibration. Writes feeder_compare.csv (spec.RESULT_FIELDS and
+steps_ms_per_step, the physics steps alone in every engine),
 feeder_compare.png (ms per physics step and real-time factor against N, free and barrier) and
 prints a table with the reference engine's (the emulator's, when it ran) speed ratio against
 every other engine and the forward-speed ratio. It measures; it never passes or fails.
@@ -25,9 +30,18 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import spec  # noqa: E402
 
-ENGINES = ("emulator", "bullet", "mujoco")
-MODULES = {"emulator": "emulator_feeder", "bullet": "bullet_feeder", "mujoco": "mujoco_feeder"}
-STYLE = {"emulator": "o-", "bullet": "s--", "mujoco": "^:"}
+ENGINES = ("emulator", "ode", "bullet", "mujoco")
+MODULES = {"emulator": "emulator_feeder", "ode": "ode_feeder", "bullet": "bullet_feeder", "mujoco": "mujoco_feeder"}
+STYLE = {"emulator": "o-", "ode": "d-.", "bullet": "s--", "mujoco": "^:"}
+# Two timing windows. ms_per_step: as each engine's module times it (the emulator and plain
+# ODE: the vibration's frames whole, the plate's motion and the reads of ring poses included;
+# Bullet and MuJoCo: their steps only). steps_ms_per_step: the physics steps alone, in every
+# engine (the emulator's from perf.csv's physics_ms: its world's step, collision and ODE).
+CSV_FIELDS = spec.RESULT_FIELDS + ("steps_ms_per_step",)
+
+
+def steps_ms(row):
+    return row.get("_steps_ms_per_step", row["ms_per_step"])
 
 
 def available(engine):
@@ -37,6 +51,10 @@ def available(engine):
         return "unknown engine (known: %s)" % ", ".join(ENGINES)
     if not os.path.exists(os.path.join(HERE, mod + ".py")):
         return "%s.py does not exist yet" % mod
+    if engine == "ode":
+        import ode_feeder
+        if not os.path.exists(ode_feeder.BINARY):
+            return "%s is not built (scripts/build)" % ode_feeder.BINARY
     dep = {"bullet": "pybullet", "mujoco": "mujoco"}.get(engine)
     if dep and importlib.util.find_spec(dep) is None:
         return ("python package %s is not installed for %s (run test/bench/feeder/setup_venv.sh "
@@ -44,9 +62,9 @@ def available(engine):
     return None
 
 
-def run_one(engine, n, variant, seed, timeout):
+def run_one(engine, n, variant, seed, timeout, sleep=False):
     """One run in a fresh interpreter; returns (row or None, seconds, error text)."""
-    cmd = [sys.executable, os.path.abspath(__file__), "--_one", engine, str(n), variant, str(seed)]
+    cmd = [sys.executable, os.path.abspath(__file__), "--_one", engine, str(n), variant, str(seed), str(int(sleep))]
     t0 = time.monotonic()
     try:
         pr = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=HERE)
@@ -63,10 +81,10 @@ def run_one(engine, n, variant, seed, timeout):
     return None, secs, "exit %d: %s" % (pr.returncode, " | ".join(tail))
 
 
-def child(engine, n, variant, seed):
+def child(engine, n, variant, seed, sleep):
     """Runs in the subprocess: imports the engine's module, prints its dict as one JSON line."""
     mod = importlib.import_module(MODULES[engine])
-    row = mod.run(int(n), variant, seed=int(seed))
+    row = mod.run(int(n), variant, seed=int(seed), sleep=bool(int(sleep)))
     print(json.dumps(row), flush=True)
 
 
@@ -91,6 +109,9 @@ def table(rows, engines, variants, counts):
         head += ["%s ms/step" % e, "%s RTF" % e, "%s fwd m/s" % e]
     for e in others:
         head += ["%s/%s speed" % (ref, e), "%s/%s fwd" % (ref, e)]
+    plain = "ode" in others and ref == "emulator"
+    if plain:  # what the emulator's core costs on top of the ODE it runs on, in both windows
+        head += ["emulator/ode cost, frames", "emulator/ode cost, steps"]
     lines = [head]
     for v in variants:
         for n in counts:
@@ -108,6 +129,10 @@ def table(rows, engines, variants, counts):
                              if b["forward_speed"] else "-"]
                 else:
                     line += ["-", "-"]
+            if plain:
+                b = by.get(("ode", v, n))
+                line += ["%.3fx" % (a["ms_per_step"] / b["ms_per_step"]),
+                         "%.3fx" % (steps_ms(a) / steps_ms(b))] if a and b else ["-", "-"]
             lines.append(line)
     w = [max(len(row[i]) for row in lines) for i in range(len(head))]
     out = ["  ".join(c.rjust(w[i]) for i, c in enumerate(row)) for row in lines]
@@ -147,7 +172,7 @@ def plot(path, rows, engines, variants):
 
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "--_one":
-        child(*sys.argv[2:6])
+        child(*sys.argv[2:7])
         return
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--counts", default=",".join(str(c) for c in spec.COUNTS))
@@ -156,6 +181,11 @@ def main():
     ap.add_argument("--out", default=os.path.join(os.path.dirname(os.path.dirname(
         os.path.dirname(HERE))), "bench_out", "feeder"))
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--sleep", action="store_true",
+                    help="let resting rings sleep in every engine that can (the emulator, ODE, Bullet; MuJoCo "
+                         "cannot); by default none sleeps, the same policy for all")
+    ap.add_argument("--runs", type=int, default=3, help="runs per engine and point, the engines taking turns; "
+                    "the fastest is reported")
     ap.add_argument("--timeout", type=int, default=900,
                     help="seconds one run may take before it is killed")
     ap.add_argument("--cap", type=float, default=180.0,
@@ -176,38 +206,44 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows, notes = [], []
     t_all = time.monotonic()
-    for e in engines:
-        for v in variants:
-            capped = False
-            for n in counts:
-                if capped:
-                    notes.append("%s %s N=%d skipped (cap)" % (e, v, n))
-                    continue
-                row, secs, err = run_one(e, n, v, a.seed, a.timeout)
-                if row is None:
-                    print("%-8s %-7s N=%-4d FAILED after %.0f s: %s" % (e, v, n, secs, err),
+    # per (variant, N) the engines take turns, `--runs` times (a machine busier for a while slows
+    # every engine alike, not the one that ran then); each point is an engine's fastest run
+    capped = set()
+    for v in variants:
+        for n in counts:
+            best = {}
+            for k in range(a.runs):
+                for e in engines:
+                    if (e, v) in capped:
+                        continue
+                    row, secs, err = run_one(e, n, v, a.seed, a.timeout, a.sleep)
+                    if row is None:
+                        print("%-8s %-7s N=%-4d FAILED after %.0f s: %s" % (e, v, n, secs, err), flush=True)
+                        notes.append("%s %s N=%d failed: %s" % (e, v, n, err))
+                        capped.add((e, v))
+                        continue
+                    print("%-8s %-7s N=%-4d %9.3f ms/step (steps alone %.3f)  RTF %7.3f  fwd %.4f m/s  "
+                          "penetrated %.2f  on plate %d/%d  (run %d, %.0f s)"
+                          % (e, v, n, row["ms_per_step"], steps_ms(row), row["real_time_factor"],
+                             row["forward_speed"], row["penetrated_fraction"], row["on_plate_end"], n, k + 1, secs),
                           flush=True)
-                    notes.append("%s %s N=%d failed: %s" % (e, v, n, err))
-                    capped = True
-                    continue
-                rows.append(row)
-                print("%-8s %-7s N=%-4d %9.3f ms/step  RTF %7.3f  fwd %.4f m/s  "
-                      "penetrated %.2f  on plate %d/%d  (run %.0f s)"
-                      % (e, v, n, row["ms_per_step"], row["real_time_factor"],
-                         row["forward_speed"], row["penetrated_fraction"], row["on_plate_end"],
-                         n, secs), flush=True)
-                if secs > a.cap and n != counts[-1]:
-                    capped = True
-                    notes.append("%s %s: N=%d took %.0f s (> cap %.0f s); larger N skipped"
-                                 % (e, v, n, secs, a.cap))
+                    if e not in best or row["ms_per_step"] < best[e]["ms_per_step"]:
+                        best[e] = dict(row, runs=k + 1)
+                    if secs > a.cap and n != counts[-1]:
+                        capped.add((e, v))
+                        notes.append("%s %s: N=%d took %.0f s (> cap %.0f s); larger N skipped"
+                                     % (e, v, n, secs, a.cap))
+            for e in engines:
+                if e in best:
+                    rows.append(best[e])
     total = time.monotonic() - t_all
     if not rows:
         sys.exit("no run succeeded")
     csv_path = os.path.join(a.out, "feeder_compare.csv")
     with open(csv_path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(spec.RESULT_FIELDS), extrasaction="ignore")
+        w = csv.DictWriter(f, fieldnames=list(CSV_FIELDS), extrasaction="ignore")
         w.writeheader()
-        w.writerows(rows)
+        w.writerows([dict(r, steps_ms_per_step=steps_ms(r)) for r in rows])
     png_path = os.path.join(a.out, "feeder_compare.png")
     plot(png_path, rows, engines, variants)
     txt = table(rows, engines, variants, counts)

@@ -5,6 +5,7 @@ ROS; the ring_probe device (devices/) places the rings and measures the vibratio
 
     python emulator_feeder.py --n 100 --variant barrier
 """
+import csv
 import json
 import os
 import subprocess
@@ -21,12 +22,12 @@ EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator
 TYPES = os.path.join(ROOT, "models", "workpieces", "types.yaml")
 
 
-def scene(n, variant, seed, out):
+def scene(n, variant, seed, out, sleep=False):
     substeps = int(round(spec.FRAME_DT / spec.PHYSICS_DT))
     lines = [
         "scene: {name: feeder_compare, frame_rate: %g, substeps: %d, max_contacts: 4, solver_iterations: 20, "
-        "gravity: [0, 0, %g]}"
-        % (1 / spec.FRAME_DT, substeps, spec.GRAVITY),
+        "gravity: [0, 0, %g], auto_disable: %s}"
+        % (1 / spec.FRAME_DT, substeps, spec.GRAVITY, "true" if sleep else "false"),
         "include: [%s]" % TYPES,
         "entities:",
     ]
@@ -48,12 +49,12 @@ def scene(n, variant, seed, out):
     return "\n".join(lines) + "\n"
 
 
-def run(n, variant, seed=1):
+def run(n, variant, seed=1, sleep=False):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "result.json")
         path = os.path.join(tmp, "feeder.yaml")
         with open(path, "w") as f:
-            f.write(scene(n, variant, seed, out))
+            f.write(scene(n, variant, seed, out, sleep))
         duration = spec.SETTLE_TIME + spec.VIBRATE_TIME + 2 * spec.FRAME_DT
         r = subprocess.run([EMULATOR, path, "--no-ros", "--mode", "free", "--duration", str(duration),
                             "--python-path", os.path.join(HERE, "devices"), "--out", os.path.join(tmp, "out")],
@@ -61,7 +62,18 @@ def run(n, variant, seed=1):
         if r.returncode != 0 or not os.path.exists(out):
             raise RuntimeError("emulator failed (%d): %s" % (r.returncode, (r.stderr or r.stdout)[-2000:]))
         with open(out) as f:
-            return json.load(f)
+            row = json.load(f)
+        # the other timing window: the world's step alone (collision and ODE) of the vibration's
+        # frames, as the other engines time their steps (perf.csv's physics_ms)
+        settle = int(round(spec.SETTLE_TIME / spec.FRAME_DT))
+        frames = int(round(spec.VIBRATE_TIME / spec.FRAME_DT))
+        with open(os.path.join(tmp, "out", "perf.csv")) as f:
+            perf = [p for p in csv.DictReader(f) if settle < int(p["frame"]) <= settle + frames]
+        physics_s = sum(float(p["physics_ms"]) for p in perf) / 1000
+        row["_steps_wall_s"] = round(physics_s, 6)
+        row["_steps_ms_per_step"] = round(1000 * physics_s / row["steps"], 6)
+        row["_sleep"] = sleep
+        return row
 
 
 if __name__ == "__main__":

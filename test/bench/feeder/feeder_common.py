@@ -198,5 +198,6 @@ def main(run, description):
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--variant", choices=VARIANTS, default="free")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--sleep", action="store_true", help="let resting rings sleep (where the engine can)")
     a = ap.parse_args()
-    print(json.dumps(run(a.n, a.variant, seed=a.seed)))
+    print(json.dumps(run(a.n, a.variant, seed=a.seed, sleep=a.sleep)))

@@ -94,7 +94,8 @@ def build(n, variant, seed=1):
     return m, d
 
 
-def run(n, variant, seed=1):
+def run(n, variant, seed=1, sleep=False):
+    # MuJoCo has no sleeping bodies: with --sleep it runs as without (the row says so)
     m, d = build(n, variant, seed)
     jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "vib")
     qa, va = m.jnt_qposadr[jid], m.jnt_dofadr[jid]

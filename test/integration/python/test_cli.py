@@ -89,7 +89,7 @@ def test_sigterm_leaves_complete_logs(tmp_path):
     assert events[-1]["event"] == "stop"
     rows = (out / "perf.csv").read_text().splitlines()
     assert rows[0] == ("frame,sim_time,frame_wall_ms,frame_cpu_ms,overruns,entities,moving_entities,moved_entities,"
-                       "devices")
+                       "devices,physics_ms")
     assert len(rows) - 1 == events[-1]["frames"]  # one row per frame, none lost
 
 
@@ -110,8 +110,10 @@ def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
             json.loads(line)
         perf = (out / "perf.csv").read_text()
         assert perf.endswith("\n")
-        for row in perf.splitlines()[1:]:
-            assert len(row.split(",")) == 9, row
+        rows = perf.splitlines()
+        assert len(rows[0].split(",")) == 10, rows[0]
+        for row in rows[1:]:
+            assert len(row.split(",")) == 10, row
 
 
 def test_start_master_starts_one_on_loopback_and_stops_it(tmp_path):

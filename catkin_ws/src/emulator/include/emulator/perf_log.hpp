@@ -14,6 +14,7 @@ struct PerfSample {
   double cpu_ms;   // the process's CPU time in the frame (every thread: ROS, renderers too)
   std::uint64_t overruns;
   size_t entities, moving, moved, devices;  // moving: not static; moved: in this frame
+  double physics_ms;  // of wall_ms, the world's step (collision and ODE): what a plain ODE program would spend
 };
 
 class PerfLog {

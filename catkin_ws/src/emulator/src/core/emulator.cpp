@@ -287,7 +287,10 @@ StepInfo Emulator::step() {
   // 2. pre_step
   for (auto& [d, info] : due) run_hook(*d, "pre_step", [dev = d, &i = info] { dev->device->pre_step(i); });
   // 3. physics
+  const auto physics0 = std::chrono::steady_clock::now();
   world_->step(scene_.settings.substeps, frame);
+  const double physics_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - physics0).count();
   workpieces_->update(dt);  // settled bodies freeze and go back to the pool
   // 4. contact events
   dispatch_contacts();
@@ -309,7 +312,7 @@ StepInfo Emulator::step() {
   ++stats_.frames;
   const double cpu = process_cpu_ms();
   perf_.write({frame, t, ms, cpu - last_cpu_ms_, stats_.overruns, world_->entity_count(), world_->moving_count(),
-               world_->moved_in(frame), devices_.size()});
+               world_->moved_in(frame), devices_.size(), physics_ms});
   last_cpu_ms_ = cpu;
   if (frame % 100 == 0) perf_.flush();
   return info;
