@@ -43,6 +43,20 @@ def lookup(buffer, parent, child, timeout=5.0):
     return np.array([tr.x, tr.y, tr.z]), np.array([q.x, q.y, q.z, q.w])
 
 
+def settled(buffer, parent, child, timeout=3.0):
+    """Where `child` comes to rest: a motion's result may arrive while the arm makes its last
+    servo cycle, and /tf (50 Hz) carries the pose of a frame up to 20 ms before the lookup."""
+    deadline = time.time() + timeout
+    last = lookup(buffer, parent, child)[0]
+    while time.time() < deadline:
+        time.sleep(0.1)
+        now = lookup(buffer, parent, child)[0]
+        if np.linalg.norm(now - last) < 1e-7:
+            return now
+        last = now
+    return last
+
+
 def angle(q1, q2):
     return 2 * math.acos(min(1.0, abs(float(np.dot(q1, q2)))))
 
@@ -248,7 +262,7 @@ class RobotCell(Scenario):
         r = self.run_move(MoveGoal(mode="linear", pose=pose_goal(BASE, held + np.array([0.0, 0.0, 0.05]), q),
                                    speed=0.1))
         self.assertTrue(r.success, r.message)
-        self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - (held + np.array([0, 0, 0.05]))), 0.0005)
+        self.assertLess(np.linalg.norm(settled(self.tf, BASE, TCP) - (held + np.array([0, 0, 0.05]))), 0.0005)
 
     def step_6_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
         pub = rospy.Publisher("/robot_2/joint_command", JointTrajectoryPoint, queue_size=1, latch=True)
