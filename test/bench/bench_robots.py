@@ -27,6 +27,7 @@ import csv
 import json
 import os
 import select
+import signal
 import subprocess
 import sys
 import tempfile
@@ -153,14 +154,15 @@ def drive(host, ports, seconds):
     late = missed = cycles = failed = 0
     cycle_ms = []
     t0 = time.perf_counter()
-    cpu0 = None
+    cpu0, wall0 = time.process_time(), t0  # until the warm-up is over (a run shorter than it keeps these)
+    warmed = False
     k = 0
     while True:
         now = time.perf_counter() - t0
         if now > seconds + WARM:
             break
-        if cpu0 is None and now > WARM:
-            cpu0, wall0 = time.process_time(), time.perf_counter()
+        if not warmed and now > WARM:
+            cpu0, wall0, warmed = time.process_time(), time.perf_counter(), True
         due = t0 + k * PERIOD
         lateness = time.perf_counter() - due
         if lateness > PERIOD:
@@ -226,7 +228,10 @@ def run(n, seconds, workdir, logs, remote=None, k=0):
     emu.terminate()
     emu.wait(20)
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
-    timed = perf[int(125 * WARM):]
+    # the frames of the controller's measured seconds: the last ones before it ended, since the
+    # emulator was stopped right after (counted from the emulator's start, they would take in the
+    # idle frames before the controller came up, more of them on a remote host)
+    timed = perf[-int(125 * seconds):]
     frames = [float(r["frame_wall_ms"]) for r in timed]
     # the process's CPU between the ends of frames: all of it, the sleeps' wakeups included
     emu_cpu = sum(float(r["frame_cpu_ms"]) for r in timed) / max(1e-9, 1000 * len(timed) / 125.0)
@@ -307,6 +312,8 @@ def main():
             link = "loopback, one process (no network namespace here: %s)" % why
     print("the motion controller:", link, flush=True)
     rows = []
+    # a SIGTERM ends the run through the finally below: the namespace and its link go with it
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("bench_robots: terminated"))
     try:
         with tempfile.TemporaryDirectory() as work:
             for n in [int(x) for x in a.counts.split(",")]:

@@ -26,6 +26,7 @@ import math
 import os
 import platform
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -113,12 +114,37 @@ def agv_entries(first, last, cols):
     return "\n".join(rows) + "\n"
 
 
-def perf_rows(out):
-    try:
-        with open(os.path.join(out, "perf.csv")) as f:
-            return list(csv.DictReader(f))
-    except OSError:
-        return []
+class PerfTail:
+    """The rows of a growing perf.csv, read as they come: a free-mode run with few AGVs writes a
+    million lines a second, and reading the whole file at every poll would take a core from the
+    run being timed."""
+
+    def __init__(self, path):
+        self.path, self.offset, self.header = path, 0, None
+
+    def read(self):
+        """The rows written since the last call."""
+        try:
+            with open(self.path, "rb") as f:
+                f.seek(self.offset)
+                chunk = f.read()
+        except OSError:
+            return []
+        end = chunk.rfind(b"\n") + 1  # whole lines only; the rest is read next time
+        self.offset += end
+        rows = []
+        for line in chunk[:end].decode().splitlines():
+            if self.header is None:
+                self.header = line.split(",")
+            else:
+                rows.append(dict(zip(self.header, line.split(","))))
+        return rows
+
+
+def die_with_parent():
+    """In the child, before exec: the emulator ends when this process does, however it ends."""
+    import ctypes
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
 def agv_growth_experiment(plan, min_fps, out):
@@ -141,7 +167,8 @@ def agv_growth_experiment(plan, min_fps, out):
     # /tf and /clock all but off: the fleet is timed, not its publication
     emu = subprocess.Popen([bench_agv.EMULATOR, scene_path, "--mode", "free", "--start-master", "--tf-rate", "0.01",
                             "--clock-rate", "1", "--out", work], env=env, stdout=subprocess.DEVNULL, stderr=log,
-                           start_new_session=True)
+                           start_new_session=True, preexec_fn=die_with_parent)
+    perf = PerfTail(os.path.join(work, "perf.csv"))
     rows = []
     try:
         rospy.init_node("experiments", anonymous=True, disable_signals=True)  # waits for the emulator's master
@@ -153,10 +180,11 @@ def agv_growth_experiment(plan, min_fps, out):
             if not r.success:
                 sys.exit("adding AGVs %d..%d was refused: %s" % (have, n - 1, r.message))
             have = n
-            # frames with the whole fleet: at least a second of sim time, a tenth of it to settle
+            # frames with the whole fleet (the first ten let it settle)
             deadline = time.time() + 120
+            timed = []
             while time.time() < deadline:
-                timed = [x for x in perf_rows(work) if int(x["devices"]) == n]
+                timed += [x for x in perf.read() if int(x["devices"]) == n]
                 if len(timed) >= plan["grow_frames"] + 10:
                     break
                 time.sleep(0.2)

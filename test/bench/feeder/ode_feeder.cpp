@@ -195,8 +195,10 @@ int main(int argc, char** argv) {
   // timing starts)
   std::vector<std::vector<double>> offsets, velocities;
   for (const auto& w : in["plate_motion"]) offsets.push_back(vec(w[0])), velocities.push_back(vec(w[1]));
-  if (int(offsets.size()) < vibrate) {
-    std::fprintf(stderr, "%s: plate_motion has %zu steps, vibrate_steps %d\n", argv[1], offsets.size(), vibrate);
+  if (vibrate <= 0 || per_frame <= 0 || int(offsets.size()) < vibrate) {
+    std::fprintf(stderr,
+                 "%s: vibrate_steps %d and steps_per_frame %d must be positive, plate_motion (%zu steps) as long\n",
+                 argv[1], vibrate, per_frame, offsets.size());
     return 2;
   }
   const double penetration_z = -0.001;
@@ -220,7 +222,7 @@ int main(int argc, char** argv) {
   sim.plate_moving = true;
   for (int k = 0; k < vibrate;) {
     const auto frame0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < per_frame; ++i, ++k) {
+    for (int i = 0; i < per_frame && k < vibrate; ++i, ++k) {
       const auto &off = offsets[k], &v = velocities[k];
       dGeomSetPosition(sim.plate, pc[0] + off[0], pc[1] + off[1], pc[2] + off[2]);
       std::copy(v.begin(), v.end(), sim.plate_v);

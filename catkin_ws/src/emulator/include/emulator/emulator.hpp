@@ -159,6 +159,10 @@ class Emulator {
   EventLog events_;
   PerfLog perf_;
   std::vector<std::unique_ptr<DeviceState>> devices_;  // in call order
+  // Devices refused while running after their configure() had begun: kept (faulted, out of
+  // every loop), since what they reached may still point at their context (the Python host's
+  // record of it, a ROS callback wrapper)
+  std::vector<std::unique_ptr<DeviceState>> refused_;
   std::unordered_map<EntityId, std::vector<DeviceState*>> contact_listeners_;
   std::vector<FrameHooks*> hooks_;
   std::vector<std::pair<DeviceState*, StepInfo>> due_;  // the devices that run in this frame

@@ -137,6 +137,8 @@ class World : public RayView {
   // Entities made since `first` (an id next_id() gave) join the marked state as they stand: a
   // device added to the running emulator is part of the plant a reset goes back to.
   void mark_initial_since(EntityId first);
+  // The broad phase for the kinematic geoms there are now: after a batch of additions, once.
+  void choose_broad_phase();
   EntityId next_id() const { return next_id_; }
   // Back to the marked state (the emulator's reset): what was made since is removed (its remove
   // listeners are told), what was removed since comes back under its own id, and every entity
@@ -160,7 +162,6 @@ class World : public RayView {
   bool space_is_kinematic(const Entity& e) const;  // its geoms are in the kinematic space
   template <class F>
   void query_geoms(EntityId id, F&& pair) const;  // world.cpp: touching_now, deepest_overlap
-  void choose_broad_phase();                      // for the kinematic geoms there are now (world.cpp)
 
   PhysicsSettings settings_;
   std::unique_ptr<Impl> impl_;
@@ -199,6 +200,7 @@ class World : public RayView {
 // The world as the one who steps it holds it.
 class SteppedWorld final : public World {
  public:
+  using World::choose_broad_phase;
   using World::mark_initial;
   using World::mark_initial_since;
   using World::next_id;

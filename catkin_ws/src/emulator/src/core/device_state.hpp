@@ -7,10 +7,18 @@
 #include <random>
 #include <string>
 #include <typeindex>
+#include <vector>
 
 #include "emulator/emulator.hpp"
 
 namespace emu {
+
+// Errors one to a line, as the core reports what several devices got wrong.
+inline std::string join_lines(const std::vector<std::string>& lines) {
+  std::string all;
+  for (const auto& l : lines) all += (all.empty() ? "" : "\n") + l;
+  return all;
+}
 
 // One configured device: the context it sees, and what the core keeps about it.
 struct DeviceState final : DeviceContext {
@@ -24,6 +32,12 @@ struct DeviceState final : DeviceContext {
   double next_due = 0;   // run time of the next call
   double phase = 0;      // s its calls are offset by
   double last_call = 0;  // run time of the previous call
+  // its first call one period (and its phase) after run time t, then every period: at the start,
+  // after a reset, and from when a device is added to a running plant
+  void schedule_from(double t) {
+    last_call = t;
+    next_due = t + period + phase;
+  }
   std::uint64_t calls = 0;
   double busy_ms = 0;
   // The values of its points that ports serve, kept where the ports read them: read from the

@@ -125,9 +125,7 @@ void Emulator::configure() {
 
 void Emulator::throw_if_errors(const std::vector<std::string>& errors) const {
   if (errors.empty() || options_.keep_going) return;
-  std::string all;
-  for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;
-  throw ConfigError(all);
+  throw ConfigError(join_lines(errors));
 }
 
 std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsigned long seed,
@@ -155,7 +153,7 @@ std::unique_ptr<DeviceState> Emulator::make_device(const DeviceSpec& spec, unsig
   d->rng_.seed(seed ^ stable_hash(spec.name));
   d->period = spec.rate > 0 ? 1.0 / spec.rate : 0;
   d->phase = d->period > 0 ? spec.phase : 0;
-  d->next_due = d->period + d->phase;  // first call one period in (and its phase), then every period
+  d->schedule_from(0);
   return d;
 }
 
@@ -216,8 +214,9 @@ void Emulator::configure_device(DeviceState& d, std::vector<std::string>& errors
       events_.write(d.spec.name, "device_fault", JsonFields().add("hook", "configure").add("error", why));
   };
   for (auto& [name, other] : d.needs)
-    if (other->is_faulted) {
-      const std::string why = "needs '" + name + "', which failed to configure";
+    if (other->is_faulted) {  // at the start: it failed to configure; while running, maybe a fault since
+      const std::string why = "needs '" + name + "', which " +
+                              (other->configured ? "is faulted (" + other->fault_reason + ")" : "failed to configure");
       return fail(d.spec.where.str() + ": device '" + d.spec.name + "': " + why, why);
     }
   try {
@@ -331,8 +330,7 @@ void Emulator::reset() {
   plan_faults(nullptr);
   for (auto& d : devices_) {
     d->rng_.seed(seed_ ^ stable_hash(d->spec.name));
-    d->next_due = d->period + d->phase;  // as at the start, in run time
-    d->last_call = 0;
+    d->schedule_from(0);           // as at the start, in run time
     if (!d->configured) continue;  // it never ran: nothing to go back to
     if (d->is_faulted) {
       d->is_faulted = false;

@@ -10,14 +10,6 @@
 
 namespace emu {
 
-namespace {
-std::string joined(const std::vector<std::string>& lines) {
-  std::string all;
-  for (const auto& l : lines) all += (all.empty() ? "" : "\n") + l;
-  return all;
-}
-}  // namespace
-
 Emulator::Added Emulator::add_devices(const std::string& yaml_text, const std::string& origin) {
   if (!world_) return Added{{}, "the emulator is not configured yet"};
   try {
@@ -52,7 +44,7 @@ Emulator::Added Emulator::add_devices(const std::vector<DeviceSpec>& specs) {
       made.push_back(std::move(d));
     }
   }
-  if (!errors.empty()) return Added{{}, joined(errors)};
+  if (!errors.empty()) return Added{{}, join_lines(errors)};
 
   // Configured as at the start: a device another names comes first. One that fails is not
   // added; what it made goes with it, and nothing may still point at it.
@@ -81,16 +73,15 @@ Emulator::Added Emulator::add_devices(const std::vector<DeviceSpec>& specs) {
   };
   for (auto& d : made) configure_with_needs(*d);
 
+  world_->choose_broad_phase();  // once, over the whole batch: a tree over part of it leaves the rest at its root
   Added out;
   const double now = run_time();
-  std::vector<std::unique_ptr<DeviceState>> failed;  // until here: a later entry may have needed one
   for (auto& d : made) {
     if (!d->configured) {
-      failed.push_back(std::move(d));
+      refused_.push_back(std::move(d));
       continue;
     }
-    d->last_call = now;
-    d->next_due = now + d->period + d->phase;  // its first call one period from now, as at the start
+    d->schedule_from(now);
     d->refresh_io();
     events_.write(d->spec.name, "device_added", JsonFields().add("type", d->spec.type));
     out.names.push_back(d->spec.name);
@@ -100,7 +91,7 @@ Emulator::Added Emulator::add_devices(const std::vector<DeviceSpec>& specs) {
                                [](int p, const auto& other) { return p < other->type->priority; });
     devices_.insert(at, std::move(d));
   }
-  out.error = joined(errors);
+  out.error = join_lines(errors);
   events_.flush();
   return out;
 }

@@ -932,8 +932,8 @@ void World::choose_broad_phase() {
   const bool quad = dSpaceGetClass(impl_->kinematic) == dQuadTreeSpaceClass;
   if (n <= kQuadtreeAbove || (quad && 2 * n < 3 * quadtree_built_for_)) return;
   std::vector<dGeomID> geoms;  // a quadtree cannot list its geoms (dSpaceGetGeom): the entities can
-  for (const auto& [id, ph] : impl_->phys)
-    for (dGeomID g : ph.geoms)
+  for (EntityId id : order_)   // in creation order, as the world does everything that could matter
+    for (dGeomID g : static_cast<const Impl::Physics*>(entities_.at(id)->physics)->geoms)
       if (dGeomGetSpace(g) == impl_->kinematic) geoms.push_back(g);
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   for (dGeomID g : geoms) {
@@ -955,6 +955,7 @@ void World::choose_broad_phase() {
 }
 
 void World::mark_initial() {
+  choose_broad_phase();
   initial_.clear();
   mark_initial_since(0);
   impl_->initial_rand_seed = impl_->rand_seed;
@@ -962,7 +963,6 @@ void World::mark_initial() {
 }
 
 void World::mark_initial_since(EntityId first) {
-  choose_broad_phase();
   for (auto it = order_.lower_bound(first); it != order_.end(); ++it) {
     const Entity& e = *entities_.at(*it);
     initial_[*it] = Marked{e.spec, e.local, linear_velocity(*it), angular_velocity(*it),

@@ -123,12 +123,17 @@ class Emulator:
 
     def add_devices(self, entries):
         """Devices added to the running plant: `entries` as a scene's `devices:` (YAML text, or
-        a list of dicts). Returns their names; any refusal raises Refused with every reason."""
+        a list of dicts, or one dict). Returns their names; any refusal raises Refused with every
+        reason (and, when some were added all the same, their names as `added`)."""
         import yaml
+        if isinstance(entries, dict):
+            entries = [entries]
         text = entries if isinstance(entries, str) else yaml.safe_dump(list(entries))
         r = self._add_devices(yaml=text)
         if not r.success:
-            raise Refused(r.message)
+            e = Refused(r.message)
+            e.added = list(r.added)
+            raise e
         return list(r.added)
 
     # --- faults ---------------------------------------------------------------------------
