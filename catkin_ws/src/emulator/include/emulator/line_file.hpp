@@ -1,6 +1,7 @@
-// A log file that only ever holds whole lines: lines are kept in memory and written with write(2)
-// in pieces that end on a line break, so a process killed at any moment (SIGKILL included)
-// leaves a file whose every line is complete. Shared by events.jsonl and perf.csv.
+// A log file that holds whole lines: lines are kept in memory and written with write(2) in pieces
+// that end on a line break and stay within a page of the file, so a process killed at any moment
+// (SIGKILL included) leaves complete lines, but for the rare kill during the copy of a line that
+// crosses a page boundary (line_file.cpp). Shared by events.jsonl and perf.csv.
 #pragma once
 #include <string>
 
@@ -20,8 +21,10 @@ class LineFile {
   void close();
 
  private:
-  static constexpr size_t kWriteAt = 1 << 16;
+  static constexpr size_t kWriteAt = 1 << 16;  // waiting this much, it is written out
+  static constexpr size_t kPage = 4096;        // the kernel's unit of copying a write
   int fd_ = -1;
+  long long written_ = 0;  // the file's length: where its page boundaries fall
   std::string pending_;
 };
 
