@@ -30,10 +30,15 @@ Twist pose_error(const Eigen::Matrix4d& current, const Eigen::Matrix4d& target) 
 
 namespace {
 
+constexpr double kHalfTurnDot = 1e-12;  // motion_control.interpolator.HALF_TURN_DOT
+
 // Spherical interpolation of unit quaternions, the short way round.
 Eigen::Vector4d slerp(const Eigen::Vector4d& q0, Eigen::Vector4d q1, double u) {
   double dot = q0.dot(q1);
-  if (dot < 0) q1 = -q1;  // q and -q are the same rotation: take the nearer one
+  // q and -q are the same rotation: take the nearer one. A half turn is as near either way, and
+  // its dot is a rounding's width from 0 whose sign differs between two ways of summing (this
+  // and numpy's): within kHalfTurnDot both keep q1, so both turn the same way round.
+  if (dot < -kHalfTurnDot) q1 = -q1;
   dot = std::clamp(std::abs(dot), -1.0, 1.0);
   const double theta = std::acos(dot);
   const double s = std::sin(theta);

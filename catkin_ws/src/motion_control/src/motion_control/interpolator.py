@@ -96,11 +96,17 @@ def quaternion_to_matrix(q):
         np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1)], axis=1)
 
 
+# A half turn is as near either way round, and its quaternions' dot is a rounding's width from 0,
+# of a sign that differs between numpy's sum and the compiled core's: within this, both keep q1
+# (kinematics_core/pose.cpp, kHalfTurnDot), so both turn the same way.
+HALF_TURN_DOT = 1e-12
+
+
 def slerp(q0, q1, u):
     """Spherical interpolation of unit quaternions (R, 4) at fractions u (R,), the short way round."""
     q0, q1, u = np.atleast_2d(q0), np.atleast_2d(q1).copy(), np.atleast_1d(u)
     dot = np.sum(q0 * q1, axis=1)
-    q1[dot < 0] *= -1                   # q and -q are the same rotation: take the nearer one
+    q1[dot < -HALF_TURN_DOT] *= -1      # q and -q are the same rotation: take the nearer one
     dot = np.clip(np.abs(dot), -1.0, 1.0)
     theta = np.arccos(dot)
     s = np.sin(theta)
