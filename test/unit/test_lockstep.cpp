@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -118,4 +121,90 @@ TEST(Lockstep, ACycleAFloatHairAfterAFrameStopsTheWorldThere) {
   pacer.run(0);
   stopper.join();
   EXPECT_NEAR(emu.sim_time(), 0.06, 1e-12);
+}
+
+namespace {
+// A client cycling every `period` of sim time that computes `work` of wall time per cycle, and
+// acks through `ack` (straight to the lockstep, or through a mailbox the sim thread empties).
+void cycle_client(Emulator& emu, const std::function<void(double, double)>& ack, double first, double period,
+                  std::chrono::milliseconds work, int cycles, std::atomic<int>& late) {
+  double next = first;
+  for (int c = 0; c < cycles; ++c) {
+    double now;
+    while ((now = emu.sim_time()) + 1e-6 < next) std::this_thread::yield();
+    if (now > next + 0.01 + 1e-9) ++late;
+    std::this_thread::sleep_for(work);
+    ack(now, period);
+    next = now + period;
+  }
+}
+}  // namespace
+
+TEST(Lockstep, TheWaitsAreChargedToTheClientThatHeldTheFrameBack) {
+  // a slow client (3 ms of wall time a cycle) and one that acks once for a long time ahead: every
+  // wait is the slow one's, and together the waits are most of the run
+  FreeWorld w;
+  auto& [reg, emu, ls, pacer] = w;
+  ls.ack("slow", 0.0, 0.02, false, wall_now());  // before the other: the world waits from the start
+  ls.ack("ahead", 0.0, 100.0, false, wall_now());
+  std::atomic<int> late{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread client([&] {
+    cycle_client(
+        emu, [&](double now, double p) { ls.ack("slow", now, p, false, wall_now()); }, 0.02, 0.02,
+        std::chrono::milliseconds(3), 30, late);
+    pacer.stop();
+  });
+  pacer.run(0);
+  client.join();
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto waited = ls.waited();
+  ASSERT_EQ(waited.count("slow"), 1u);
+  EXPECT_EQ(waited.count("ahead"), 0u);      // never the earliest next cycle
+  EXPECT_GE(waited.at("slow").frames, 29u);  // every cycle but the first held a frame back
+  EXPECT_GE(waited.at("slow").seconds, 29 * 0.003 * 0.9);
+  EXPECT_LE(waited.at("slow").seconds, run_s);
+  EXPECT_EQ(late.load(), 0);
+}
+
+TEST(Lockstep, AcksTakenOnTheSimThreadHoldTheWorldTheSameWay) {
+  // the ROS node hands the acks to the sim thread through a callback queue it serves while it
+  // waits; here a mailbox stands for that queue
+  FreeWorld w;
+  auto& [reg, emu, ls, pacer] = w;
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::pair<double, double>> mailbox;
+  std::atomic<int> taken_on_other_threads{0};
+  const auto sim_thread = std::this_thread::get_id();
+  pacer.set_lockstep(&ls, 1, [&](double max_wait_s) {
+    if (std::this_thread::get_id() != sim_thread) ++taken_on_other_threads;
+    std::unique_lock<std::mutex> lk(m);
+    cv.wait_for(lk, std::chrono::duration<double>(max_wait_s), [&] { return !mailbox.empty(); });
+    for (auto [done, period] : mailbox) ls.ack("client", done, period, false, wall_now());
+    mailbox.clear();
+  });
+  std::atomic<int> late{0};
+  std::atomic<double> last_horizon{0};
+  std::thread client([&] {
+    cycle_client(
+        emu,
+        [&](double now, double p) {
+          last_horizon = now + p;
+          {
+            std::lock_guard<std::mutex> lk(m);
+            mailbox.emplace_back(now, p);
+          }
+          cv.notify_all();
+        },
+        0.0, 0.035, std::chrono::milliseconds(2), 20, late);
+    pacer.stop();
+  });
+  pacer.run(0);
+  client.join();
+  EXPECT_EQ(late.load(), 0);
+  EXPECT_EQ(taken_on_other_threads.load(), 0);
+  EXPECT_GE(emu.sim_time(), 19 * 0.035);
+  // never a frame that starts at or after the last ack's next cycle
+  EXPECT_LE(emu.sim_time(), last_horizon + 0.01 + 1e-9);
 }

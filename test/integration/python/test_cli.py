@@ -76,6 +76,7 @@ def test_same_seed_same_event_log(tmp_path):
 
 def test_sigterm_leaves_complete_logs(tmp_path):
     out = tmp_path / "out"
+    started = time.time()
     p = subprocess.Popen([EMULATOR_BIN, EXAMPLE, "--no-ros", "--mode", "realtime", "--out", str(out)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 30
@@ -89,8 +90,14 @@ def test_sigterm_leaves_complete_logs(tmp_path):
     assert events[-1]["event"] == "stop"
     rows = (out / "perf.csv").read_text().splitlines()
     assert rows[0] == ("frame,sim_time,frame_wall_ms,frame_cpu_ms,overruns,entities,moving_entities,moved_entities,"
-                       "devices,physics_ms")
+                       "devices,physics_ms,wait_ms")
     assert len(rows) - 1 == events[-1]["frames"]  # one row per frame, none lost
+    # realtime at 100 Hz: a frame of this small scene waits most of its 10 ms for its schedule,
+    # and the waits and the frames together never take longer than the run
+    waits = sorted(float(r.split(",")[10]) for r in rows[2:])
+    frames = [float(r.split(",")[2]) for r in rows[2:]]
+    assert waits[len(waits) // 2] > 1.0, waits[len(waits) // 2]
+    assert (sum(waits) + sum(frames)) / 1e3 < time.time() - started
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
@@ -111,9 +118,10 @@ def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
         perf = (out / "perf.csv").read_text()
         assert perf.endswith("\n")
         rows = perf.splitlines()
-        assert len(rows[0].split(",")) == 10, rows[0]
+        width = len(rows[0].split(","))
+        assert width == 11, rows[0]
         for row in rows[1:]:
-            assert len(row.split(",")) == 10, row
+            assert len(row.split(",")) == width, row
 
 
 def test_start_master_starts_one_on_loopback_and_stops_it(tmp_path):

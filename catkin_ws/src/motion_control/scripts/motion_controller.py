@@ -3,7 +3,7 @@
 
 Per arm, actionlib servers /<robot>/move (Move) and /<robot>/pick_place (PickPlace). Their
 callbacks plan (inverse kinematics, the line checked end to end) and queue motions; the control
-loop thread alone talks to the robots, over each one's UDP protocol.
+cycle alone talks to the robots, over each one's UDP protocol (see loop()).
 
 Parameters: ~robots (list of {name, udp_port, udp_host, urdf, base_link, tool_link}), ~rate
 (125 Hz), ~lockstep_idle (s, default 0: see loop()), and the default speeds (see the package
@@ -18,6 +18,7 @@ import numpy as np
 import rospy
 import actionlib
 import tf2_ros
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -345,40 +346,59 @@ class MotionControllerNode:
     def loop(self):
         """The control loop on ROS time (sim time under /use_sim_time). A cycle that starts more
         than one period late is counted late, and the periods it skipped as missed: it never
-        runs catch-up cycles (they would send stale targets in a burst)."""
-        period = 1.0 / self.rate
+        runs catch-up cycles (they would send stale targets in a burst).
+
+        Under sim time the cycles run in the thread that receives /clock, as soon as a clock
+        makes one due: waking this thread from that one cost a thread switch and a handover of
+        the interpreter every cycle, on the path every free-mode frame waits on. On the wall
+        clock (a real plant) this thread sleeps from cycle to cycle."""
+        self.period = 1.0 / self.rate
         # free mode waits for every cycle while an arm moves; with none moving, for one cycle in
         # ~lockstep_idle s (below the robots' watchdog): holding arms need no 125 Hz
-        idle_wait = float(rospy.get_param("~lockstep_idle", 0.0))
-        lockstep = LockstepClient(rospy.get_name(), period)
+        self.idle_wait = float(rospy.get_param("~lockstep_idle", 0.0))
+        self.lockstep = LockstepClient(rospy.get_name(), self.period)
+        self.stats_every = max(1, int(round(self.rate)))
         while not rospy.is_shutdown() and rospy.get_time() == 0.0:
-            lockstep.cycle_done()       # here: a free-mode emulator waiting for us may start
+            self.lockstep.cycle_done()  # here: a free-mode emulator waiting for us may start
             time.sleep(0.01)            # sim time not yet received
-        next_t = rospy.get_time()
-        stats_every = max(1, int(round(self.rate)))
+        self.next_t = rospy.get_time()
+        if rospy.get_param("/use_sim_time", False):
+            self.cycle_lock = threading.Lock()
+            rospy.Subscriber("/clock", Clock, lambda m: self.on_time(m.clock.to_sec()), tcp_nodelay=True)
+            self.on_time(rospy.get_time())  # the cycle due now: the next clock may wait for its ack
+            return
         while not rospy.is_shutdown():
             now = rospy.get_time()
-            if now < next_t - 1.0:      # time went backwards (the emulator restarted): start over
-                next_t = now
-            if not due(next_t, now):
-                sleep_until(next_t)     # to the cycle's time itself (see emulator_msgs.lockstep)
+            if not due(self.next_t, now):
+                sleep_until(self.next_t)
                 continue
-            behind = now - next_t
-            if behind > period:
-                self.late += 1
-                skipped = int(behind / period)
-                self.missed += skipped
-                next_t += skipped * period
-            wall = time.perf_counter()
-            self.controller.cycle(now)
-            spent = time.perf_counter() - wall
-            self.cycles += 1
-            self.cycle_time_sum += spent
-            self.cycle_time_max = max(self.cycle_time_max, spent)
-            next_t += period
-            lockstep.cycle_done(next_t if idle_wait <= 0 or self.controller.moving() else now + idle_wait)
-            if self.cycles % stats_every == 0:
-                self.publish_stats()
+            self.run_cycle(now)
+
+    def on_time(self, now):
+        with self.cycle_lock:  # the first call comes from loop(), the others from /clock's thread
+            if now < self.next_t - 1.0:  # time went backwards (the emulator restarted): start over
+                self.next_t = now
+            while due(self.next_t, now) and not rospy.is_shutdown():
+                self.run_cycle(now)
+
+    def run_cycle(self, now):
+        behind = now - self.next_t
+        if behind > self.period:
+            self.late += 1
+            skipped = int(behind / self.period)
+            self.missed += skipped
+            self.next_t += skipped * self.period
+        wall = time.perf_counter()
+        self.controller.cycle(now)
+        spent = time.perf_counter() - wall
+        self.cycles += 1
+        self.cycle_time_sum += spent
+        self.cycle_time_max = max(self.cycle_time_max, spent)
+        self.next_t += self.period
+        moving = self.idle_wait <= 0 or self.controller.moving()
+        self.lockstep.cycle_done(self.next_t if moving else now + self.idle_wait)
+        if self.cycles % self.stats_every == 0:
+            self.publish_stats()
 
     def publish_stats(self):
         self.stats_pub.publish(String(data=json.dumps({

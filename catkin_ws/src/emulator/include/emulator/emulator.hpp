@@ -185,6 +185,7 @@ class Emulator {
   std::mt19937_64 fault_rng_;
   FrameStats stats_;
   double last_cpu_ms_ = 0;
+  std::chrono::steady_clock::time_point last_frame_end_;  // for the next frame's wait_ms
   bool shut_down_ = false;
 };
 

@@ -9,6 +9,7 @@
 // dropped (a killed or hung controller must not freeze the plant); its next ack makes it a client again.
 #pragma once
 #include <condition_variable>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -30,9 +31,18 @@ class Lockstep {
     std::string client, what;  // what: "joined", "left", "dropped"
   };
 
-  // The sim time from which no frame may start (+inf with no clients). Drops clients silent for longer
-  // than drop_after_s. Sim thread.
-  double horizon(double wall_now, std::vector<Change>* changes = nullptr);
+  // The sim time from which no frame may start (+inf with no clients), and in `holder` the client
+  // whose next cycle it is. Drops clients silent for longer than drop_after_s. Sim thread.
+  double horizon(double wall_now, std::vector<Change>* changes = nullptr, std::string* holder = nullptr);
+
+  // Where a free-mode run's wall time goes: the frames waited `seconds` for this client (its next
+  // cycle held the horizon) and `frames` of them waited for it at least once. The pacer charges.
+  struct Waited {
+    double seconds = 0;
+    std::uint64_t frames = 0;
+  };
+  void charge(const std::string& client, double seconds, bool new_frame);
+  std::map<std::string, Waited> waited() const;
 
   // Waits for an ack (or `max_wait_s`); true when one came.
   bool wait_for_ack(double max_wait_s);
@@ -48,6 +58,7 @@ class Lockstep {
   mutable std::mutex m_;
   std::condition_variable cv_;
   std::map<std::string, Client> clients_;
+  std::map<std::string, Waited> waited_;  // kept for clients that left: the run's whole account
   std::vector<Change> changes_;
   std::uint64_t acks_ = 0;
 };

@@ -29,9 +29,12 @@ class Pacer {
 
   // Free mode waits for these controllers (see lockstep.hpp); with wait_for > 0 it runs no frame
   // before that many have joined (so that start-up does not race through idle sim time).
-  void set_lockstep(Lockstep* lockstep, std::size_t wait_for = 0) {
+  // `take_acks(max_wait_s)`, if given, brings the acks in on the sim thread (waiting at most that
+  // long for one, 0: only those already there); without it they come from another thread.
+  void set_lockstep(Lockstep* lockstep, std::size_t wait_for = 0, std::function<void(double)> take_acks = {}) {
     lockstep_ = lockstep;
     lockstep_wait_for_ = wait_for;
+    take_acks_ = std::move(take_acks);
   }
 
   // Runs frames until `duration` seconds of sim time (<= 0: no limit) or until stop() is called.
@@ -69,8 +72,11 @@ class Pacer {
   std::function<void(double)> idle_;
   Lockstep* lockstep_ = nullptr;
   std::size_t lockstep_wait_for_ = 0;
+  std::function<void(double)> take_acks_;
   bool lockstep_ready_ = false;
-  bool wait_for_lockstep();  // true when the next frame may run (false: stop, or keep waiting)
+  bool wait_for_lockstep();     // true when the next frame may run (false: stop, or keep waiting)
+  std::string waiting_for_;     // the client the next frame waits for ("" while it does not wait)
+  std::int64_t looked_ns_ = 0;  // when the pacer last looked at the horizon
   std::atomic<bool> stop_{false};
   std::atomic<bool> paused_{false};
   std::atomic<bool> reanchor_{true};

@@ -15,6 +15,9 @@ struct PerfSample {
   std::uint64_t overruns;
   size_t entities, moving, moved, devices;  // moving: not static; moved: in this frame
   double physics_ms;  // of wall_ms, the world's step (collision and ODE): what a plain ODE program would spend
+  // wall time from the end of the previous frame to the start of this one: pacing in realtime,
+  // the lockstep clients in free mode, pauses. Free mode with wait_ms near wall_ms is client-bound.
+  double wait_ms;
 };
 
 class PerfLog {

@@ -1,6 +1,7 @@
 // The embedded CPython that runs Python devices: one interpreter, on the simulation thread.
 // The GIL is released while C++ runs (so rospy's threads can queue callbacks) and taken per call.
 #pragma once
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ class PythonHost final : public FrameHooks {
   bool ros_enabled() const { return ros_enabled_; }
 
   void deliver() override;  // phase 1: queued rospy callbacks
+  // Python calls this (with the GIL) after queuing a callback: deliver() takes the GIL only when
+  // something is queued. The free-mode wait calls it every millisecond, and an idle look cost
+  // more than the lockstep clients' whole round trip.
+  static void note_queued() { queued_.store(true, std::memory_order_release); }
   void shutdown();
 
   // Which device contexts belong to Python devices, so that faults raised in ROS callbacks
@@ -37,6 +42,7 @@ class PythonHost final : public FrameHooks {
   bool ros_enabled_ = false;
   void* saved_thread_ = nullptr;  // PyThreadState* while the GIL is released
   std::vector<std::pair<std::string, DeviceContext*>> contexts_;
+  static std::atomic<bool> queued_;
 };
 
 }  // namespace emu

@@ -13,6 +13,19 @@ import rospy
 from .device import BadRequest
 
 _queue = collections.deque()
+
+try:
+    from _emulator_core import note_queued as _note_queued
+except ImportError:  # outside the emulator (a device's unit test): whoever drains, drains always
+    def _note_queued():
+        pass
+
+
+def _enqueue(call):
+    _queue.append(call)
+    _note_queued()  # after the append: the sim thread looks at the queue once it sees the note
+
+
 _SERVICE_WAIT_S = 60.0
 
 
@@ -67,7 +80,7 @@ class DeviceRos:
         owner = self._owner
 
         def enqueue(msg):
-            _queue.append(_Call(owner, callback, (msg,), wait=False))
+            _enqueue(_Call(owner, callback, (msg,), wait=False))
 
         sub = rospy.Subscriber(self.resolve(topic), msg_class, enqueue, queue_size=queue_size)
         self._handles.append(sub)
@@ -78,7 +91,7 @@ class DeviceRos:
 
         def serve(req):
             call = _Call(owner, handler, (req,), wait=True)
-            _queue.append(call)
+            _enqueue(call)
             if not call.done.wait(_SERVICE_WAIT_S):
                 raise rospy.ServiceException("the emulator did not serve the call within %.0f s" % _SERVICE_WAIT_S)
             if call.error is not None:

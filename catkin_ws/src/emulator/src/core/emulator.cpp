@@ -121,6 +121,7 @@ void Emulator::configure() {
   world_->mark_initial();
   workpieces_->mark_initial();
   last_cpu_ms_ = process_cpu_ms();  // frame 1's CPU is frame 1's, not the start's
+  last_frame_end_ = std::chrono::steady_clock::now();
 }
 
 void Emulator::throw_if_errors(const std::vector<std::string>& errors) const {
@@ -260,6 +261,7 @@ void Emulator::dispatch_contacts() {
 
 StepInfo Emulator::step() {
   const auto t0 = std::chrono::steady_clock::now();
+  const double wait_ms = std::chrono::duration<double, std::milli>(t0 - last_frame_end_).count();
   const std::uint64_t frame = ++frame_;
   const double t = sim_time();
   const double dt = frame_period();
@@ -311,9 +313,10 @@ StepInfo Emulator::step() {
   ++stats_.frames;
   const double cpu = process_cpu_ms();
   perf_.write({frame, t, ms, cpu - last_cpu_ms_, stats_.overruns, world_->entity_count(), world_->moving_count(),
-               world_->moved_in(frame), devices_.size(), physics_ms});
+               world_->moved_in(frame), devices_.size(), physics_ms, wait_ms});
   last_cpu_ms_ = cpu;
   if (frame % 100 == 0) perf_.flush();
+  last_frame_end_ = std::chrono::steady_clock::now();
   return info;
 }
 

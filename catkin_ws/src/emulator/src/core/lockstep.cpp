@@ -24,16 +24,20 @@ bool Lockstep::ack(const std::string& client, double done, double period, bool l
   return true;
 }
 
-double Lockstep::horizon(double wall_now, std::vector<Change>* changes) {
+double Lockstep::horizon(double wall_now, std::vector<Change>* changes, std::string* holder) {
   std::lock_guard<std::mutex> lk(m_);
   double h = std::numeric_limits<double>::infinity();
+  if (holder) holder->clear();
   for (auto it = clients_.begin(); it != clients_.end();) {
     if (wall_now - it->second.last_wall > drop_after_s_) {
       changes_.push_back({it->first, "dropped"});
       it = clients_.erase(it);
       continue;
     }
-    h = std::min(h, it->second.until);
+    if (it->second.until < h) {
+      h = it->second.until;
+      if (holder) *holder = it->first;
+    }
     ++it;
   }
   if (changes) {
@@ -41,6 +45,18 @@ double Lockstep::horizon(double wall_now, std::vector<Change>* changes) {
     changes_.clear();
   }
   return h;
+}
+
+void Lockstep::charge(const std::string& client, double seconds, bool new_frame) {
+  std::lock_guard<std::mutex> lk(m_);
+  Waited& w = waited_[client];
+  w.seconds += seconds;
+  if (new_frame) ++w.frames;
+}
+
+std::map<std::string, Lockstep::Waited> Lockstep::waited() const {
+  std::lock_guard<std::mutex> lk(m_);
+  return waited_;
 }
 
 bool Lockstep::wait_for_ack(double max_wait_s) {

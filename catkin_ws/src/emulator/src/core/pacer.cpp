@@ -127,9 +127,14 @@ bool Pacer::step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double
 }
 
 bool Pacer::wait_for_lockstep() {
-  const double wall = now_ns() * 1e-9;
+  if (take_acks_) take_acks_(0.0);  // those that came during the frame first
+  const std::int64_t now = now_ns();
   std::vector<Lockstep::Change> changes;
-  const double horizon = lockstep_->horizon(wall, &changes);
+  std::string holder;
+  const double horizon = lockstep_->horizon(now * 1e-9, &changes, &holder);
+  // the time since the last look went to the client that held the frame back then
+  if (!waiting_for_.empty()) lockstep_->charge(waiting_for_, (now - looked_ns_) * 1e-9, false);
+  looked_ns_ = now;
   for (const auto& c : changes)
     emu_.events().write("emulator", "lockstep", JsonFields().add("client", c.client).add("what", c.what));
   if (!lockstep_ready_) lockstep_ready_ = lockstep_->clients() >= lockstep_wait_for_;
@@ -137,11 +142,19 @@ bool Pacer::wait_for_lockstep() {
   // passes, by less than a frame) that cycle's time, and the client wakes. Within 1 us counts
   // as at the cycle: the clients' cycle times are float sums, the clock whole nanoseconds, and
   // a client takes itself as due within the same 1 us (emulator_msgs.lockstep.DUE_EPS).
-  if (lockstep_ready_ && emu_.sim_time() + 1e-6 < horizon) return true;
+  if (lockstep_ready_ && emu_.sim_time() + 1e-6 < horizon) {
+    waiting_for_.clear();
+    return true;
+  }
+  if (holder != waiting_for_ && !holder.empty()) lockstep_->charge(holder, 0.0, true);
+  waiting_for_ = holder;
   // keep serving device calls while waiting: a client's commands for this frame may come
   // through them, and an ack wakes the wait at once
   if (idle_) idle_(0.0);
-  lockstep_->wait_for_ack(0.001);
+  if (take_acks_)
+    take_acks_(0.001);
+  else
+    lockstep_->wait_for_ack(0.001);
   return false;
 }
 

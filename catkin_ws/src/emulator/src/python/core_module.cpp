@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "emulator/python_host.hpp"
 #include "emulator/scene.hpp"
 #include "emulator/workpieces.hpp"
 #include "emulator/world.hpp"
@@ -87,6 +88,7 @@ using namespace emu;
 
 PYBIND11_EMBEDDED_MODULE(_emulator_core, m) {
   m.doc() = "The emulator's world and device contexts, for Python devices (see the emulator package).";
+  m.def("note_queued", &PythonHost::note_queued, "A ROS callback was queued for the sim thread (emulator.ros).");
 
   py::class_<StepInfo>(m, "StepInfo")
       .def_readonly("sim_time", &StepInfo::sim_time)

@@ -262,8 +262,12 @@ void PythonHost::enable_ros(const std::string& node_name) {
   ros_enabled_ = true;
 }
 
+std::atomic<bool> PythonHost::queued_{true};  // the first look delivers whatever came before
+
 void PythonHost::deliver() {
   if (!ros_enabled_ || contexts_.empty()) return;
+  // cleared before the queue is drained: a call queued meanwhile is either drained now or noted
+  if (!queued_.exchange(false, std::memory_order_acq_rel)) return;
   py::gil_scoped_acquire gil;
   auto host = py::module_::import("emulator._host");
   host.attr("deliver")();

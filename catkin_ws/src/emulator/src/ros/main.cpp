@@ -2,6 +2,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <mutex>
@@ -44,6 +45,21 @@ void install_signals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+}
+
+// Where a free-mode run's time went, client by client (on stderr and in the event log): the
+// first thing to read when free mode runs slower than expected.
+void report_lockstep_waits(const emu::Lockstep& lockstep, emu::EventLog& events) {
+  auto waited = lockstep.waited();
+  std::vector<std::pair<std::string, emu::Lockstep::Waited>> by_time(waited.begin(), waited.end());
+  std::sort(by_time.begin(), by_time.end(),
+            [](const auto& a, const auto& b) { return a.second.seconds > b.second.seconds; });
+  for (const auto& [client, w] : by_time) {
+    std::fprintf(stderr, "[emulator] lockstep: frames waited %.3f s of wall time for %s (%llu frames)\n", w.seconds,
+                 client.c_str(), static_cast<unsigned long long>(w.frames));
+    events.write("emulator", "lockstep_waited",
+                 emu::JsonFields().add("client", client).add("seconds", w.seconds).add("frames", long(w.frames)));
+  }
 }
 
 }  // namespace
@@ -163,7 +179,7 @@ int main(int argc, char** argv) {
       });
       if (opt.mode == emu::PaceMode::Free) {
         bridge->attach_lockstep(lockstep);
-        pacer.set_lockstep(&lockstep, opt.lockstep_wait);
+        pacer.set_lockstep(&lockstep, opt.lockstep_wait, [&](double s) { bridge->take_lockstep_acks(s); });
       } else if (opt.lockstep_wait > 0) {
         std::fprintf(stderr, "[emulator] --lockstep-wait ignored: only free mode waits for lockstep clients\n");
       }
@@ -190,6 +206,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "[emulator] stopped at frame %llu, sim time %.3f s, %llu overruns\n",
                  static_cast<unsigned long long>(emulator.frame()), emulator.sim_time(),
                  static_cast<unsigned long long>(emulator.stats().overruns));
+    report_lockstep_waits(lockstep, emulator.events());
     emulator.shutdown();
     python.shutdown();
     bridge.reset();

@@ -185,7 +185,7 @@ void RosBridge::attach(Pacer& pacer) {
 
 void RosBridge::attach_lockstep(Lockstep& lockstep) {
   ros::NodeHandle ctl;
-  ctl.setCallbackQueue(&control_queue_);
+  ctl.setCallbackQueue(&lockstep_queue_);
   lockstep_sub_ = ctl.subscribe<emulator_msgs::LockstepAck>(
       "/lockstep", 100,
       [&lockstep](const emulator_msgs::LockstepAck::ConstPtr& m) {
@@ -194,6 +194,13 @@ void RosBridge::attach_lockstep(Lockstep& lockstep) {
                             m->client.c_str(), m->period);
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+}
+
+void RosBridge::take_lockstep_acks(double max_wait_s) {
+  if (max_wait_s > 0)
+    lockstep_queue_.callAvailable(ros::WallDuration(max_wait_s));
+  else
+    lockstep_queue_.callAvailable();
 }
 
 void* RosBridge::facility(DeviceContext& device, const std::type_info& type) {

@@ -28,6 +28,9 @@ class RosBridge final : public FrameHooks {
   // Free mode: acks on /lockstep (emulator_msgs/LockstepAck) feed `lockstep`, on the control
   // thread, so they arrive while the sim thread waits for them.
   void attach_lockstep(Lockstep& lockstep);
+  // The sim thread takes the lockstep acks itself while it waits for them (no spinner thread
+  // between the ack and the next frame: one wakeup less a frame); waits at most max_wait_s.
+  void take_lockstep_acks(double max_wait_s);
   void* facility(DeviceContext& device, const std::type_info& type) override;  // a ros::NodeHandle
   void deliver() override;
   void on_reset() override;
@@ -46,6 +49,7 @@ class RosBridge final : public FrameHooks {
   Pacer* pacer_ = nullptr;
   ros::CallbackQueue device_queue_;
   ros::CallbackQueue control_queue_;
+  ros::CallbackQueue lockstep_queue_;  // served by the sim thread (take_lockstep_acks)
   // ~step calls wait for their frames: on threads of their own, so that pause, resume and the
   // lockstep acks are never queued behind one
   ros::CallbackQueue step_queue_;
