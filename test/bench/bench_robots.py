@@ -11,12 +11,20 @@ For each N it measures, the least disturbed of `--runs` runs:
   their time) or were skipped altogether;
 - command-to-motion latency: wall time from sending a command to receiving the state of the
   frame that applied it (the emulator answers each command at the end of that frame), p50/p99/max;
+- commands that waited a whole frame: applied later than the frame after the newest one their
+  cycle had heard of (the states name their frame's sim time);
+- arms stopped by their watchdog (no command for 50 ms: a controller starved of CPU);
 - the emulator's frame time (p50, p99, max) and overruns, from its perf.csv;
 - the motion controller's own time per cycle;
 - the CPU of each side, as a share of one core (the paper's second measure).
 
   test/bench/bench_robots.py [--counts 1,10,25,50,100] [--seconds 10] [--runs 3]
                              [--remote none|netns|auto] [--link-rate 100mbit] [--out DIR]
+                             [--clocks stream|timer|stream,timer] [--stream-offset F]
+
+The cycles are paced as the node paces them on the wall clock, locked to the robots' state
+stream (motion_control.stream_clock); `--clocks stream,timer` also runs them on a timer of
+their own, as before, to compare.
 
 Writes robots.csv and robots.png; every run's stderr (both sides) in DIR/robots_logs/.
 Measures; asserts nothing. The emulator runs without ROS (realtime, 125 Hz frames); the
@@ -27,6 +35,7 @@ import csv
 import json
 import os
 import select
+import shutil
 import signal
 import subprocess
 import sys
@@ -39,9 +48,10 @@ from benchlib import ROOT, free_ports, percentile, write_csv
 from netns import RemoteHost
 
 sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src"))
-from motion_control.controller import Arm, JointDataController, Motion  # noqa: E402
+from motion_control.controller import Arm, Busy, JointDataController, Motion  # noqa: E402
 from motion_control.kinematics import Chain  # noqa: E402
 from motion_control.planning import linear_move  # noqa: E402
+from motion_control.stream_clock import run_on_stream  # noqa: E402
 from motion_control.udp_robot import UdpRobot  # noqa: E402
 
 EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
@@ -58,23 +68,47 @@ class TimedUdpRobot(UdpRobot):
 
     def __init__(self, *a):
         super().__init__(*a)
-        self.sent_at = {}
+        self.sent_at = {}      # seq -> (wall time, sim time of the newest state the cycle knew)
         self.latencies = []
+        self.frames_waited = []  # per command: frames beyond the next one after what its cycle saw
 
     def send(self, targets):
         seq = super().send(targets)
-        self.sent_at[seq] = time.perf_counter()
+        self.sent_at[seq] = (time.perf_counter(), self.state.sim_time if self.state else None)
         if len(self.sent_at) > 256:
             del self.sent_at[min(self.sent_at)]
         return seq
 
-    def poll(self):
-        newest = super().poll()
-        if newest is not None:
-            t = self.sent_at.pop(newest.command_seq, None)
-            if t is not None:
-                self.latencies.append(time.perf_counter() - t)
-        return newest
+    def receive(self):
+        got = super().receive()
+        if got:
+            sent = self.sent_at.pop(self.state.command_seq, None)
+            if sent is not None:
+                self.latencies.append(time.perf_counter() - sent[0])
+                if sent[1] is not None:
+                    # 0: the frame right after the one the cycle had heard of applied it
+                    self.frames_waited.append(max(0, int(round((self.state.sim_time - sent[1]) / PERIOD)) - 1))
+        return got
+
+
+def run_on_timer(controller, period, on_cycle, keep_going, now):
+    """The cycles on a timer of their own (how the node ran before stream_clock), for comparison:
+    states are read as they arrive between cycles."""
+    socks = [s for s, _ in controller.sockets()]
+    links = {s.fileno(): link for s, link in controller.sockets()}
+    t0, k = now(), 0
+    while keep_going():
+        late = now() - (t0 + k * period)
+        skipped = int(late / period) if late > period else 0
+        k += skipped
+        on_cycle(now(), skipped > 0, skipped)
+        k += 1
+        while True:
+            wait = t0 + k * period - now()
+            if wait <= 0:
+                break
+            for s in select.select(socks, [], [], wait)[0]:
+                links[s.fileno()].receive()
 
 
 def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
@@ -93,6 +127,9 @@ def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
         with open(scene, "w") as f:
             f.write("scene: {frame_rate: 125, substeps: 1}\ndevices:\n" + devices)
         out = os.path.join(workdir, "out_%d_%d" % (n, run))
+        # a run before this one (the other clock) left its events there: "configured" in them
+        # would pass for this emulator's before it has bound its ports
+        shutil.rmtree(out, ignore_errors=True)
         log_path = os.path.join(logs, "robots_%d.stderr" % n)
         with open(log_path, "a") as log:  # every run's and attempt's stderr is kept
             log.write("--- run %d, attempt %d, ports %d..%d\n" % (run + 1, attempt + 1, min(ports), max(ports)))
@@ -120,7 +157,7 @@ def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
 WARM = 1.0  # s before measuring: the first states come back
 
 
-def drive(host, ports, seconds):
+def drive(host, ports, seconds, clock="stream", stream_offset=0.0):
     """The motion-control side: one JointDataController for all the arms at `host`:`ports`, at
     125 Hz for `seconds` after a second of warm-up. What it saw, and its own CPU time."""
     n = len(ports)
@@ -145,77 +182,82 @@ def drive(host, ports, seconds):
     motions = [None] * n
 
     def next_move(k):
+        try:
+            q = ctl.commanded(arms[k].name)
+        except Busy:  # its watchdog tripped (a cycle came too late): it stays stopped, and is counted
+            stopped.add(k)
+            return
         move, target = plan[step[k] % len(plan)]
         step[k] += 1
         motions[k] = Motion(move, target)
-        ctl.start(arms[k].name, motions[k], ctl.commanded(arms[k].name))
+        ctl.start(arms[k].name, motions[k], q)
 
-    socks = [link.sock for link in links]
-    late = missed = cycles = failed = 0
+    counts = {"late": 0, "missed": 0, "cycles": 0, "failed": 0}
+    stopped = set()
     cycle_ms = []
     t0 = time.perf_counter()
     cpu0, wall0 = time.process_time(), t0  # until the warm-up is over (a run shorter than it keeps these)
-    warmed = False
-    k = 0
-    while True:
-        now = time.perf_counter() - t0
-        if now > seconds + WARM:
-            break
-        if not warmed and now > WARM:
-            cpu0, wall0, warmed = time.process_time(), time.perf_counter(), True
-        due = t0 + k * PERIOD
-        lateness = time.perf_counter() - due
-        if lateness > PERIOD:
-            skip = int(lateness / PERIOD)
-            if now > WARM:
-                late += 1
-                missed += skip - 1 if skip > 1 else 0
-            k += skip
-        c0 = time.perf_counter()
-        ctl.cycle(k * PERIOD)
-        if now > WARM:
-            cycle_ms.append((time.perf_counter() - c0) * 1000)
-            cycles += 1
-        for i in range(n):
-            m = motions[i]
-            if m is None or m.done.is_set():
-                if m is not None and not m.success:
-                    failed += 1
-                next_move(i)
-        if now <= WARM:
+    warm = {"done": False}
+
+    def on_cycle(now, late, skipped):
+        # as the node runs it: locked to the robots' state stream (motion_control.stream_clock)
+        measuring = now - t0 > WARM
+        if measuring and not warm["done"]:
+            nonlocal cpu0, wall0
+            cpu0, wall0, warm["done"] = time.process_time(), time.perf_counter(), True
             for link in links:
                 link.latencies.clear()
-        k += 1
-        # until the next cycle: states are read as they arrive, so their times are exact
-        while True:
-            wait = t0 + k * PERIOD - time.perf_counter()
-            if wait <= 0:
-                break
-            ready, _, _ = select.select(socks, [], [], wait)
-            for s in ready:
-                links[socks.index(s)].poll()
+                link.frames_waited.clear()
+        if measuring:
+            counts["late"] += late
+            counts["missed"] += skipped - 1 if skipped > 1 else 0
+        c0 = time.perf_counter()
+        ctl.cycle(now - t0)
+        if measuring:
+            cycle_ms.append((time.perf_counter() - c0) * 1000)
+            counts["cycles"] += 1
+        for i in range(n):
+            m = motions[i]
+            if i not in stopped and (m is None or m.done.is_set()):
+                if m is not None and not m.success:
+                    counts["failed"] += 1
+                next_move(i)
+
+    keep_going = lambda: time.perf_counter() - t0 <= seconds + WARM  # noqa: E731
+    if clock == "stream":
+        run_on_stream(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter, offset=stream_offset)
+    else:
+        run_on_timer(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter)
+    late, missed, cycles, failed = counts["late"], counts["missed"], counts["cycles"], counts["failed"]
     cpu_share = (time.process_time() - cpu0) / (time.perf_counter() - wall0)
     lat = [x * 1000 for link in links for x in link.latencies]
+    waited = [w for link in links for w in link.frames_waited]
     for link in links:
         link.close()
     return {
+        "clock": clock if clock != "stream" else "stream+%g" % stream_offset,
         "cycles": cycles, "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
-        "moves_done": sum(step) - n,
+        "moves_done": sum(step) - n, "arms_stopped": len(stopped),
         "latency_p50_ms": round(percentile(lat, 0.5), 3), "latency_p99_ms": round(percentile(lat, 0.99), 3),
         "latency_max_ms": round(max(lat), 3) if lat else 0.0, "latency_samples": len(lat),
+        # commands the arm applied a frame (or more) later than the frame after the one their
+        # cycle had heard of: a command that waited a whole frame
+        "commands_waited_frame": sum(1 for w in waited if w > 0), "commands_measured": len(waited),
         "controller_cycle_p50_ms": round(percentile(cycle_ms, 0.5), 3),
         "controller_cycle_p99_ms": round(percentile(cycle_ms, 0.99), 3),
         "controller_cpu_share": round(cpu_share, 4),
     }
 
 
-def run(n, seconds, workdir, logs, remote=None, k=0):
+def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0):
     """One run with n arms: the controller in this process, or on `remote` (a RemoteHost)."""
     emu, ports, out = start_emulator(n, seconds, workdir, logs, remote.local_address if remote else "127.0.0.1", k)
     if remote:
         p = subprocess.run(remote.command(["/usr/bin/python3", os.path.abspath(__file__), "--drive",
                                            remote.local_address, "--ports", ",".join(map(str, ports)),
-                                           "--seconds", str(seconds)]), capture_output=True, text=True)
+                                           "--seconds", str(seconds), "--clocks", clock,
+                                           "--stream-offset", str(offset)]), capture_output=True,
+                           text=True)
         with open(os.path.join(logs, "robots_%d.controller.stderr" % n), "a") as log:
             log.write("--- run %d\n%s" % (k + 1, p.stderr))
         if p.returncode != 0:
@@ -224,7 +266,7 @@ def run(n, seconds, workdir, logs, remote=None, k=0):
             sys.exit("the remote controller failed with %d arms (exit %d): see %s" % (n, p.returncode, log.name))
         seen = json.loads(p.stdout.strip().splitlines()[-1])
     else:
-        seen = drive("127.0.0.1", ports, seconds)
+        seen = drive("127.0.0.1", ports, seconds, clock, offset)
     emu.terminate()
     emu.wait(20)
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
@@ -243,32 +285,40 @@ def run(n, seconds, workdir, logs, remote=None, k=0):
     })
 
 
-def best_run(n, seconds, workdir, logs, runs, remote=None):
-    """The least disturbed of `runs` runs: fewest late and missed cycles, then the lowest p99."""
-    rows = [run(n, seconds, workdir, logs, remote, k) for k in range(runs)]
-    return dict(min(rows, key=lambda r: (r["late_cycles"] + r["missed_cycles"], r["latency_p99_ms"])), runs=runs)
+def best_run(n, seconds, workdir, logs, runs, remote=None, clock="stream", offset=0.0):
+    """The least disturbed of `runs` runs: fewest arms stopped by their watchdog, then fewest
+    late and missed cycles, then the lowest p99."""
+    rows = [run(n, seconds, workdir, logs, remote, k, clock, offset) for k in range(runs)]
+    return dict(min(rows, key=lambda r: (r["arms_stopped"], r["late_cycles"] + r["missed_cycles"],
+                                         r["latency_p99_ms"])), runs=runs)
 
 
 def plot(path, rows):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    n = [r["robots"] for r in rows]
     fig, ax = plt.subplots(1, 4, figsize=(18, 4))
-    ax[0].plot(n, [r["latency_p50_ms"] for r in rows], "o-", label="p50")
-    ax[0].plot(n, [r["latency_p99_ms"] for r in rows], "s--", label="p99")
+    clocks = sorted({r.get("clock", "stream") for r in rows})
+    for clock in clocks:
+        rs = [r for r in rows if r.get("clock", "stream") == clock]
+        n = [r["robots"] for r in rs]
+        tag = "" if len(clocks) == 1 else " (%s)" % clock
+        ax[0].plot(n, [r["latency_p50_ms"] for r in rs], "o-", label="p50" + tag)
+        ax[0].plot(n, [r["latency_p99_ms"] for r in rs], "s--", label="p99" + tag)
+        ax[1].plot(n, [r["late_cycles"] for r in rs], "o-", label="late cycles" + tag)
+        ax[1].plot(n, [r["missed_cycles"] for r in rs], "s--", label="skipped cycles" + tag)
+        ax[1].plot(n, [r["commands_waited_frame"] for r in rs], "^:", label="commands that waited a frame" + tag)
+        ax[2].plot(n, [r["frame_p99_ms"] for r in rs], "o-", label="emulator frame p99" + tag)
+        ax[2].plot(n, [r["frame_max_ms"] for r in rs], "^:", label="emulator frame max" + tag)
+        ax[2].plot(n, [r["controller_cycle_p99_ms"] for r in rs], "s--", label="motion-control cycle p99" + tag)
+        # the paper's measure: CPU amortized over the problem size
+        ax[3].plot(n, [100 * r["controller_cpu_share"] / r["robots"] for r in rs], "o-", label="motion control" + tag)
+        ax[3].plot(n, [100 * r["emulator_cpu_share"] / r["robots"] for r in rs], "s--", label="emulator" + tag)
     ax[0].axhline(PERIOD * 1000, color="grey", ls=":", lw=0.8, label="one frame (8 ms)")
     ax[0].set_ylabel("command-to-motion latency (ms)")
-    ax[1].plot(n, [r["late_cycles"] for r in rows], "o-", label="late cycles")
-    ax[1].plot(n, [r["missed_cycles"] for r in rows], "s--", label="skipped cycles")
-    ax[1].set_ylabel("control cycles (of %d s at 125 Hz)" % int(rows[0]["cycles"] / 125 + 0.5))
-    ax[2].plot(n, [r["frame_p99_ms"] for r in rows], "o-", label="emulator frame p99")
-    ax[2].plot(n, [r["frame_max_ms"] for r in rows], "^:", label="emulator frame max")
-    ax[2].plot(n, [r["controller_cycle_p99_ms"] for r in rows], "s--", label="motion-control cycle p99")
+    ax[1].set_ylabel("of %d s at 125 Hz" % int(rows[0]["cycles"] / 125 + 0.5))
+    ax[1].set_yscale("symlog")
     ax[2].set_ylabel("ms")
-    # the paper's measure: CPU amortized over the problem size
-    ax[3].plot(n, [100 * r["controller_cpu_share"] / r["robots"] for r in rows], "o-", label="motion control")
-    ax[3].plot(n, [100 * r["emulator_cpu_share"] / r["robots"] for r in rows], "s--", label="emulator")
     ax[3].set_ylabel("CPU per robot (% of a core)")
     ax[3].set_yscale("log")
     for a in ax:
@@ -290,12 +340,18 @@ def main():
                     help="where the motion controller runs: this process; another network namespace, over a "
                          "veth link, as the paper's remote PC (needs root); auto: netns if it can be made here")
     ap.add_argument("--link-rate", default=None, help="shape the remote link, e.g. 100mbit (the paper's network)")
+    ap.add_argument("--clocks", default="stream",
+                    help="what paces the control cycles: stream (locked to the robots' states, as the node "
+                         "runs them), timer (a timer of their own, as before), or both: stream,timer")
+    ap.add_argument("--stream-offset", type=float, default=0.0,
+                    help="with the stream clock: of a period after the robots' answers, when commands go out")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--drive", metavar="HOST", help=argparse.SUPPRESS)  # the remote side, started by the bench
     ap.add_argument("--ports", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.drive:
-        print(json.dumps(drive(a.drive, [int(p) for p in a.ports.split(",")], a.seconds)), flush=True)
+        seen = drive(a.drive, [int(p) for p in a.ports.split(",")], a.seconds, a.clocks, a.stream_offset)
+        print(json.dumps(seen), flush=True)
         return
     logs = os.path.join(a.out, "robots_logs")  # the emulator's stderr of every run
     os.makedirs(logs, exist_ok=True)
@@ -317,9 +373,10 @@ def main():
     try:
         with tempfile.TemporaryDirectory() as work:
             for n in [int(x) for x in a.counts.split(",")]:
-                r = dict(best_run(n, a.seconds, work, logs, a.runs, remote), link=link)
-                print(r, flush=True)
-                rows.append(r)
+                for clock in a.clocks.split(","):
+                    r = dict(best_run(n, a.seconds, work, logs, a.runs, remote, clock, a.stream_offset), link=link)
+                    print(r, flush=True)
+                    rows.append(r)
     finally:
         if remote:
             remote.__exit__(None, None, None)

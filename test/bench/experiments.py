@@ -273,7 +273,8 @@ def summary(out, mode, min_fps, took):
             f.write("\nBarriers in: %d samples; at the end %s rings, %s ms a frame, %s us per ring.\n"
                     % (len(barrier), last["rings"], last["frame_ms"], last["us_per_ring_per_frame"]))
         f.write("\n## 6.2 Remote robots (fig9_robots.png)\n\n%s\n\n" % (robots[0]["link"] if robots else ""))
-        f.write(table(robots, ["robots", "late_cycles", "missed_cycles", "failed_moves", "latency_p50_ms",
+        f.write(table(robots, ["robots", "late_cycles", "missed_cycles", "failed_moves", "commands_waited_frame",
+                               "commands_measured", "latency_p50_ms",
                                "latency_p99_ms", "latency_max_ms", "frame_p99_ms", "frame_max_ms",
                                "controller_cpu_share", "emulator_cpu_share"]))
 

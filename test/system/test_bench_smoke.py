@@ -61,6 +61,8 @@ def test_the_robot_benchmark_runs(tmp_path):
     rows = rows_of(tmp_path / "robots.csv")
     assert [int(r["robots"]) for r in rows] == [1, 2]
     assert all(int(r["failed_moves"]) == 0 and int(r["moves_done"]) > 0 for r in rows), rows
+    # every command's frame is accounted for (the states name the frame that applied it)
+    assert all(r["clock"] == "stream+0" and int(r["commands_measured"]) > 0 for r in rows), rows
     assert sorted(os.listdir(tmp_path / "robots_logs")) == ["robots_1.stderr", "robots_2.stderr"]
 
 

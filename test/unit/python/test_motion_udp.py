@@ -110,3 +110,42 @@ def test_client_survives_no_listener():
         client.poll()
     assert client.state is None and client.sent + client.send_errors >= 5
     client.close()
+
+
+def wait_for(pred, timeout=2.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if pred():
+            return True
+        time.sleep(0.001)
+    return False
+
+
+def test_states_read_while_waiting_still_reach_the_cycle_and_say_who_answered():
+    # the stream clock reads states as they come (receive), the cycle takes the newest (poll):
+    # a state read early must not be lost to the cycle's lag checks
+    robot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    robot.bind(("127.0.0.1", 0))
+    robot.settimeout(2.0)
+    client = u.UdpRobot("127.0.0.1", robot.getsockname()[1], 6)
+    assert not client.answered() and not client.streaming()   # nothing heard: not waited for
+
+    def answer(cseq, state_seq):
+        data, addr = robot.recvfrom(512)
+        robot.sendto(u.encode_state(u.RobotState(state_seq, cseq, 1, 0, 0.0, [0.0] * 6, [0.0] * 6, 0, 0)), addr)
+
+    client.send([0.0] * 6)
+    answer(1, 10)
+    assert wait_for(client.receive)
+    assert client.answered() and client.streaming()
+    assert client.poll().seq == 10 and client.poll() is None  # taken once
+    client.send([0.0] * 6)                                   # seq 2, not answered yet
+    assert not client.answered() and client.streaming()      # behind by one: still waited for
+    robot.recvfrom(512)                                      # seq 2 lost on the way back
+    client.send([0.0] * 6)                                   # seq 3
+    assert not client.streaming()                            # two behind: not waited for
+    answer(3, 11)
+    assert wait_for(client.receive)
+    assert client.answered() and client.streaming() and client.poll().seq == 11
+    client.close()
+    robot.close()

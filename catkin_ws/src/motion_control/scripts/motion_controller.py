@@ -29,8 +29,9 @@ from motion_control.controller import Arm, Busy, JointDataController, Motion
 from motion_control.kinematics import Chain
 from motion_control.planning import Unreachable, joint_move, linear_move, pose_ik
 from motion_control.pose_msgs import matrix_to_pose, pose_to_matrix, transform_to_matrix
+from motion_control.stream_clock import StreamClock, run_on_stream
 from motion_control.udp_robot import UdpRobot
-from emulator_msgs.lockstep import LockstepClient, due, sleep_until
+from emulator_msgs.lockstep import LockstepClient, due
 
 
 class Limits:
@@ -351,11 +352,15 @@ class MotionControllerNode:
         Under sim time the cycles run in the thread that receives /clock, as soon as a clock
         makes one due: waking this thread from that one cost a thread switch and a handover of
         the interpreter every cycle, on the path every free-mode frame waits on. On the wall
-        clock (a real plant) this thread sleeps from cycle to cycle."""
+        clock (realtime, or a real plant) this thread runs the cycles, locked to the robots'
+        state stream (motion_control.stream_clock): each starts as the robots' answers to the
+        last one come in, so that its commands reach them before their next frame begins."""
         self.period = 1.0 / self.rate
         # free mode waits for every cycle while an arm moves; with none moving, for one cycle in
         # ~lockstep_idle s (below the robots' watchdog): holding arms need no 125 Hz
         self.idle_wait = float(rospy.get_param("~lockstep_idle", 0.0))
+        self.stream_offset = float(rospy.get_param("~stream_offset", 0.0))
+        StreamClock(self.period, self.stream_offset)  # a bad ~stream_offset stops the node here, named
         self.lockstep = LockstepClient(rospy.get_name(), self.period)
         self.stats_every = max(1, int(round(self.rate)))
         while not rospy.is_shutdown() and rospy.get_time() == 0.0:
@@ -367,34 +372,36 @@ class MotionControllerNode:
             rospy.Subscriber("/clock", Clock, lambda m: self.on_time(m.clock.to_sec()), tcp_nodelay=True)
             self.on_time(rospy.get_time())  # the cycle due now: the next clock may wait for its ack
             return
-        while not rospy.is_shutdown():
-            now = rospy.get_time()
-            if not due(self.next_t, now):
-                sleep_until(self.next_t)
-                continue
+
+        def on_cycle(now, late, skipped):
+            self.late += late
+            self.missed += skipped
             self.run_cycle(now)
+        run_on_stream(self.controller, self.period, on_cycle, lambda: not rospy.is_shutdown(), now=rospy.get_time,
+                      offset=self.stream_offset)
 
     def on_time(self, now):
         with self.cycle_lock:  # the first call comes from loop(), the others from /clock's thread
             if now < self.next_t - 1.0:  # time went backwards (the emulator restarted): start over
                 self.next_t = now
             while due(self.next_t, now) and not rospy.is_shutdown():
+                behind = now - self.next_t
+                if behind > self.period:
+                    self.late += 1
+                    skipped = int(behind / self.period)
+                    self.missed += skipped
+                    self.next_t += skipped * self.period
+                self.next_t += self.period
                 self.run_cycle(now)
 
     def run_cycle(self, now):
-        behind = now - self.next_t
-        if behind > self.period:
-            self.late += 1
-            skipped = int(behind / self.period)
-            self.missed += skipped
-            self.next_t += skipped * self.period
+        """One control cycle at ROS time `now`, then the ack that lets free mode go on."""
         wall = time.perf_counter()
         self.controller.cycle(now)
         spent = time.perf_counter() - wall
         self.cycles += 1
         self.cycle_time_sum += spent
         self.cycle_time_max = max(self.cycle_time_max, spent)
-        self.next_t += self.period
         moving = self.idle_wait <= 0 or self.controller.moving()
         self.lockstep.cycle_done(self.next_t if moving else now + self.idle_wait)
         if self.cycles % self.stats_every == 0:

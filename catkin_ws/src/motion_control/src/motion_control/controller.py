@@ -138,6 +138,18 @@ class JointDataController:
             else:
                 motion.move.brake(0.0)
 
+    # --- the robots' state stream, for a cycle locked to it (stream_clock) ---------------------
+
+    def sockets(self):
+        """(socket, link) of every arm: what the stream clock waits on."""
+        return [(arm.link.sock, arm.link) for arm in self.arms.values()]
+
+    def answered(self):
+        """Whether every arm whose robot answers has applied the last command sent to it; None
+        when no robot answers (the cycles then keep their own time)."""
+        streaming = [arm.link for arm in self.arms.values() if arm.link.streaming()]
+        return all(link.answered() for link in streaming) if streaming else None
+
     # --- the control cycle --------------------------------------------------------------------
 
     def cycle(self, now):

@@ -90,6 +90,7 @@ class UdpRobot:
         self.sock.connect(self.address)
         self.seq = 0
         self.state = None
+        self._untaken = None  # the newest state poll() has not returned yet
         self.sent = self.received = self.bad = self.send_errors = self.stale = 0
 
     def send(self, targets):
@@ -104,9 +105,10 @@ class UdpRobot:
             self.send_errors += 1
         return self.seq
 
-    def poll(self):
-        """Read every waiting state; returns the newest (or None if none arrived this time)."""
-        newest = None
+    def receive(self):
+        """Read every waiting state; True when a newer one came. The cycle takes it with poll(),
+        so the states read while waiting for the stream (stream_clock) still reach the cycle."""
+        got = False
         while True:
             try:
                 data = self.sock.recv(512)
@@ -131,8 +133,24 @@ class UdpRobot:
             if self.state is not None and state.seq == self.state.seq:
                 self.stale += 1
                 continue
-            newest = self.state = state
+            self.state = self._untaken = state
+            got = True
+        return got
+
+    def poll(self):
+        """The newest state not taken yet (reading what waits first), or None if none came."""
+        self.receive()
+        newest, self._untaken = self._untaken, None
         return newest
+
+    def answered(self):
+        """Whether the robot has applied the last command sent."""
+        return self.state is not None and self.state.command_seq == self.seq
+
+    def streaming(self):
+        """Whether the robot answers: it has applied the last command or the one before (a
+        robot switched off, or one whose answers are lost, is not waited for)."""
+        return self.state is not None and (self.seq - self.state.command_seq) & 0xFFFFFFFF <= 1
 
     def close(self):
         self.sock.close()
