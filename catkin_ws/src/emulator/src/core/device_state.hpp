@@ -2,9 +2,11 @@
 // about it (its faults, its schedule, its timing). Private to the core's sources.
 #pragma once
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <random>
+#include <set>
 #include <string>
 #include <typeindex>
 #include <vector>
@@ -110,6 +112,21 @@ struct DeviceState final : DeviceContext {
   void refresh_io();
   void invalidate_io();
 };
+
+// Calls `visit` on each of `devices` in their order, except that a device another names (its
+// needs) comes before it, each device once. A device `take` refuses is not visited, nor is
+// anything entered through it: at the start every device is taken; when devices are added to a
+// running plant, only the new ones.
+inline void in_need_order(const std::vector<DeviceState*>& devices, const std::function<bool(DeviceState&)>& take,
+                          const std::function<void(DeviceState&)>& visit) {
+  std::set<DeviceState*> done;
+  std::function<void(DeviceState&)> go = [&](DeviceState& d) {
+    if (!take(d) || !done.insert(&d).second) return;
+    for (auto& [name, other] : d.needs) go(*other);
+    visit(d);
+  };
+  for (DeviceState* d : devices) go(*d);
+}
 
 template <typename F>
 void Emulator::run_hook(DeviceState& d, const char* hook, F&& f) {

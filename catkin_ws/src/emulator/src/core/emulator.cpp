@@ -105,14 +105,14 @@ void Emulator::configure() {
   link_needs(errors);
   throw_if_errors(errors);
   // configured in call order, except that a device another names comes before it
-  std::set<DeviceState*> done;
-  std::function<void(DeviceState&)> configure_with_needs = [&](DeviceState& d) {
-    if (!done.insert(&d).second) return;
-    for (auto& [name, other] : d.needs) configure_with_needs(*other);
-    check_interrupted();
-    configure_device(d, errors);
-  };
-  for (auto& d : devices_) configure_with_needs(*d);
+  std::vector<DeviceState*> all;
+  for (auto& d : devices_) all.push_back(d.get());
+  in_need_order(
+      all, [](DeviceState&) { return true; },
+      [&](DeviceState& d) {
+        check_interrupted();
+        configure_device(d, errors);
+      });
   plan_faults(&errors);
   events_.flush();
   throw_if_errors(errors);

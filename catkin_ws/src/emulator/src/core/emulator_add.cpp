@@ -48,13 +48,13 @@ Emulator::Added Emulator::add_devices(const std::vector<DeviceSpec>& specs) {
 
   // Configured as at the start: a device another names comes first. One that fails is not
   // added; what it made goes with it, and nothing may still point at it.
-  std::set<DeviceState*> mine, done;
-  for (auto& d : made) mine.insert(d.get());
-  std::function<void(DeviceState&)> configure_with_needs = [&](DeviceState& d) {
-    // only the new ones: a device of the plant that a new one names is configured already (or
-    // failed at the start, which configure_device tells the new one)
-    if (!mine.count(&d) || !done.insert(&d).second) return;
-    for (auto& [name, other] : d.needs) configure_with_needs(*other);
+  std::vector<DeviceState*> batch;
+  for (auto& d : made) batch.push_back(d.get());
+  const std::set<DeviceState*> mine(batch.begin(), batch.end());
+  // only the new ones: a device of the plant that a new one names is configured already (or
+  // failed at the start, which configure_device tells the new one)
+  const auto is_new = [&](DeviceState& d) { return mine.count(&d) > 0; };
+  in_need_order(batch, is_new, [&](DeviceState& d) {
     const EntityId first = world_->next_id();
     configure_device(d, errors, false);
     if (d.configured) {
@@ -70,8 +70,7 @@ Emulator::Added Emulator::add_devices(const std::vector<DeviceSpec>& specs) {
     for (auto& [id, listeners] : contact_listeners_)
       listeners.erase(std::remove(listeners.begin(), listeners.end(), &d), listeners.end());
     d.device.reset();
-  };
-  for (auto& d : made) configure_with_needs(*d);
+  });
 
   world_->choose_broad_phase();  // once, over the whole batch: a tree over part of it leaves the rest at its root
   Added out;
