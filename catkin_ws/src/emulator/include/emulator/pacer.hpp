@@ -76,6 +76,7 @@ class Pacer {
   bool lockstep_ready_ = false;
   bool wait_for_lockstep();     // true when the next frame may run (false: stop, or keep waiting)
   std::string waiting_for_;     // the client the next frame waits for ("" while it does not wait)
+  std::string holder_;          // the horizon's client at the last look (kept: no allocation a look)
   std::int64_t looked_ns_ = 0;  // when the pacer last looked at the horizon
   std::atomic<bool> stop_{false};
   std::atomic<bool> paused_{false};

@@ -306,7 +306,8 @@ StepInfo Emulator::step() {
   StepInfo info{t, dt, frame, run_t};
   for (auto* h : hooks_) h->publish(info);
   events_.flush();
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const auto end = std::chrono::steady_clock::now();  // the frame's end, and the next one's wait from here
+  const double ms = std::chrono::duration<double, std::milli>(end - t0).count();
   stats_.last_ms = ms;
   stats_.max_ms = std::max(stats_.max_ms, ms);
   stats_.sum_ms += ms;
@@ -316,7 +317,7 @@ StepInfo Emulator::step() {
                world_->moved_in(frame), devices_.size(), physics_ms, wait_ms});
   last_cpu_ms_ = cpu;
   if (frame % 100 == 0) perf_.flush();
-  last_frame_end_ = std::chrono::steady_clock::now();
+  last_frame_end_ = end;
   return info;
 }
 

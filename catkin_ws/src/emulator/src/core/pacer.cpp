@@ -130,7 +130,7 @@ bool Pacer::wait_for_lockstep() {
   if (take_acks_) take_acks_(0.0);  // those that came during the frame first
   const std::int64_t now = now_ns();
   std::vector<Lockstep::Change> changes;
-  std::string holder;
+  std::string& holder = holder_;
   const double horizon = lockstep_->horizon(now * 1e-9, &changes, &holder);
   // the time since the last look went to the client that held the frame back then
   if (!waiting_for_.empty()) lockstep_->charge(waiting_for_, (now - looked_ns_) * 1e-9, false);
