@@ -21,10 +21,13 @@ For each N it measures, the least disturbed of `--runs` runs:
   test/bench/bench_robots.py [--counts 1,10,25,50,100] [--seconds 10] [--runs 3]
                              [--remote none|netns|auto] [--link-rate 100mbit] [--out DIR]
                              [--clocks stream|timer|stream,timer] [--stream-offset F]
+                             [--links compiled|python|compiled,python]
 
 The cycles are paced as the node paces them on the wall clock, locked to the robots' state
 stream (motion_control.stream_clock); `--clocks stream,timer` also runs them on a timer of
-their own, as before, to compare.
+their own, as before, to compare. The controller's links to the robots are the compiled ones
+(one socket for all, motion_control._link_core) unless `--links python` (the reference, one
+socket per robot: a socket, two system calls and an exception per robot per cycle).
 
 Writes robots.csv and robots.png; every run's stderr (both sides) in DIR/robots_logs/.
 Measures; asserts nothing. The emulator runs without ROS (realtime, 125 Hz frames); the
@@ -51,8 +54,8 @@ sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "motion_control", "src
 from motion_control.controller import Arm, Busy, JointDataController, Motion  # noqa: E402
 from motion_control.kinematics import Chain  # noqa: E402
 from motion_control.planning import linear_move  # noqa: E402
+from motion_control.robot_links import make_links  # noqa: E402
 from motion_control.stream_clock import run_on_stream  # noqa: E402
-from motion_control.udp_robot import UdpRobot  # noqa: E402
 
 EMULATOR = os.path.join(ROOT, "catkin_ws", "devel", "lib", "emulator", "emulator")
 URDF = os.path.join(ROOT, "models", "robots", "arm5_finger_gripper.urdf")
@@ -62,40 +65,10 @@ PERIOD = 1 / 125.0
 CYCLE = [(0, 0, -0.10), (0, 0, 0), (0, 0.20, 0), (0, 0.20, -0.10), (0, 0.20, 0), (0, 0, 0)]
 
 
-class TimedUdpRobot(UdpRobot):
-    """The motion controller's UDP client, with the wall time of every send and of every state
-    received, for the latency of each command."""
-
-    def __init__(self, *a):
-        super().__init__(*a)
-        self.sent_at = {}      # seq -> (wall time, sim time of the newest state the cycle knew)
-        self.latencies = []
-        self.frames_waited = []  # per command: frames beyond the next one after what its cycle saw
-
-    def send(self, targets):
-        seq = super().send(targets)
-        self.sent_at[seq] = (time.perf_counter(), self.state.sim_time if self.state else None)
-        if len(self.sent_at) > 256:
-            del self.sent_at[min(self.sent_at)]
-        return seq
-
-    def receive(self):
-        got = super().receive()
-        if got:
-            sent = self.sent_at.pop(self.state.command_seq, None)
-            if sent is not None:
-                self.latencies.append(time.perf_counter() - sent[0])
-                if sent[1] is not None:
-                    # 0: the frame right after the one the cycle had heard of applied it
-                    self.frames_waited.append(max(0, int(round((self.state.sim_time - sent[1]) / PERIOD)) - 1))
-        return got
-
-
 def run_on_timer(controller, period, on_cycle, keep_going, now):
     """The cycles on a timer of their own (how the node ran before stream_clock), for comparison:
     states are read as they arrive between cycles."""
-    socks = [s for s, _ in controller.sockets()]
-    links = {s.fileno(): link for s, link in controller.sockets()}
+    fds = controller.fds()
     t0, k = now(), 0
     while keep_going():
         late = now() - (t0 + k * period)
@@ -107,8 +80,8 @@ def run_on_timer(controller, period, on_cycle, keep_going, now):
             wait = t0 + k * period - now()
             if wait <= 0:
                 break
-            for s in select.select(socks, [], [], wait)[0]:
-                links[s.fileno()].receive()
+            for fd in select.select(fds, [], [], wait)[0]:
+                controller.receive(fd)
 
 
 def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
@@ -157,15 +130,16 @@ def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
 WARM = 1.0  # s before measuring: the first states come back
 
 
-def drive(host, ports, seconds, clock="stream", stream_offset=0.0):
+def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True):
     """The motion-control side: one JointDataController for all the arms at `host`:`ports`, at
     125 Hz for `seconds` after a second of warm-up. What it saw, and its own CPU time."""
     n = len(ports)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
-    links = [TimedUdpRobot(host, p, 6) for p in ports]
-    arms = [Arm("robot_%d" % k, chain, links[k]) for k in range(n)]
-    ctl = JointDataController(arms, PERIOD)
+    arms = [Arm("robot_%d" % k, chain, (host, ports[k])) for k in range(n)]
+    # timed: the wall time from every command to the state of the frame that applied it
+    links = make_links([(host, p, 6) for p in ports], compiled, timed=True)
+    ctl = JointDataController(arms, PERIOD, links=links)  # the kinematics compiled either way
     for a in arms:
         ctl.seed(a.name, np.array(HOME))
     # Every arm starts at HOME and does the same cycle, so it is planned once, before the loop
@@ -205,9 +179,7 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0):
         if measuring and not warm["done"]:
             nonlocal cpu0, wall0
             cpu0, wall0, warm["done"] = time.process_time(), time.perf_counter(), True
-            for link in links:
-                link.latencies.clear()
-                link.frames_waited.clear()
+            links.take_timings()
         if measuring:
             counts["late"] += late
             counts["missed"] += skipped - 1 if skipped > 1 else 0
@@ -230,12 +202,14 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0):
         run_on_timer(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter)
     late, missed, cycles, failed = counts["late"], counts["missed"], counts["cycles"], counts["failed"]
     cpu_share = (time.process_time() - cpu0) / (time.perf_counter() - wall0)
-    lat = [x * 1000 for link in links for x in link.latencies]
-    waited = [w for link in links for w in link.frames_waited]
-    for link in links:
-        link.close()
+    timings = links.take_timings()
+    ctl.close()
+    lat = [seconds * 1000 for _, seconds, _ in timings]
+    # 0: the frame right after the one the cycle had heard of applied it (NaN: it had heard of none)
+    waited = [max(0, int(round(advance / PERIOD)) - 1) for _, _, advance in timings if advance == advance]
     return {
         "clock": clock if clock != "stream" else "stream+%g" % stream_offset,
+        "links": "compiled" if compiled else "python",
         "cycles": cycles, "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
         "moves_done": sum(step) - n, "arms_stopped": len(stopped),
         "latency_p50_ms": round(percentile(lat, 0.5), 3), "latency_p99_ms": round(percentile(lat, 0.99), 3),
@@ -249,14 +223,15 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0):
     }
 
 
-def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0):
+def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0, compiled=True):
     """One run with n arms: the controller in this process, or on `remote` (a RemoteHost)."""
     emu, ports, out = start_emulator(n, seconds, workdir, logs, remote.local_address if remote else "127.0.0.1", k)
     if remote:
         p = subprocess.run(remote.command(["/usr/bin/python3", os.path.abspath(__file__), "--drive",
                                            remote.local_address, "--ports", ",".join(map(str, ports)),
                                            "--seconds", str(seconds), "--clocks", clock,
-                                           "--stream-offset", str(offset)]), capture_output=True,
+                                           "--stream-offset", str(offset),
+                                           "--links", "compiled" if compiled else "python"]), capture_output=True,
                            text=True)
         with open(os.path.join(logs, "robots_%d.controller.stderr" % n), "a") as log:
             log.write("--- run %d\n%s" % (k + 1, p.stderr))
@@ -266,7 +241,7 @@ def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0)
             sys.exit("the remote controller failed with %d arms (exit %d): see %s" % (n, p.returncode, log.name))
         seen = json.loads(p.stdout.strip().splitlines()[-1])
     else:
-        seen = drive("127.0.0.1", ports, seconds, clock, offset)
+        seen = drive("127.0.0.1", ports, seconds, clock, offset, compiled)
     emu.terminate()
     emu.wait(20)
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
@@ -285,10 +260,10 @@ def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0)
     })
 
 
-def best_run(n, seconds, workdir, logs, runs, remote=None, clock="stream", offset=0.0):
+def best_run(n, seconds, workdir, logs, runs, remote=None, clock="stream", offset=0.0, compiled=True):
     """The least disturbed of `runs` runs: fewest arms stopped by their watchdog, then fewest
     late and missed cycles, then the lowest p99."""
-    rows = [run(n, seconds, workdir, logs, remote, k, clock, offset) for k in range(runs)]
+    rows = [run(n, seconds, workdir, logs, remote, k, clock, offset, compiled) for k in range(runs)]
     return dict(min(rows, key=lambda r: (r["arms_stopped"], r["late_cycles"] + r["missed_cycles"],
                                          r["latency_p99_ms"])), runs=runs)
 
@@ -298,11 +273,12 @@ def plot(path, rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 4, figsize=(18, 4))
-    clocks = sorted({r.get("clock", "stream") for r in rows})
-    for clock in clocks:
-        rs = [r for r in rows if r.get("clock", "stream") == clock]
+    variant = lambda r: "%s, %s links" % (r.get("clock", "stream"), r.get("links", "compiled"))  # noqa: E731
+    variants = sorted({variant(r) for r in rows})
+    for v in variants:
+        rs = [r for r in rows if variant(r) == v]
         n = [r["robots"] for r in rs]
-        tag = "" if len(clocks) == 1 else " (%s)" % clock
+        tag = "" if len(variants) == 1 else " (%s)" % v
         ax[0].plot(n, [r["latency_p50_ms"] for r in rs], "o-", label="p50" + tag)
         ax[0].plot(n, [r["latency_p99_ms"] for r in rs], "s--", label="p99" + tag)
         ax[1].plot(n, [r["late_cycles"] for r in rs], "o-", label="late cycles" + tag)
@@ -345,12 +321,16 @@ def main():
                          "runs them), timer (a timer of their own, as before), or both: stream,timer")
     ap.add_argument("--stream-offset", type=float, default=0.0,
                     help="with the stream clock: of a period after the robots' answers, when commands go out")
+    ap.add_argument("--links", default="compiled",
+                    help="the controller's links to the robots: compiled (one socket for all), python (the "
+                         "reference, one socket per robot), or both: compiled,python")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--drive", metavar="HOST", help=argparse.SUPPRESS)  # the remote side, started by the bench
     ap.add_argument("--ports", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.drive:
-        seen = drive(a.drive, [int(p) for p in a.ports.split(",")], a.seconds, a.clocks, a.stream_offset)
+        seen = drive(a.drive, [int(p) for p in a.ports.split(",")], a.seconds, a.clocks, a.stream_offset,
+                     a.links == "compiled")
         print(json.dumps(seen), flush=True)
         return
     logs = os.path.join(a.out, "robots_logs")  # the emulator's stderr of every run
@@ -374,9 +354,13 @@ def main():
         with tempfile.TemporaryDirectory() as work:
             for n in [int(x) for x in a.counts.split(",")]:
                 for clock in a.clocks.split(","):
-                    r = dict(best_run(n, a.seconds, work, logs, a.runs, remote, clock, a.stream_offset), link=link)
-                    print(r, flush=True)
-                    rows.append(r)
+                    for links in a.links.split(","):
+                        if links not in ("compiled", "python"):
+                            sys.exit("--links: compiled or python, got %r" % links)
+                        r = dict(best_run(n, a.seconds, work, logs, a.runs, remote, clock, a.stream_offset,
+                                          links == "compiled"), link=link)
+                        print(r, flush=True)
+                        rows.append(r)
     finally:
         if remote:
             remote.__exit__(None, None, None)

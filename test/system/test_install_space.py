@@ -39,7 +39,8 @@ def test_the_install_space_lists_and_runs(tmp_path):
     assert events[-1]["event"] == "stop"
     assert not [e for e in events if e["event"] == "device_fault"]
     assert len([e for e in events if e["event"] == "configured"]) >= 2
-    # motion control's compiled kinematics core is installed next to its Python package
-    core = clean_bash("/usr/bin/python3 -c 'import motion_control.kinematics as k; print(k._core.__file__)'", 60)
-    assert core.returncode == 0, core.stderr
-    assert core.stdout.strip().startswith(INSTALL + "/"), core.stdout
+    # motion control's compiled kinematics core and links are installed next to its Python package
+    for module in ("_kinematics_core", "_link_core"):
+        core = clean_bash("/usr/bin/python3 -c 'from motion_control import %s as m; print(m.__file__)'" % module, 60)
+        assert core.returncode == 0, core.stderr
+        assert core.stdout.strip().startswith(INSTALL + "/"), core.stdout

@@ -33,4 +33,16 @@ set_target_properties(_kinematics_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(TARGETS _kinematics_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
+# motion_control._link_core: the UDP links to all robots through one socket (src/link_core), with
+# the robot's own packet codec compiled in (plugins/robot/udp_protocol.cpp: one codec for both
+# ends of the wire); the Python reference is src/motion_control/robot_links.py.
+set(ROBOT_PROTOCOL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../../plugins/robot)
+pybind11_add_module(_link_core
+  src/link_core/bindings.cpp src/link_core/robot_links.cpp ${ROBOT_PROTOCOL_DIR}/udp_protocol.cpp)
+target_include_directories(_link_core PRIVATE ${ROBOT_PROTOCOL_DIR})
+target_compile_options(_link_core PRIVATE -Wall -Wextra)
+set_target_properties(_link_core PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS _link_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+
 catkin_install_python(PROGRAMS scripts/motion_controller.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

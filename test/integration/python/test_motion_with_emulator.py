@@ -14,14 +14,15 @@ from motion_control import udp_robot as u
 from motion_control.controller import Arm, JointDataController, Motion
 from motion_control.kinematics import Chain
 from motion_control.planning import joint_move, linear_move
+from motion_control.robot_links import make_links
 
 URDF = os.path.join(MODELS, "robots", "arm5_finger_gripper.urdf")
 HOME = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
 PERIOD = 1 / 125.0
 
 
-@pytest.fixture
-def cell(tmp_path):
+@pytest.fixture(params=["compiled links", "python links"])
+def cell(request, tmp_path):
     """An emulator with three arms, and the controller wired to them."""
     ports = free_ports(3, udp=True)
     devices = "".join(
@@ -34,16 +35,17 @@ def cell(tmp_path):
                            text=True)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
-    arms = [Arm("robot_%d" % k, chain, u.UdpRobot("127.0.0.1", ports[k], 6)) for k in range(3)]
-    ctl = JointDataController(arms, PERIOD)
+    arms = [Arm("robot_%d" % k, chain, ("127.0.0.1", ports[k])) for k in range(3)]
+    # the links compiled (one socket for all) or the reference (one per robot); the kinematics compiled
+    links = make_links([("127.0.0.1", p, 6) for p in ports], compiled=request.param == "compiled links")
+    ctl = JointDataController(arms, PERIOD, links=links)
     for a in arms:
         ctl.seed(a.name, np.array(HOME))  # where the scene put them (no joint_states without ROS)
     time.sleep(0.5)  # the emulator binds its sockets at start
     yield ctl, arms, chain, emu
     emu.terminate()
     emu.wait(10)
-    for a in arms:
-        a.link.close()
+    ctl.close()
 
 
 def run(ctl, seconds, until=lambda: False):

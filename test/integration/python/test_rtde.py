@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 
 from conftest import EMULATOR_BIN, MODELS, free_ports, stop_group
-from motion_control import udp_robot as u
 from motion_control.controller import Arm, JointDataController, Motion
 from motion_control.kinematics import Chain
 from motion_control.planning import joint_move
@@ -136,7 +135,7 @@ def test_ur_rtde_reads_both_arms_while_one_moves(plant):
     proc, out, udp = plant
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
-    arm = Arm("robot_0", chain, u.UdpRobot("127.0.0.1", udp[0], 6))
+    arm = Arm("robot_0", chain, ("127.0.0.1", udp[0]))
     ctl = JointDataController([arm], PERIOD)
     ctl.seed("robot_0", np.array(HOMES[0]))
     receivers = [rtde_receive.RTDEReceiveInterface(a) for a in ADDRESSES]
@@ -186,7 +185,7 @@ def test_ur_rtde_reads_both_arms_while_one_moves(plant):
     finally:
         for r in receivers:
             r.disconnect()
-        arm.link.close()
+        ctl.close()
     assert proc.poll() is None
     # the receivers and the fixture's probes (one or more per arm while it starts), each logged
     # coming and going, on its own arm

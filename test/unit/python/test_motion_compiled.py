@@ -18,7 +18,6 @@ from motion_control import _kinematics_core as core
 from motion_control.controller import Arm, JointDataController, Motion
 from motion_control.interpolator import LinearMove, linear_poses
 from motion_control.kinematics import Chain, DampedLeastSquares, Joint, pose_error, solve_ik, track, transform
-from motion_control.udp_robot import UdpRobot
 
 TOL = 1e-9
 SEEDS = range(40)
@@ -176,31 +175,25 @@ def test_bad_shapes_are_clear_errors():
 
 
 @pytest.fixture
-def links():
-    """Real UDP links to a socket that only listens: the controllers' commands go out, and no
-    robot answers (the comparison is of what they command, cycle by cycle)."""
-    sink = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sink.bind(("127.0.0.1", 0))
-    port = sink.getsockname()[1]
-    made = []
-
-    def make():
-        made.append(UdpRobot("127.0.0.1", port, 6))
-        return made[-1]
-    yield make
-    for link in made:
-        link.close()
-    sink.close()
+def sink():
+    """A socket that only listens: the controllers' commands go out over real UDP, and no robot
+    answers (the comparison is of what they command, cycle by cycle)."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    yield s.getsockname()[1]
+    s.close()
 
 
 @pytest.mark.parametrize("seed", range(8))
-def test_the_controller_commands_the_same_joints_compiled_and_in_numpy(seed, links):
+def test_the_controller_commands_the_same_joints_compiled_and_in_numpy(seed, sink):
     rng = np.random.default_rng(seed)
     chain = shipped_arm(ARMS[0])
     homes = [np.array([0.0, -1.3, 1.6, -1.87, -1.57, 0.0]) + rng.uniform(-0.2, 0.2, 6) for _ in range(3)]
     controllers = []
     for compiled in (True, False):
-        arms = [Arm("robot_%d" % k, chain, links()) for k in range(3)]
+        # three arms on one listening port: only the links' refusal of one robot twice stands in
+        # the way, so each arm gets a host of its own on loopback (127.0.0.k)
+        arms = [Arm("robot_%d" % k, chain, ("127.0.0.%d" % (k + 1), sink)) for k in range(3)]
         ctl = JointDataController(arms, 1 / 125.0, compiled=compiled)
         for arm, home in zip(arms, homes):
             ctl.seed(arm.name, home)
@@ -220,3 +213,5 @@ def test_the_controller_commands_the_same_joints_compiled_and_in_numpy(seed, lin
             got, want = controllers[0].arms[name].q_cmd, controllers[1].arms[name].q_cmd
             close(got, want, "%s at cycle %d" % (name, cycle), seed)
     assert all(a.tracking_misses == 0 for a in controllers[0].arms.values())
+    for ctl in controllers:
+        ctl.close()

@@ -30,7 +30,6 @@ from motion_control.kinematics import Chain
 from motion_control.planning import Unreachable, joint_move, linear_move, pose_ik
 from motion_control.pose_msgs import matrix_to_pose, pose_to_matrix, transform_to_matrix
 from motion_control.stream_clock import StreamClock, run_on_stream
-from motion_control.udp_robot import UdpRobot
 from emulator_msgs.lockstep import LockstepClient, due
 
 
@@ -323,8 +322,7 @@ class MotionControllerNode:
         chain = chains[key]
         if "udp_port" not in spec:
             raise RuntimeError("%s: 'udp_port' is required" % name)
-        link = UdpRobot(spec.get("udp_host", "127.0.0.1"), spec["udp_port"], chain.n)
-        return Arm(name, chain, link), base
+        return Arm(name, chain, (spec.get("udp_host", "127.0.0.1"), spec["udp_port"])), base
 
     def publish_action_status(self):
         if self.status_rate <= 0:

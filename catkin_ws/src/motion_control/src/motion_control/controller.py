@@ -1,6 +1,7 @@
 """The joint data controller: every control cycle, for every arm, the joint targets to send.
 
-Per cycle: read the arms' states; for an arm on a linear move, the interpolator's pose at
+Per cycle: read the arms' states (every robot's answers through one set of links,
+robot_links); for an arm on a linear move, the interpolator's pose at
 `now` and a few damped-least-squares steps from the commanded joints toward it (all arms in
 one batch); for a joint move, the interpolated joints; send every arm its targets, moving or
 not (the robot's watchdog wants a command every cycle, also while idle).
@@ -17,7 +18,8 @@ import threading
 import numpy as np
 
 from .interpolator import linear_poses
-from .kinematics import DampedLeastSquares, pose_error, track
+from .kinematics import DampedLeastSquares, pose_errors, tool_poses, track
+from .robot_links import make_links
 from .udp_robot import MODE_PROTECTIVE_STOP
 
 
@@ -45,24 +47,31 @@ class Motion:
 
 
 class Arm:
-    """One robot as the controller sees it: its chain, its UDP link and its commanded joints."""
+    """One robot as the controller sees it: its chain, its robot's UDP address and its commanded
+    joints. The controller links it to the robot (`links`, `index`)."""
 
-    def __init__(self, name, chain, link):
-        self.name, self.chain, self.link = name, chain, link
+    def __init__(self, name, chain, address):
+        self.name, self.chain = name, chain
+        try:
+            self.address = (str(address[0]), int(address[1]))  # (host, port) of the robot's UDP
+        except (TypeError, ValueError, IndexError):
+            raise ValueError("%s: the robot's address must be (host, port), got %r" % (name, address)) from None
+        self.links, self.index = None, None
         self.q_cmd = None                       # None until we know where the arm is
         self.motion = None
-        self.recent = {}                        # command seq -> targets sent, to check the answers
         self.lag = 0.0                          # |measured - commanded| of the last answered command
         self.following_errors = 0               # answers further off than the follow tolerance
         self.tracking_misses = 0                # cycles whose DLS did not reach the path pose
 
     @property
     def state(self):
-        return self.link.state
+        """The robot's newest state (a udp_robot.RobotState), or None before it answered."""
+        return self.links.state(self.index)
 
     @property
     def stopped(self):
-        return self.state is not None and self.state.mode == MODE_PROTECTIVE_STOP
+        state = self.state
+        return state is not None and state.mode == MODE_PROTECTIVE_STOP
 
 
 class Busy(Exception):
@@ -72,8 +81,18 @@ class Busy(Exception):
 class JointDataController:
 
     def __init__(self, arms, period, dls=None, track_tol=1e-4, path_tol=(2e-3, 2e-2), follow_tol=1e-2,
-                 abort_lag=0.1, settle_tol=1e-3, settle_timeout=2.0, iterations=3, compiled=True):
+                 abort_lag=0.1, settle_tol=1e-3, settle_timeout=2.0, iterations=3, compiled=True, links=None):
+        """compiled: the compiled kinematics and links (the default), or the Python reference of
+        both. links: the robots' links, one per arm in order (robot_links.make_links); made from
+        the arms' addresses when not given."""
         self.arms = {a.name: a for a in arms}
+        self._arm_list = list(arms)
+        self.links = links if links is not None else make_links(
+            [(a.address[0], a.address[1], a.chain.n) for a in arms], compiled, names=[a.name for a in arms])
+        if len(self.links) != len(arms):
+            raise ValueError("%d links for %d arms" % (len(self.links), len(arms)))
+        for k, arm in enumerate(arms):
+            arm.links, arm.index = self.links, k
         self.period = period
         self.dls = dls or DampedLeastSquares()
         self.track_tol = track_tol              # per cycle, the command is this close to the path (m, rad)
@@ -88,6 +107,7 @@ class JointDataController:
         self.compiled = compiled                # the compiled kinematics core, or the numpy reference
         self._lock = threading.Lock()
         self._last_now = None
+        self._ending = []                       # (arm, motion, measured joints, success, message)
 
     # --- called from other threads (action servers, subscribers) ------------------------------
 
@@ -140,15 +160,21 @@ class JointDataController:
 
     # --- the robots' state stream, for a cycle locked to it (stream_clock) ---------------------
 
-    def sockets(self):
-        """(socket, link) of every arm: what the stream clock waits on."""
-        return [(arm.link.sock, arm.link) for arm in self.arms.values()]
+    def fds(self):
+        """The file descriptors the robots' states arrive on: what the stream clock waits on."""
+        return self.links.fds()
+
+    def receive(self, fd=None):
+        """Read the states waiting (on `fd`, or everywhere); the next cycle takes them."""
+        return self.links.receive(fd)
 
     def answered(self):
         """Whether every arm whose robot answers has applied the last command sent to it; None
         when no robot answers (the cycles then keep their own time)."""
-        streaming = [arm.link for arm in self.arms.values() if arm.link.streaming()]
-        return all(link.answered() for link in streaming) if streaming else None
+        return self.links.answered()
+
+    def close(self):
+        self.links.close()
 
     # --- the control cycle --------------------------------------------------------------------
 
@@ -173,47 +199,38 @@ class JointDataController:
                 arm.motion.progress = arm.motion.move.fraction(t)
             if linear:
                 self._track_lines(linear, now, dt)
-            for arm in self.arms.values():
-                if arm.q_cmd is not None:
-                    targets = arm.q_cmd.tolist()
-                    seq = arm.link.send(targets)
-                    arm.recent[seq] = targets
-                    if len(arm.recent) > 64:
-                        del arm.recent[min(arm.recent)]
-                    m = arm.motion
-                    if m is not None and m.final_seq is None and m.on_target and now - m.t0 >= m.move.duration:
-                        m.final_seq = seq       # the first command holding the final target
+            known = [arm for arm in self._arm_list if arm.q_cmd is not None]
+            seqs = self.links.send([arm.index for arm in known], [arm.q_cmd for arm in known])
+            for arm, seq in zip(known, seqs):
+                m = arm.motion
+                if m is not None and m.final_seq is None and m.on_target and now - m.t0 >= m.move.duration:
+                    m.final_seq = seq           # the first command holding the final target
             self._check_arrivals(now)
+            self._finish_ended()
 
     def _read_states(self):
-        for arm in self.arms.values():
-            state = arm.link.poll()
-            if state is None:
-                continue
+        for index, mode, clamped, lag, lag_joint in self.links.take():
+            arm = self._arm_list[index]
             if arm.q_cmd is None:                # a robot that answers before joint_states came
-                arm.q_cmd = np.array(state.positions)
-            if state.mode == MODE_PROTECTIVE_STOP:
+                arm.q_cmd = np.array(arm.state.positions)
+            if mode == MODE_PROTECTIVE_STOP:
                 # hold where the arm stopped, so that after /reset the first command does not jump
-                arm.q_cmd = np.array(state.positions)
+                arm.q_cmd = np.array(arm.state.positions)
                 self._abort(arm, "%s: protective stop (the robot stopped itself: watchdog or fault); "
                                  "call /%s/reset" % (arm.name, arm.name))
                 continue
-            sent = arm.recent.get(state.command_seq)
-            if sent is None:
+            if lag is None:                      # it answers a command older than the links remember
                 continue
-            # plain Python: for six numbers numpy's call overhead is most of the cost
-            arm.lag = max(abs(a - b) for a, b in zip(state.positions, sent))
-            if arm.lag > self.follow_tol:
+            arm.lag = lag
+            if lag > self.follow_tol:
                 arm.following_errors += 1
-            m = arm.motion
-            if m is None:
+            if arm.motion is None:
                 continue
-            if state.clamped:
+            if clamped:
                 self._abort(arm, "%s: the robot clamped a target at a joint limit" % arm.name)
-            elif arm.lag > self.abort_lag:
-                j = int(np.argmax(np.abs(np.array(state.positions) - sent)))
+            elif lag > self.abort_lag:
                 self._abort(arm, "%s: the arm lags its targets by %.3f rad at joint %s"
-                            % (arm.name, arm.lag, arm.chain.names[j]))
+                            % (arm.name, lag, arm.chain.names[lag_joint]))
 
     def _track_lines(self, arms, now, dt):
         """DLS from the commanded joints toward each line's pose at now: one batch per arm model."""
@@ -254,57 +271,75 @@ class JointDataController:
             m = arm.motion
             if m is None or m.t0 is None:
                 continue
-            state = arm.state
-            if m.final_seq is not None and state is not None and state.command_seq >= m.final_seq:
-                q = np.array(state.positions)
-                if np.max(np.abs(q - arm.q_cmd)) <= self.settle_tol:
-                    self._measure(arm, m, q)
-                    arm.motion = None
+            state = arm.state if m.final_seq is not None else None
+            if state is not None and state.command_seq >= m.final_seq:
+                if max(abs(a - b) for a, b in zip(state.positions, arm.q_cmd)) <= self.settle_tol:
                     m.progress = 1.0
                     if m.cancelled:
-                        m.finish(False, "%s: cancelled, stopped on the way" % arm.name)
+                        self._end(arm, False, "%s: cancelled, stopped on the way" % arm.name)
                     else:
-                        m.finish(True, "%s: arrived (%.2e m, %.2e rad off)"
-                                 % (arm.name, m.position_error, m.angle_error))
+                        self._end(arm, True, lambda m, name=arm.name: "%s: arrived (%.2e m, %.2e rad off)"
+                                  % (name, m.position_error, m.angle_error))
                     continue
             if now - m.t0 > m.move.duration + self.settle_timeout:
+                state = arm.state
                 q = np.array(state.positions) if state is not None else arm.q_cmd
                 j = int(np.argmax(np.abs(q - arm.q_cmd)))
                 self._abort(arm, "%s: did not arrive within %.1f s: joint %s is %.4f rad off its target"
                             % (arm.name, self.settle_timeout, arm.chain.names[j], abs(q[j] - arm.q_cmd[j])))
 
-    def _measure(self, arm, m, q):
-        if m.target_pose is not None:
-            e = pose_error(arm.chain.fk(q), m.target_pose[None])[0]
-            m.position_error, m.angle_error = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
-        else:
-            m.position_error = m.angle_error = 0.0
-            end = getattr(m.move, "end", None)
-            if end is not None and np.shape(end) == q.shape:
-                e = pose_error(arm.chain.fk(q), arm.chain.fk(end))[0]
-                m.position_error, m.angle_error = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
-
     def _abort(self, arm, message):
-        m = arm.motion
-        if m is None:
-            return
-        arm.motion = None
-        if arm.state is not None:
-            self._measure(arm, m, np.array(arm.state.positions))
-        m.finish(False, message)
+        if arm.motion is not None:
+            self._end(arm, False, message)
+
+    def _end(self, arm, success, message):
+        """The arm's motion ends this cycle, where the robot last said the arm is; it is measured
+        and reported at the end of the cycle, with every other motion that ends in it
+        (`message`: text, or a function of the measured motion)."""
+        m, arm.motion = arm.motion, None
+        state = arm.state
+        self._ending.append((arm, m, None if state is None else np.array(state.positions), success, message))
+
+    def _finish_ended(self):
+        """Measures the motions that ended this cycle, in one FK batch per arm model (a hundred
+        arms that arrive together took 80 ms of FK one at a time, past the robots' watchdog),
+        then reports them: FK of the joints the robot reported, against the goal pose, or the
+        FK of a joint move's goal."""
+        ending, self._ending = self._ending, []
+        groups = {}
+        for arm, m, q, _, _ in ending:
+            if q is None:
+                continue                        # the robot never answered: nothing measured
+            end = getattr(m.move, "end", None)
+            if m.target_pose is None and (end is None or np.shape(end) != q.shape):
+                m.position_error = m.angle_error = 0.0
+                continue
+            groups.setdefault(id(arm.chain), (arm.chain, []))[1].append((m, q, end))
+        for chain, items in groups.values():
+            current = tool_poses(chain, np.array([q for _, q, _ in items]), self.compiled)
+            goals = [m.target_pose for m, _, _ in items]
+            missing = [k for k, g in enumerate(goals) if g is None]
+            if missing:
+                reached = tool_poses(chain, np.array([items[k][2] for k in missing]), self.compiled)
+                for k, pose in zip(missing, reached):
+                    goals[k] = pose
+            e = pose_errors(current, np.array(goals), self.compiled)
+            ep, er = np.linalg.norm(e[:, :3], axis=1).tolist(), np.linalg.norm(e[:, 3:], axis=1).tolist()
+            for (m, _, _), p, r in zip(items, ep, er):
+                m.position_error, m.angle_error = p, r
+        for _, m, _, success, message in ending:
+            m.finish(success, message(m) if callable(message) else message)
 
     def stats(self):
         with self._lock:
             out = {}
             for arm in self.arms.values():
-                link, st = arm.link, arm.state
-                out[arm.name] = {
-                    "sent": link.sent, "received": link.received, "bad": link.bad, "stale": link.stale,
-                    "send_errors": link.send_errors,
+                st = arm.state
+                out[arm.name] = dict(self.links.counters(arm.index), **{
                     "mode": st.mode if st else None,
                     "robot_dropped": st.commands_dropped if st else None,
                     "robot_clamped_frames": st.frames_clamped if st else None,
                     "lag_rad": arm.lag, "following_errors": arm.following_errors,
                     "tracking_misses": arm.tracking_misses, "moving": arm.motion is not None,
-                }
+                })
             return out

@@ -207,6 +207,16 @@ def pose_error(current, target):
     return np.concatenate([dp, dr], axis=1)
 
 
+def tool_poses(chain, q, compiled=True):
+    """chain.fk(q), compiled by default (numpy: 0.19 ms for one arm, compiled: 4 us)."""
+    return chain.compiled.frames(np.atleast_2d(np.asarray(q, dtype=float)))[1] if compiled else chain.fk(q)
+
+
+def pose_errors(current, target, compiled=True):
+    """pose_error, compiled by default."""
+    return _core.pose_error(current, target) if compiled else pose_error(current, target)
+
+
 class DampedLeastSquares:
     """dq = J^T (J J^T + lambda^2 I)^-1 dx, with lambda rising as the manipulability falls.
 

@@ -74,14 +74,12 @@ class StreamClock:
 
 def run_on_stream(controller, period, on_cycle, keep_going, now=time.monotonic, offset=0.0):
     """Calls on_cycle(now, late, skipped) for every cycle, locked to the state stream of the
-    controller's robots (a JointDataController: sockets(), receive(), answered()), until
+    controller's robots (a JointDataController: fds(), receive(fd), answered()), until
     keep_going() is false. Waits in epoll between cycles, woken by the states as they come."""
     clock = StreamClock(period, offset)
     poller = select.epoll()
-    by_fd = {}
-    for sock, link in controller.sockets():
-        poller.register(sock.fileno(), select.EPOLLIN)
-        by_fd[sock.fileno()] = link
+    for fd in controller.fds():
+        poller.register(fd, select.EPOLLIN)
     try:
         while keep_going():
             t = now()
@@ -96,6 +94,6 @@ def run_on_stream(controller, period, on_cycle, keep_going, now=time.monotonic, 
             if wait <= 0:
                 continue
             for fd, _ in poller.poll(wait):
-                by_fd[fd].receive()
+                controller.receive(fd)
     finally:
         poller.close()

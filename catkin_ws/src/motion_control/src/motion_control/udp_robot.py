@@ -3,6 +3,7 @@
 All fields little-endian, both packets of fixed size. A command carries joint targets; the
 robot answers each one with a state, sent at the end of the frame that applied it.
 """
+import math
 import socket
 import struct
 
@@ -77,6 +78,11 @@ def decode_state(data):
     return RobotState(f[3], f[4], f[5], f[6], f[7], list(f[8:8 + n]), list(f[16:16 + n]), f[24], f[25])
 
 
+def _finite(state):
+    return math.isfinite(state.sim_time) and all(map(math.isfinite, state.positions)) \
+        and all(map(math.isfinite, state.velocities))
+
+
 class UdpRobot:
     """A non-blocking client of one robot: send a command per cycle, drain whatever came back,
     keep the newest state. Never blocks the control loop, never raises on a lost packet."""
@@ -91,6 +97,7 @@ class UdpRobot:
         self.seq = 0
         self.state = None
         self._untaken = None  # the newest state poll() has not returned yet
+        self.on_state = None  # called with every state kept (a benchmark times the answers)
         self.sent = self.received = self.bad = self.send_errors = self.stale = 0
 
     def send(self, targets):
@@ -123,7 +130,7 @@ class UdpRobot:
             except ValueError:
                 self.bad += 1
                 continue
-            if len(state.positions) != self.joints:
+            if len(state.positions) != self.joints or not _finite(state):
                 self.bad += 1
                 continue
             self.received += 1
@@ -135,6 +142,8 @@ class UdpRobot:
                 continue
             self.state = self._untaken = state
             got = True
+            if self.on_state is not None:
+                self.on_state(state)
         return got
 
     def poll(self):
