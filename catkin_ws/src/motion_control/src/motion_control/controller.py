@@ -17,7 +17,7 @@ import threading
 
 import numpy as np
 
-from .interpolator import linear_poses
+from .interpolator import line_ends, line_poses_at
 from .kinematics import DampedLeastSquares, pose_errors, tool_poses, track
 from .robot_links import make_links
 from .udp_robot import MODE_PROTECTIVE_STOP
@@ -108,6 +108,7 @@ class JointDataController:
         self._lock = threading.Lock()
         self._last_now = None
         self._ending = []                       # (arm, motion, measured joints, success, message)
+        self._line_ends = {}                    # id(chain) -> (moves, their ends stacked)
 
     # --- called from other threads (action servers, subscribers) ------------------------------
 
@@ -241,8 +242,9 @@ class JointDataController:
             self._track_group(group[0].chain, group, now, dt)
 
     def _track_group(self, chain, arms, now, dt):
-        times = [now - a.motion.t0 for a in arms]
-        target = linear_poses([a.motion.move for a in arms], times, self.compiled)
+        moves = [a.motion.move for a in arms]
+        u = [move.fraction(now - a.motion.t0) for move, a in zip(moves, arms)]
+        target = line_poses_at(self._ends_of(chain, moves), u, self.compiled)
         q0 = np.array([a.q_cmd for a in arms])
         # never ask more than the joints' speed limit: the robot would clamp or lag
         q, tool, ep, er = track(chain, q0, target, self.dls, self.iterations, self.converge_tol,
@@ -253,7 +255,7 @@ class JointDataController:
             m = arm.motion
             arm.q_cmd = q[i]
             m.tool, m.q = tool[i], q[i]
-            m.progress = m.move.fraction(times[i])
+            m.progress = u[i]
             if ep[i] > self.track_tol or er[i] > self.track_tol:
                 arm.tracking_misses += 1
             # past the end of the profile the target stands still: the move has arrived only
@@ -265,6 +267,14 @@ class JointDataController:
             elif not inside[i]:
                 arm.q_cmd = np.clip(q[i], chain.lower, chain.upper)
                 self._abort(arm, "%s: the line leaves the joint limits" % arm.name)
+
+    def _ends_of(self, chain, moves):
+        """The group's lines' ends, stacked once while its moves stay the same (a move's ends
+        never change, braking included): stacking a hundred each cycle cost a tenth of it."""
+        kept = self._line_ends.get(id(chain))
+        if kept is None or len(kept[0]) != len(moves) or any(a is not b for a, b in zip(kept[0], moves)):
+            kept = self._line_ends[id(chain)] = (moves, line_ends(moves))
+        return kept[1]
 
     def _check_arrivals(self, now):
         for arm in self.arms.values():

@@ -160,20 +160,29 @@ class LinearMove:
         self.profile = Braking(self.profile, t)
 
 
-def linear_poses(moves, times, compiled=True):
-    """The poses (R, 4, 4) of several linear moves at their own times: one slerp for all
-    (compiled by default; `compiled=False` runs the numpy reference)."""
-    u = np.array([m.fraction(t) for m, t in zip(moves, times)])
-    p0 = np.array([m.p0 for m in moves])
-    p1 = np.array([m.p1 for m in moves])
+def line_ends(moves):
+    """The ends of linear moves stacked for line_poses_at: (p0, p1, q0, q1), (R, 3) and (R, 4)."""
+    return (np.array([m.p0 for m in moves]), np.array([m.p1 for m in moves]),
+            np.array([m.q0 for m in moves]), np.array([m.q1 for m in moves]))
+
+
+def line_poses_at(ends, u, compiled=True):
+    """The poses (R, 4, 4) of the lines with these ends (line_ends) at path fractions u (R,):
+    one slerp for all (compiled by default; `compiled=False` runs the numpy reference)."""
+    p0, p1, q0, q1 = ends
+    u = np.asarray(u, dtype=float)
     if compiled:
-        return _core.line_poses(p0, p1, np.array([m.q0 for m in moves]), np.array([m.q1 for m in moves]), u)
-    q = slerp(np.array([m.q0 for m in moves]), np.array([m.q1 for m in moves]), u)
-    out = np.zeros((len(moves), 4, 4))
-    out[:, :3, :3] = quaternion_to_matrix(q)
+        return _core.line_poses(p0, p1, q0, q1, u)
+    out = np.zeros((len(u), 4, 4))
+    out[:, :3, :3] = quaternion_to_matrix(slerp(q0, q1, u))
     out[:, :3, 3] = p0 + u[:, None] * (p1 - p0)
     out[:, 3, 3] = 1.0
     return out
+
+
+def linear_poses(moves, times, compiled=True):
+    """The poses (R, 4, 4) of several linear moves at their own times."""
+    return line_poses_at(line_ends(moves), [m.fraction(t) for m, t in zip(moves, times)], compiled)
 
 
 class JointMove:
