@@ -242,6 +242,7 @@ class Robot final : public Device {
       s.visible = !links[i].shapes.empty() || !links[i].visual.empty();
       if (!links[i].color.empty()) s.tags["rgb"] = links[i].color;
       s.tags["robot"] = ctx.name();
+      s.collision_group = ctx.name();  // its links overlap at every joint: never tested against each other
       const EntityId id = w.add(s);
       link_ids_.push_back(id);
       own_.insert(id);

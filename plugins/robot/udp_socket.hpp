@@ -25,8 +25,17 @@ class UdpSocket {
   void bind(const std::string& address, int port);
   bool open() const { return fd_ >= 0; }
   int port() const { return port_; }
-  // Every datagram waiting now (never blocks).
-  std::vector<Datagram> drain();
+  // Every datagram waiting now (never blocks), read in batches (recvmmsg: one system call a
+  // frame for a robot that got one command, where a recvmsg loop took two). Valid until the
+  // next drain; the datagrams' buffers are kept from frame to frame, so nothing is allocated.
+  struct Received {
+    const Datagram* first;
+    const Datagram* last;
+    const Datagram* begin() const { return first; }
+    const Datagram* end() const { return last; }
+    size_t size() const { return size_t(last - first); }
+  };
+  Received drain();
   void send(const sockaddr_in& to, const std::uint8_t* data, size_t size);
   std::uint64_t send_errors() const { return send_errors_; }
   // Datagrams the kernel dropped because the socket's receive buffer was full (SO_RXQ_OVFL),
@@ -39,6 +48,8 @@ class UdpSocket {
   std::uint64_t send_errors_ = 0;
   std::uint64_t kernel_drops_ = 0;
   std::uint32_t kernel_counter_ = 0;  // the kernel's own count (32 bits, wraps)
+  std::vector<Datagram> got_;         // the last drain's datagrams (got_count_ of them), reused
+  size_t got_count_ = 0;
 };
 
 std::string address_str(const sockaddr_in& a);

@@ -1,6 +1,8 @@
 // The world: poses and parenting, bodies on ODE, sensing volumes and contact begin/end.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "emulator/world.hpp"
 
 using namespace emu;
@@ -122,6 +124,31 @@ TEST(World, SensorReportsBeginAndEndWithoutPushing) {
   EXPECT_TRUE(w.overlaps(gate).empty());
   // the sensor does not sense the static floor although its events are on
   EXPECT_TRUE(w.overlaps(gate).empty());
+}
+
+TEST(World, OneCollisionGroupNeverMeetsItself) {
+  // three overlapping kinematic links, two of one robot: only the pairs across groups meet
+  SteppedWorld w;
+  EntitySpec upper = box("arm/upper", BodyType::Kinematic, Vec3(0.4, 0.1, 0.1), at(0, 0, 1));
+  EntitySpec fore = box("arm/fore", BodyType::Kinematic, Vec3(0.4, 0.1, 0.1), at(0.3, 0, 1));
+  upper.collision_group = fore.collision_group = "arm";
+  const EntityId a = w.add(upper), b = w.add(fore);
+  const EntityId c = w.add(box("post", BodyType::Kinematic, Vec3(0.1, 0.1, 0.4), at(0.2, 0, 1)));
+  for (EntityId id : {a, b, c}) w.set_contact_events(id, true);
+  std::uint64_t frame = 0;
+  w.step(1, ++frame);
+  std::set<std::pair<EntityId, EntityId>> met;
+  for (const auto& e : w.take_pair_events()) met.insert({std::min(e.a, e.b), std::max(e.a, e.b)});
+  EXPECT_EQ(met, (std::set<std::pair<EntityId, EntityId>>{{std::min(a, c), std::max(a, c)},
+                                                          {std::min(b, c), std::max(b, c)}}));
+  // and no contact force either: a body of the group falls through a floor of the group
+  EntitySpec floor = box("cell/floor", BodyType::Static, Vec3(2, 2, 0.1), at(5, 0, -0.05));
+  EntitySpec part = box("cell/part", BodyType::Dynamic, Vec3(0.1, 0.1, 0.1), at(5, 0, 0.2));
+  floor.collision_group = part.collision_group = "cell";
+  w.add(floor);
+  const EntityId fell = w.add(part);
+  run(w, 60, frame);
+  EXPECT_LT(w.world_pose(fell).p.z(), -0.5);
 }
 
 TEST(World, RemovedEntityEndsItsContacts) {

@@ -48,8 +48,11 @@ struct EntitySpec {
   bool visible = true;        // seen by rays and pictures at all
   double mass = 1.0;          // dynamic bodies: total mass, spread by volume
   Material material;
-  bool sensor = false;                      // overlap only, no contact forces, invisible to rays
-  bool contact_events = false;              // report contact begin/end of this entity
+  bool sensor = false;          // overlap only, no contact forces, invisible to rays
+  bool contact_events = false;  // report contact begin/end of this entity
+  // Entities of one group never collide with each other, nor meet in the narrow phase: a
+  // robot's links, which overlap at every joint (empty: no group).
+  std::string collision_group;
   std::map<std::string, std::string> tags;  // e.g. workpiece_type, material, color
 };
 

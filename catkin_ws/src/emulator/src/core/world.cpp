@@ -64,6 +64,7 @@ struct GeomTag {
   double friction, restitution, rolling;
   const Entity* entity;          // stable: entities are held by unique_ptr
   const Vec3* surface_velocity;  // kinematic: the velocity its device gave it (else null)
+  std::uint32_t group;           // its entity's collision group, interned (0: none)
 };
 
 std::uint64_t pair_key(EntityId a, EntityId b) {
@@ -191,6 +192,11 @@ struct World::Impl {
     bool velocity_driven = false;
   };
   std::unordered_map<EntityId, Physics> phys;
+  std::unordered_map<std::string, std::uint32_t> groups;  // collision groups, interned from 1
+  std::uint32_t group_of(const std::string& name) {
+    if (name.empty()) return 0;
+    return groups.try_emplace(name, std::uint32_t(groups.size() + 1)).first->second;
+  }
   std::unordered_map<const TriMesh*, dTriMeshDataID> mesh_data;
   std::vector<std::shared_ptr<TriMesh>> meshes_kept;
   std::vector<EntityId> dynamic_ids;  // sorted by id, for a deterministic sync order
@@ -233,6 +239,8 @@ struct World::Impl {
       dSpaceCollide2(a, b, data, &Impl::near);
       return;
     }
+    const std::uint32_t group = static_cast<const GeomTag*>(dGeomGetData(a))->group;
+    if (group && group == static_cast<const GeomTag*>(dGeomGetData(b))->group) return;  // one robot's links
     const std::uint64_t ka = key_of(a), kb = key_of(b);
     if (ka < kb)
       self->candidates.push_back({ka, kb, a, b});
@@ -577,7 +585,8 @@ void World::create_physics(Entity& ent) {
     }
     auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, int(ph.geoms.size()), cat, ent.spec.material.friction,
                                                  ent.spec.material.restitution, ent.spec.material.rolling_friction,
-                                                 &ent, ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr});
+                                                 &ent, ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr,
+                                                 impl_->group_of(ent.spec.collision_group)});
     dGeomSetData(g, tag.get());
     dGeomSetCategoryBits(g, cat);
     dGeomSetCollideBits(g, collide);
