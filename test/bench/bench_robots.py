@@ -8,7 +8,8 @@ namespace behind a veth link, `--link-rate 100mbit` to shape it like the paper's
 
 For each N it measures, the least disturbed of `--runs` runs:
 - control cycles of the motion-control loop that started late (more than one period after
-  their time) or were skipped altogether;
+  their time) or were skipped altogether, and the cycles' rate (125 Hz when every frame of
+  the robots got its command);
 - command-to-motion latency: wall time from sending a command to receiving the state of the
   frame that applied it (the emulator answers each command at the end of that frame), p50/p99/max;
 - commands that waited a whole frame: applied later than the frame after the newest one their
@@ -201,7 +202,8 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True
     else:
         run_on_timer(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter)
     late, missed, cycles, failed = counts["late"], counts["missed"], counts["cycles"], counts["failed"]
-    cpu_share = (time.process_time() - cpu0) / (time.perf_counter() - wall0)
+    measured = time.perf_counter() - wall0
+    cpu_share = (time.process_time() - cpu0) / measured
     timings = links.take_timings()
     ctl.close()
     lat = [seconds * 1000 for _, seconds, _ in timings]
@@ -210,7 +212,10 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True
     return {
         "clock": clock if clock != "stream" else "stream+%g" % stream_offset,
         "links": "compiled" if compiled else "python",
-        "cycles": cycles, "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
+        # cycles per second of the measured time: 125 when every robot frame got its command (a
+        # cycle waiting for answers that come a frame late runs slower without being late)
+        "cycles": cycles, "cycle_rate_hz": round(cycles / measured, 2),
+        "late_cycles": late, "missed_cycles": missed, "failed_moves": failed,
         "moves_done": sum(step) - n, "arms_stopped": len(stopped),
         "latency_p50_ms": round(percentile(lat, 0.5), 3), "latency_p99_ms": round(percentile(lat, 0.99), 3),
         "latency_max_ms": round(max(lat), 3) if lat else 0.0, "latency_samples": len(lat),

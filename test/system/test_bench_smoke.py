@@ -57,10 +57,12 @@ def test_the_planner_benchmark_runs(tmp_path):
 
 
 def test_the_robot_benchmark_runs(tmp_path):
-    run("bench_robots.py", tmp_path, "--counts", "1,2", "--seconds", "2", "--runs", "1")
+    run("bench_robots.py", tmp_path, "--counts", "1,2", "--seconds", "2", "--runs", "1", "--links", "compiled,python")
     rows = rows_of(tmp_path / "robots.csv")
-    assert [int(r["robots"]) for r in rows] == [1, 2]
+    # the compiled links and the Python reference, both driving the arms
+    assert [(int(r["robots"]), r["links"]) for r in rows] == [(n, k) for n in (1, 2) for k in ("compiled", "python")]
     assert all(int(r["failed_moves"]) == 0 and int(r["moves_done"]) > 0 for r in rows), rows
+    assert all(0 < float(r["cycle_rate_hz"]) <= 130 for r in rows), rows
     # every command's frame is accounted for (the states name the frame that applied it)
     assert all(r["clock"] == "stream+0" and int(r["commands_measured"]) > 0 for r in rows), rows
     assert sorted(os.listdir(tmp_path / "robots_logs")) == ["robots_1.stderr", "robots_2.stderr"]
