@@ -172,8 +172,15 @@ class Chain:
         return np.concatenate([lin, ang], axis=2).transpose(0, 2, 1)
 
     def within_limits(self, q, margin=0.0):
-        q = np.atleast_2d(q)
-        return np.all((q >= self.lower + margin) & (q <= self.upper - margin), axis=1)
+        """(R,) whether each row of q (R, N) is within the joint limits, `margin` inside them.
+        Every control cycle asks: ufuncs and an array method, for numpy's dispatch through
+        np.all and atleast_2d cost twice the comparison itself."""
+        q = np.asarray(q, dtype=float)
+        if q.ndim == 1:
+            q = q[None]
+        if margin:
+            return ((q >= self.lower + margin) & (q <= self.upper - margin)).all(axis=1)
+        return ((q >= self.lower) & (q <= self.upper)).all(axis=1)
 
 
 def rotation_log(r):
