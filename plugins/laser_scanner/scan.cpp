@@ -8,38 +8,16 @@ namespace laser_scanner {
 std::vector<float> sweep(const emu::RayView& rays, const emu::Pose& pose, const ScanSpec& spec,
                          const std::function<bool(emu::EntityId)>& ignored, std::mt19937_64& rng) {
   const int n = spec.beams;
-  const emu::Vec3 origin = pose.p;
-  std::vector<emu::Vec3> origins(n, origin), dirs(n);
+  std::vector<emu::Vec3> origins(n, pose.p), dirs(n);
   for (int i = 0; i < n; ++i) {
     const double a = spec.angle_min() + i * spec.angle_increment();
     dirs[i] = pose.q * emu::Vec3(std::cos(a), std::sin(a), 0);
   }
-  std::vector<double> travelled(n, 0.0), hit(n, -1.0);
-  std::vector<int> open(n);
-  for (int i = 0; i < n; ++i) open[i] = i;
-  // A ray that meets an ignored entity (the scanner's own vehicle, its load) goes on from just
-  // beyond it; a few rounds cover a vehicle's body and what it carries.
-  constexpr double kStep = 1e-4;
-  for (int round = 0; round < 8 && !open.empty(); ++round) {
-    std::vector<emu::Vec3> o, d;
-    for (int i : open) o.push_back(origins[i]), d.push_back(dirs[i]);
-    const auto hits = rays.raycast_batch(o, d, spec.range_max + kStep);
-    std::vector<int> again;
-    for (std::size_t k = 0; k < open.size(); ++k) {
-      const int i = open[k];
-      if (!hits[k]) continue;
-      const double at = travelled[i] + hits[k]->distance;
-      if (at > spec.range_max) continue;
-      if (ignored(hits[k]->entity)) {
-        travelled[i] = at + kStep;
-        origins[i] = origin + dirs[i] * travelled[i];
-        again.push_back(i);
-      } else {
-        hit[i] = at;
-      }
-    }
-    open.swap(again);
-  }
+  // The beams pass over what it ignores (its own vehicle, its load) in the same traversal.
+  const auto hits = rays.raycast_batch(origins, dirs, spec.range_max, ignored ? &ignored : nullptr);
+  std::vector<double> hit(n, -1.0);
+  for (int i = 0; i < n; ++i)
+    if (hits[i] && hits[i]->distance <= spec.range_max) hit[i] = hits[i]->distance;
   std::normal_distribution<double> noise(0.0, spec.noise_sigma > 0 ? spec.noise_sigma : 1.0);
   std::uniform_real_distribution<double> chance(0.0, 1.0);
   std::vector<float> ranges(n);

@@ -1,6 +1,9 @@
 // Ray casts through the Embree mirror, against geometry whose answer is known.
 #include <gtest/gtest.h>
 
+#include <random>
+#include <set>
+
 #include "emulator/world.hpp"
 
 using namespace emu;
@@ -84,4 +87,89 @@ TEST(Rays, BatchMatchesSingleAndSkipsSensors) {
     EXPECT_NEAR(hits[i]->distance, single->distance, 1e-9);
     EXPECT_NEAR(single->point.z(), 0, 1e-5);
   }
+}
+
+namespace {
+struct Box {
+  EntityId id;
+  Vec3 centre, half;
+};
+
+// The slab method: where the ray enters the box, and how far that point is from the edges of
+// the face it enters by (a ray that close to an edge may go either way in float arithmetic).
+// A ray from inside a box counts as a close call (margin 0): it meets the box from within.
+bool enters(const Box& b, const Vec3& o, const Vec3& d, double& t, double& margin) {
+  double t0 = 0, t1 = 1e9;
+  int axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = (b.centre[k] - b.half[k] - o[k]) / d[k], hi = (b.centre[k] + b.half[k] - o[k]) / d[k];
+    const double near = std::min(lo, hi), far = std::max(lo, hi);
+    if (near > t0) t0 = near, axis = k;
+    t1 = std::min(t1, far);
+  }
+  if (t0 > t1) return false;
+  if (axis < 0) {  // the origin is inside
+    t = 0, margin = 0;
+    return true;
+  }
+  t = t0;
+  margin = 1e9;
+  const Vec3 p = o + d * t;
+  for (int k = 0; k < 3; ++k)
+    if (k != axis) margin = std::min(margin, b.half[k] - std::abs(p[k] - b.centre[k]));
+  return true;
+}
+}  // namespace
+
+TEST(Rays, PassingOverSkippedEntitiesFindsTheFirstOneNotSkipped) {
+  int checked = 0;
+  for (unsigned seed = 0; seed < 30; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    SteppedWorld w;
+    std::vector<Box> boxes;
+    for (int k = 0; k < 12; ++k) {  // they may overlap: a skipped box inside another one too
+      const Vec3 c(4 * u(rng), 4 * u(rng), 4 * u(rng)),
+          half(0.2 + 0.5 * std::abs(u(rng)), 0.2 + 0.5 * std::abs(u(rng)), 0.2 + 0.5 * std::abs(u(rng)));
+      const BodyType body = k % 2 ? BodyType::Kinematic : BodyType::Static;
+      boxes.push_back(
+          {w.add(shape_entity("box_" + std::to_string(k), Shape::box(2 * half), at(c.x(), c.y(), c.z()), body)), c,
+           half});
+    }
+    std::set<EntityId> skipped;
+    for (const Box& b : boxes)
+      if (u(rng) > 0) skipped.insert(b.id);
+    const RaySkip skip = [&](EntityId id) { return skipped.count(id) > 0; };
+    std::vector<Vec3> o, d;
+    for (int r = 0; r < 200; ++r) {
+      const Box& aim = boxes[r % boxes.size()];
+      o.push_back(Vec3(12 * u(rng), 12 * u(rng), 12 * u(rng)));
+      d.push_back(aim.centre + 0.5 * aim.half.cwiseProduct(Vec3(u(rng), u(rng), u(rng))) - o.back());
+    }
+    const auto live = w.raycast_batch(o, d, 100, &skip);
+    const auto frozen = w.freeze_rays()->raycast_batch(o, d, 100, &skip);
+    for (size_t r = 0; r < o.size(); ++r) {
+      const Vec3 dir = d[r].normalized();
+      double best = 1e9;
+      EntityId want = kNoEntity;
+      bool close_call = false;
+      for (const Box& b : boxes) {
+        double t, m;
+        if (!enters(b, o[r], dir, t, m)) continue;
+        if (m < 1e-3) close_call = true;  // grazes an edge: either answer is right in floats
+        if (skipped.count(b.id)) continue;
+        if (std::abs(t - best) < 1e-4) close_call = true;  // two entered at once: a tie in floats
+        if (t < best) best = t, want = b.id;
+      }
+      if (close_call) continue;
+      ++checked;
+      for (const auto* hits : {&live, &frozen}) {
+        const auto& h = (*hits)[r];
+        ASSERT_EQ(h ? h->entity : kNoEntity, want)
+            << "seed " << seed << ", ray " << r << (hits == &live ? " (live)" : " (frozen)");
+        if (h) EXPECT_NEAR(h->distance, best, 1e-4) << "seed " << seed << ", ray " << r;
+      }
+    }
+  }
+  EXPECT_GT(checked, 30 * 200 / 2);  // most rays decide it
 }

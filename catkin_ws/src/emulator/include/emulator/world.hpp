@@ -99,8 +99,8 @@ class World : public RayView {
   std::optional<RayHit> raycast(const Vec3& origin, const Vec3& direction, double max_distance,
                                 EntityId ignore = kNoEntity) const;
   std::vector<std::optional<RayHit>> raycast_batch(const std::vector<Vec3>& origins,
-                                                   const std::vector<Vec3>& directions,
-                                                   double max_distance) const override;
+                                                   const std::vector<Vec3>& directions, double max_distance,
+                                                   const RaySkip* skip = nullptr) const override;
   // The geometry as it stands now, for casting from any thread while the world moves on (it
   // shares the shapes' BVHs with the world: building it costs one instance per entity).
   std::shared_ptr<const RayView> freeze_rays() const;

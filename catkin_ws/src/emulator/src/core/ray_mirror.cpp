@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 namespace emu {
 namespace {
@@ -46,53 +47,71 @@ void add_sphere(RTCDevice dev, RTCScene scene, const Shape& s) {
   rtcReleaseGeometry(g);
 }
 
-// The first hit along a ray in `top`, stepping past the entity `ignore`. `entity_of(instance)`
-// gives the entity and its world pose (for the normal) of a hit instance, or null.
+// What Embree hands a filter: the ray's context, and what the filter needs to name the entity
+// of a candidate hit. The context comes first, so that its address is this one's.
+template <class EntityOf>
+struct SkipContext {
+  RTCIntersectContext ctx;
+  const RaySkip* skip;
+  const EntityOf* entity_of;
+
+  // Called for every candidate hit, nearest or not: one the skip holds for is refused, and the
+  // traversal goes on past it (casting again from beyond it took a whole traversal a skip).
+  static void filter(const RTCFilterFunctionNArguments* a) {
+    const auto* self = reinterpret_cast<const SkipContext*>(a->context);
+    for (unsigned i = 0; i < a->N; ++i) {
+      if (a->valid[i] != -1) continue;
+      const unsigned inst = RTCHitN_instID(a->hit, a->N, i, 0);
+      if ((*self->skip)((*self->entity_of)(inst).first)) a->valid[i] = 0;
+    }
+  }
+};
+
+// The first hit along a ray in `top`, passing over the entities `skip` holds for (if given).
+// `entity_of(instance)` gives the entity and its world pose (for the normal) of a hit
+// instance, or null.
 template <class EntityOf>
 std::optional<RayHit> intersect(RTCScene top, const Vec3& origin, const Vec3& dir_in, double max_distance,
-                                EntityId ignore, EntityOf&& entity_of) {
+                                const RaySkip* skip, const EntityOf& entity_of) {
   const double n = dir_in.norm();
   if (!(n > 0) || !origin.allFinite() || !dir_in.allFinite()) return std::nullopt;
   const Vec3 dir = dir_in / n;
-  double start = 0;
-  for (int attempt = 0; attempt < 16; ++attempt) {  // step past ignored hits
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    rh.ray.org_x = float(origin.x());
-    rh.ray.org_y = float(origin.y());
-    rh.ray.org_z = float(origin.z());
-    rh.ray.dir_x = float(dir.x());
-    rh.ray.dir_y = float(dir.y());
-    rh.ray.dir_z = float(dir.z());
-    rh.ray.tnear = float(start);
-    rh.ray.tfar = float(max_distance);
-    rh.ray.mask = 0xffffffffu;
-    rh.ray.flags = 0;
-    rh.ray.time = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(top, &ctx, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-    const std::pair<EntityId, const Pose*> hit = entity_of(rh.hit.instID[0]);
-    if (!hit.second) return std::nullopt;
-    if (hit.first == ignore) {
-      start = rh.ray.tfar + 1e-5;
-      continue;
-    }
-    RayHit h;
-    h.entity = hit.first;
-    h.distance = rh.ray.tfar;
-    h.point = origin + dir * h.distance;
-    Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);  // in the instance's frame
-    ng = hit.second->q * ng;
-    if (ng.norm() > 0) ng.normalize();
-    if (ng.dot(dir) > 0) ng = -ng;  // facing the ray
-    h.normal = ng;
-    return h;
-  }
-  return std::nullopt;
+  static_assert(std::is_standard_layout_v<SkipContext<EntityOf>>, "the filter finds the context at its address");
+  SkipContext<EntityOf> sc{{}, skip, &entity_of};
+  rtcInitIntersectContext(&sc.ctx);
+  if (skip) sc.ctx.filter = &SkipContext<EntityOf>::filter;
+  RTCRayHit rh;
+  rh.ray.org_x = float(origin.x());
+  rh.ray.org_y = float(origin.y());
+  rh.ray.org_z = float(origin.z());
+  rh.ray.dir_x = float(dir.x());
+  rh.ray.dir_y = float(dir.y());
+  rh.ray.dir_z = float(dir.z());
+  rh.ray.tnear = 0;
+  rh.ray.tfar = float(max_distance);
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.flags = 0;
+  rh.ray.time = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(top, &sc.ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  const std::pair<EntityId, const Pose*> hit = entity_of(rh.hit.instID[0]);
+  if (!hit.second) return std::nullopt;
+  RayHit h;
+  h.entity = hit.first;
+  h.distance = rh.ray.tfar;
+  h.point = origin + dir * h.distance;
+  Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);  // in the instance's frame
+  ng = hit.second->q * ng;
+  if (ng.norm() > 0) ng.normalize();
+  if (ng.dot(dir) > 0) ng = -ng;  // facing the ray
+  h.normal = ng;
+  return h;
 }
+
+// Every scene the rays traverse takes the filter (the flag is per scene, instanced ones too).
+const RTCSceneFlags kSceneFlags = RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
 
 // The frozen copy: instances of the mirror's prototypes at the poses of one moment.
 class FrozenRays final : public RayView {
@@ -100,7 +119,7 @@ class FrozenRays final : public RayView {
   explicit FrozenRays(RTCDevice device) : device_(device) {
     rtcRetainDevice(device_);
     top_ = rtcNewScene(device_);
-    rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneFlags(top_, kSceneFlags);
   }
   ~FrozenRays() override {
     rtcReleaseScene(top_);
@@ -123,7 +142,7 @@ class FrozenRays final : public RayView {
   void commit() { rtcCommitScene(top_); }
 
   std::vector<std::optional<RayHit>> raycast_batch(const std::vector<Vec3>& origins, const std::vector<Vec3>& dirs,
-                                                   double max_distance) const override {
+                                                   double max_distance, const RaySkip* skip) const override {
     if (origins.size() != dirs.size())
       throw std::invalid_argument("raycast_batch: origins and directions differ in count");
     std::vector<std::optional<RayHit>> out(origins.size());
@@ -133,7 +152,7 @@ class FrozenRays final : public RayView {
                                  : std::pair<EntityId, const Pose*>{f->second.first, &f->second.second};
     };
     for (size_t i = 0; i < origins.size(); ++i)
-      out[i] = intersect(top_, origins[i], dirs[i], max_distance, kNoEntity, entity_of);
+      out[i] = intersect(top_, origins[i], dirs[i], max_distance, skip, entity_of);
     return out;
   }
 
@@ -150,7 +169,7 @@ RayMirror::RayMirror() {
   device_ = rtcNewDevice("threads=1");  // the sim thread casts; no pool of workers to wake
   if (!device_) throw std::runtime_error("cannot create an Embree device");
   top_ = rtcNewScene(device_);
-  rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneFlags(top_, kSceneFlags);
 }
 
 RayMirror::~RayMirror() {
@@ -164,7 +183,7 @@ void RayMirror::add(EntityId id, const std::vector<Shape>& shapes, const Pose& w
   Item it;
   it.proto = rtcNewScene(device_);
   // Robust: a ray through the shared edge of two triangles must not slip between them.
-  rtcSetSceneFlags(it.proto, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneFlags(it.proto, kSceneFlags);
   for (const auto& s : shapes) {
     if (s.kind == Shape::Kind::Sphere)
       add_sphere(device_, it.proto, s);
@@ -214,13 +233,14 @@ void RayMirror::commit() {
   top_dirty_ = false;
 }
 
-std::optional<RayHit> RayMirror::cast(const Vec3& origin, const Vec3& dir, double max_distance, EntityId ignore) {
+std::optional<RayHit> RayMirror::cast(const Vec3& origin, const Vec3& dir, double max_distance, const RaySkip* skip) {
   commit();
-  return intersect(top_, origin, dir, max_distance, ignore, [this](unsigned inst) -> std::pair<EntityId, const Pose*> {
+  auto entity_of = [this](unsigned inst) -> std::pair<EntityId, const Pose*> {
     auto f = by_geom_.find(inst);
     if (f == by_geom_.end()) return {kNoEntity, nullptr};
     return {f->second, &items_.at(f->second).world};
-  });
+  };
+  return intersect(top_, origin, dir, max_distance, skip, entity_of);
 }
 
 std::shared_ptr<const RayView> RayMirror::freeze() const {

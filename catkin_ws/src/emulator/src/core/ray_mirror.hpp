@@ -21,7 +21,7 @@ class RayMirror {
   void add(EntityId id, const std::vector<Shape>& shapes, const Pose& world);
   void remove(EntityId id);
   void move(EntityId id, const Pose& world);
-  std::optional<RayHit> cast(const Vec3& origin, const Vec3& dir, double max_distance, EntityId ignore);
+  std::optional<RayHit> cast(const Vec3& origin, const Vec3& dir, double max_distance, const RaySkip* skip);
   // A top-level scene of its own over the same prototypes, at the poses of now: safe to cast
   // against from another thread while this mirror moves on (the prototypes are never changed
   // after they are built, and the copy keeps those of removed entities alive).

@@ -1064,15 +1064,17 @@ void World::sync_rays() const {
 
 std::optional<RayHit> World::raycast(const Vec3& o, const Vec3& d, double max_distance, EntityId ignore) const {
   sync_rays();
-  return rays_->cast(o, d, max_distance, ignore);
+  if (ignore == kNoEntity) return rays_->cast(o, d, max_distance, nullptr);
+  const RaySkip skip = [ignore](EntityId id) { return id == ignore; };
+  return rays_->cast(o, d, max_distance, &skip);
 }
 
 std::vector<std::optional<RayHit>> World::raycast_batch(const std::vector<Vec3>& o, const std::vector<Vec3>& d,
-                                                        double max_distance) const {
+                                                        double max_distance, const RaySkip* skip) const {
   if (o.size() != d.size()) throw std::invalid_argument("raycast_batch: origins and directions differ in count");
   sync_rays();
   std::vector<std::optional<RayHit>> out(o.size());
-  for (size_t i = 0; i < o.size(); ++i) out[i] = rays_->cast(o[i], d[i], max_distance, kNoEntity);
+  for (size_t i = 0; i < o.size(); ++i) out[i] = rays_->cast(o[i], d[i], max_distance, skip);
   return out;
 }
 
