@@ -39,47 +39,15 @@ void UdpSocket::bind(const std::string& address, int port) {
 }
 
 UdpSocket::Received UdpSocket::drain() {
-  constexpr int kBatch = 8;  // datagrams a recvmmsg reads at most; more are read in more calls
-  constexpr size_t kBuffer = 2048;
-  static thread_local std::uint8_t bufs[kBatch][kBuffer];  // one sim thread drains the sockets, one at a time
   got_count_ = 0;
-  while (fd_ >= 0) {
-    sockaddr_in from[kBatch];
-    iovec iov[kBatch];
-    mmsghdr msgs[kBatch];
-    alignas(cmsghdr) std::uint8_t control[kBatch][CMSG_SPACE(sizeof(std::uint32_t))];
-    for (int k = 0; k < kBatch; ++k) {
-      iov[k] = {bufs[k], kBuffer};
-      msgs[k] = {};
-      msgs[k].msg_hdr.msg_name = &from[k];
-      msgs[k].msg_hdr.msg_namelen = sizeof from[k];
-      msgs[k].msg_hdr.msg_iov = &iov[k];
-      msgs[k].msg_hdr.msg_iovlen = 1;
-      msgs[k].msg_hdr.msg_control = control[k];
-      msgs[k].msg_hdr.msg_controllen = sizeof control[k];
-    }
-    // MSG_TRUNC: the real size is returned even when it did not fit, so oversize is seen.
-    const int n = ::recvmmsg(fd_, msgs, kBatch, MSG_DONTWAIT | MSG_TRUNC, nullptr);
-    if (n <= 0) break;  // EAGAIN: nothing more (other errors: nothing to read either)
-    for (int k = 0; k < n; ++k) {
-      msghdr& h = msgs[k].msg_hdr;
-      for (cmsghdr* c = CMSG_FIRSTHDR(&h); c; c = CMSG_NXTHDR(&h, c))
-        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
-          std::uint32_t count;
-          std::memcpy(&count, CMSG_DATA(c), sizeof count);
-          kernel_drops_ += std::uint32_t(count - kernel_counter_);  // modulo 2^32, as the kernel counts
-          kernel_counter_ = count;
-        }
-      if (got_count_ == got_.size()) got_.emplace_back();
-      Datagram& d = got_[got_count_++];
-      const size_t size = msgs[k].msg_len;
-      d.from = from[k];
-      d.truncated = size > kBuffer;
-      d.data.assign(bufs[k], bufs[k] + std::min(size, kBuffer));
-      if (d.truncated) d.data.resize(size > 65535 ? 65535 : size);  // size kept for the check
-    }
-    if (n < kBatch) break;
-  }
+  reader_.drain(fd_, [this](const sockaddr_in& from, const std::uint8_t* data, size_t size) {
+    if (got_count_ == got_.size()) got_.emplace_back();
+    Datagram& d = got_[got_count_++];  // its buffer kept from the frames before
+    d.from = from;
+    d.truncated = size > udp::BatchReader::kBuffer;
+    d.data.assign(data, data + std::min(size, udp::BatchReader::kBuffer));
+    if (d.truncated) d.data.resize(size > 65535 ? 65535 : size);  // size kept for the check
+  });
   return {got_.data(), got_.data() + got_count_};
 }
 

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "udp_batch.hpp"
+
 namespace emu::robot {
 
 struct Datagram {
@@ -40,15 +42,14 @@ class UdpSocket {
   std::uint64_t send_errors() const { return send_errors_; }
   // Datagrams the kernel dropped because the socket's receive buffer was full (SO_RXQ_OVFL),
   // so far: a burst between two frames loses packets before the emulator sees them.
-  std::uint64_t kernel_drops() const { return kernel_drops_; }
+  std::uint64_t kernel_drops() const { return reader_.kernel_drops(); }
 
  private:
   int fd_ = -1;
   int port_ = 0;
   std::uint64_t send_errors_ = 0;
-  std::uint64_t kernel_drops_ = 0;
-  std::uint32_t kernel_counter_ = 0;  // the kernel's own count (32 bits, wraps)
-  std::vector<Datagram> got_;         // the last drain's datagrams (got_count_ of them), reused
+  udp::BatchReader reader_;
+  std::vector<Datagram> got_;  // the last drain's datagrams (got_count_ of them), reused
   size_t got_count_ = 0;
 };
 

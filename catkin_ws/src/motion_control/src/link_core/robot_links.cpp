@@ -145,54 +145,23 @@ bool RobotLinks::arrived(Link& l, int robot, const udp::State& s, double now) {
 }
 
 bool RobotLinks::receive() {
-  std::array<std::array<std::uint8_t, 512>, kBatch> bufs;
-  std::array<sockaddr_in, kBatch> from;
-  std::array<iovec, kBatch> iov;
-  std::array<mmsghdr, kBatch> msgs;
-  alignas(cmsghdr) std::uint8_t control[kBatch][CMSG_SPACE(sizeof(std::uint32_t))];
   bool newer = false;
-  while (fd_ >= 0) {
-    for (int k = 0; k < kBatch; ++k) {
-      iov[k] = {bufs[k].data(), bufs[k].size()};
-      msgs[k] = {};
-      msgs[k].msg_hdr.msg_name = &from[k];
-      msgs[k].msg_hdr.msg_namelen = sizeof from[k];
-      msgs[k].msg_hdr.msg_iov = &iov[k];
-      msgs[k].msg_hdr.msg_iovlen = 1;
-      msgs[k].msg_hdr.msg_control = control[k];
-      msgs[k].msg_hdr.msg_controllen = sizeof control[k];
+  const double t = now_s();
+  reader_.drain(fd_, [&](const sockaddr_in& from, const std::uint8_t* data, size_t size) {
+    const auto robot = by_address_.find(key(from));
+    if (robot == by_address_.end()) {
+      ++strangers_;
+      return;
     }
-    const int got = ::recvmmsg(fd_, msgs.data(), kBatch, MSG_DONTWAIT | MSG_TRUNC, nullptr);
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      break;  // EAGAIN: nothing more waits
+    Link& l = links_[robot->second];
+    udp::State s;
+    std::string why;
+    if (!udp::decode(data, size, s, why)) {  // a cut one has its real size: refused as oversized
+      ++l.counters.bad;
+      return;
     }
-    const double t = now_s();
-    for (int k = 0; k < got; ++k) {
-      const msghdr& h = msgs[k].msg_hdr;
-      for (cmsghdr* c = CMSG_FIRSTHDR(&h); c; c = CMSG_NXTHDR(const_cast<msghdr*>(&h), c))
-        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
-          std::uint32_t count;
-          std::memcpy(&count, CMSG_DATA(c), sizeof count);
-          kernel_drops_ += std::uint32_t(count - kernel_counter_);  // modulo 2^32, as the kernel counts
-          kernel_counter_ = count;
-        }
-      const auto robot = by_address_.find(key(from[k]));
-      if (robot == by_address_.end()) {
-        ++strangers_;
-        continue;
-      }
-      Link& l = links_[robot->second];
-      udp::State s;
-      std::string why;
-      if (!udp::decode(bufs[k].data(), msgs[k].msg_len, s, why)) {  // a truncated one has its real size
-        ++l.counters.bad;
-        continue;
-      }
-      newer = arrived(l, robot->second, s, t) || newer;
-    }
-    if (got < kBatch) break;
-  }
+    newer = arrived(l, robot->second, s, t) || newer;
+  });
   return newer;
 }
 

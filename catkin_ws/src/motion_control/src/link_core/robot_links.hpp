@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "udp_batch.hpp"
 #include "udp_protocol.hpp"
 
 namespace link_core {
@@ -87,8 +88,8 @@ class RobotLinks {
   // robot answers. A robot answers while it has applied the last command or the one before.
   std::optional<bool> answered() const;
   const LinkCounters& counters(int robot) const { return links_.at(robot).counters; }
-  std::uint64_t strangers() const { return strangers_; }        // datagrams from no robot of ours
-  std::uint64_t kernel_drops() const { return kernel_drops_; }  // lost to a full receive buffer
+  std::uint64_t strangers() const { return strangers_; }                 // datagrams from no robot of ours
+  std::uint64_t kernel_drops() const { return reader_.kernel_drops(); }  // lost to a full receive buffer
   std::vector<Timing> take_timings();
 
  private:
@@ -115,8 +116,8 @@ class RobotLinks {
   std::unordered_map<std::uint64_t, int> by_address_;
   int fd_ = -1;
   bool timed_ = false;
-  std::uint64_t strangers_ = 0, kernel_drops_ = 0;
-  std::uint32_t kernel_counter_ = 0;
+  udp::BatchReader reader_;
+  std::uint64_t strangers_ = 0;
   std::vector<Timing> timings_;
 };
 
