@@ -16,4 +16,4 @@ sys.path.insert(0, os.path.join(ROOT, "catkin_ws", "src", "agv_navigation", "src
 sys.path.append(os.path.join(DEVEL, "lib", "python3", "dist-packages"))
 
 
-from procs import free_port, free_ports, stop_group  # noqa: E402,F401 (shared with the benchmarks)
+from procs import free_port, free_ports, start_master, stop_group  # noqa: E402,F401 (shared with the benchmarks)

@@ -4,6 +4,7 @@ import os
 import signal
 import socket
 import subprocess
+import time
 
 
 def free_ports(n, udp=False):
@@ -35,3 +36,18 @@ def stop_group(proc, sig=signal.SIGINT, timeout=20):
         proc.wait()
     except ProcessLookupError:
         proc.wait()
+
+
+def start_master(port, env):
+    """A rosmaster on loopback `port` (its own process group), once it accepts connections."""
+    m = subprocess.Popen(["rosmaster", "--core", "-p", str(port), "-w", "3"], env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 20
+    while time.time() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), 0.2).close()
+            return m
+        except OSError:
+            time.sleep(0.1)
+    m.kill()
+    raise RuntimeError("rosmaster did not start on port %d" % port)

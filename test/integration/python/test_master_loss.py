@@ -4,27 +4,12 @@ message instead (a launch file's respawn then registers it again), and its logs 
 import json
 import os
 import signal
-import socket
 import subprocess
 import time
 
-from conftest import EMULATOR_BIN, MODELS, free_port
+from conftest import EMULATOR_BIN, MODELS, free_port, start_master
 
 EXAMPLE = os.path.join(MODELS, "example.yaml")
-
-
-def start_master(port, env):
-    m = subprocess.Popen(["rosmaster", "--core", "-p", str(port), "-w", "3"], env=env,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 20
-    while time.time() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), 0.2).close()
-            return m
-        except OSError:
-            time.sleep(0.1)
-    m.kill()
-    raise RuntimeError("rosmaster did not start on port %d" % port)
 
 
 def emulator_env(tmp_path, port):

@@ -10,6 +10,11 @@
   <arg name="lockstep_wait" default="1"/>
   <!-- a fault plan (a file of faults:, see models/demonstrator/faults.yaml); "" for none -->
   <arg name="faults" default=""/>
+  <!-- The emulator sets it too, but only once it runs: a node that roslaunch starts beside it
+       may initialize first, and rospy then keeps the wall clock for good (a motion controller
+       that did so was never waited for in free mode, and its robots' watchdogs tripped).
+       roslaunch sets parameters before it starts any node. -->
+  <param name="/use_sim_time" value="true"/>
   <node unless="$(eval arg('faults') != '')" name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
         args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --out $(arg out)"/>
   <node if="$(eval arg('faults') != '')" name="emulator" pkg="emulator" type="emulator" required="true" output="screen"

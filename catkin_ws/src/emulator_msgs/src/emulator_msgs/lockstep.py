@@ -20,8 +20,23 @@ import time
 import warnings
 
 import rospy
+from rospy.impl import simtime
 
 from emulator_msgs.msg import LockstepAck
+
+
+def ensure_sim_time(client):
+    """rospy reads /use_sim_time once, when the node starts: one that started before the emulator
+    set it keeps the wall clock for good, and its acks, stamped with it, would hold no frame back
+    (a motion controller that did so was never waited for, and its robots' watchdogs tripped).
+    Such a node is switched to /clock here, and told how to avoid it: set /use_sim_time in the
+    launch file, which roslaunch does before it starts any node."""
+    if not rospy.rostime.is_wallclock():
+        return
+    rospy.logwarn("%s: /use_sim_time was set after this node started, so rospy took the wall clock; it takes "
+                  "/clock from now on (set /use_sim_time in the launch file: "
+                  "<param name=\"/use_sim_time\" value=\"true\"/>)" % client)
+    simtime.init_simtime()
 
 
 class LockstepClient:
@@ -31,6 +46,7 @@ class LockstepClient:
         self.active = False
         self.pub = None
         if rospy.get_param("/use_sim_time", False):
+            ensure_sim_time(client)
             # published synchronously (no queue_size): a queued ack waits for rospy's writer
             # thread to get the interpreter, and the emulator waits for the ack
             with warnings.catch_warnings():
