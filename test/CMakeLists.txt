@@ -8,48 +8,28 @@ set(EMULATOR_TEST_DEFS
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
-  file(GLOB unit_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp")
-  catkin_add_gtest(emulator_unit_tests ${unit_sources})
-  target_link_libraries(emulator_unit_tests emulator_core gtest_main)
-  target_compile_definitions(emulator_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
-
-  file(GLOB conveyor_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/conveyor/test_*.cpp")
-  catkin_add_gtest(conveyor_unit_tests ${conveyor_sources})
-  target_link_libraries(conveyor_unit_tests pnf_line gtest_main)
-
-  file(GLOB agv_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/agv/test_*.cpp")
-  catkin_add_gtest(agv_unit_tests ${agv_sources})
-  target_link_libraries(agv_unit_tests agv_drive gtest_main)
-
-  file(GLOB robot_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/robot/test_*.cpp")
-  catkin_add_gtest(robot_unit_tests ${robot_sources})
-  target_link_libraries(robot_unit_tests robot_controller gtest_main)
-  target_compile_definitions(robot_unit_tests PRIVATE ${EMULATOR_TEST_DEFS})
-
-  file(GLOB floor_map_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/floor_map/test_*.cpp")
-  catkin_add_gtest(floor_map_unit_tests ${floor_map_sources})
-  target_link_libraries(floor_map_unit_tests floor_raster gtest_main)
-
-  file(GLOB feeder_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/feeder/test_*.cpp")
-  catkin_add_gtest(feeder_unit_tests ${feeder_sources})
-  target_link_libraries(feeder_unit_tests feeder_vibration gtest_main)
-
-  file(GLOB modbus_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/modbus/test_*.cpp")
-  catkin_add_gtest(modbus_unit_tests ${modbus_sources})
-  target_link_libraries(modbus_unit_tests modbus_point_map gtest_main)
-
-  file(GLOB laser_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/laser/test_*.cpp")
-  catkin_add_gtest(laser_unit_tests ${laser_sources})
-  target_link_libraries(laser_unit_tests laser_sweep gtest_main)
-
-  file(GLOB tracker_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/agv_tracker/test_*.cpp")
-  catkin_add_gtest(agv_tracker_unit_tests ${tracker_sources})
-  target_link_libraries(agv_tracker_unit_tests agv_sighting gtest_main)
-
-  file(GLOB integration_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp")
-  catkin_add_gtest(emulator_integration_tests ${integration_sources})
-  target_link_libraries(emulator_integration_tests emulator_core emulator_python robot_controller gtest_main)
-  target_compile_definitions(emulator_integration_tests PRIVATE ${EMULATOR_TEST_DEFS})
+  # emulator_gtest(NAME n FOLDER f LINK libs... [DEFS]): the gtest executable of the test_*.cpp in
+  # f, compiled in unity batches like the rest (the package's CMakeLists says why): a test file's
+  # helpers need names no other test file of its folder uses.
+  function(emulator_gtest)
+    cmake_parse_arguments(G "DEFS" "NAME;FOLDER" "LINK" ${ARGN})
+    file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${G_FOLDER}/test_*.cpp")
+    catkin_add_gtest(${G_NAME} ${sources})
+    target_link_libraries(${G_NAME} ${G_LINK} gtest_main)
+    if(G_DEFS)
+      target_compile_definitions(${G_NAME} PRIVATE ${EMULATOR_TEST_DEFS})
+    endif()
+  endfunction()
+  emulator_gtest(NAME emulator_unit_tests FOLDER unit LINK emulator_core DEFS)
+  emulator_gtest(NAME conveyor_unit_tests FOLDER unit/conveyor LINK pnf_line)
+  emulator_gtest(NAME agv_unit_tests FOLDER unit/agv LINK agv_drive)
+  emulator_gtest(NAME robot_unit_tests FOLDER unit/robot LINK robot_controller DEFS)
+  emulator_gtest(NAME floor_map_unit_tests FOLDER unit/floor_map LINK floor_raster)
+  emulator_gtest(NAME feeder_unit_tests FOLDER unit/feeder LINK feeder_vibration)
+  emulator_gtest(NAME modbus_unit_tests FOLDER unit/modbus LINK modbus_point_map)
+  emulator_gtest(NAME laser_unit_tests FOLDER unit/laser LINK laser_sweep)
+  emulator_gtest(NAME agv_tracker_unit_tests FOLDER unit/agv_tracker LINK agv_sighting)
+  emulator_gtest(NAME emulator_integration_tests FOLDER integration LINK emulator_core emulator_python robot_controller DEFS)
   add_dependencies(emulator_integration_tests presence_sensor robot feeder plant_camera conveyor agv turntable workpiece_consumer floor_map
     laser_scanner
     agv_tracker

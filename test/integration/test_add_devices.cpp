@@ -22,7 +22,7 @@ std::string agv(const std::string& name, double x, double y, const std::string& 
          ", 0]}, params: {behaviour: " + behaviour + ", ros: false}}\n";
 }
 
-size_t count(const std::string& text, const std::string& what) {
+size_t occurrences(const std::string& text, const std::string& what) {
   size_t n = 0;
   for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
   return n;
@@ -151,7 +151,7 @@ TEST(AddDevices, AFleetGrownPastTheQuadtreeStillMeetsWhatItTouches) {
         << "batch " << batch << ", " << p.emu->device_count() << " devices";
   }
   EXPECT_EQ(p.emu->device_count(), 1u + 6 * 702);
-  EXPECT_EQ(count(events, "\"event\":\"device_fault\""), 0u);
+  EXPECT_EQ(occurrences(events, "\"event\":\"device_fault\""), 0u);
 }
 
 // Property: any order of additions (good and bad entries), frames and resets keeps the plant

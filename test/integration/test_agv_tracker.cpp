@@ -10,7 +10,7 @@ namespace {
 using emu::testing::Plant;
 
 // A camera 5 m up over the origin, seeing 2 m either way at the AGVs' tops (0.31 m).
-const char* const kScene = R"(
+const char* const kTrackerScene = R"(
 scene: {name: tracked, frame_rate: 100, substeps: 1}
 entities:
   - {name: floor, shapes: [{box: [30, 30, 0.1]}], pose: {xyz: [0, 0, -0.05]}}
@@ -29,7 +29,7 @@ devices:
 }  // namespace
 
 TEST(AgvTracker, SeesWhatIsInViewAndNotHiddenAtItsRate) {
-  Plant plant(kScene);
+  Plant plant(kTrackerScene);
   plant.run(2.0);
   // 20 pictures: the circling AGV in each, the far one out of view, the covered one hidden
   EXPECT_EQ(plant.diagnostic("ceiling_camera", "pictures"), "20");
@@ -44,7 +44,7 @@ TEST(AgvTracker, AScenePointingAtNoAgvIsRefusedWithTheLine) {
            {"latency: 0.2, agvs: [seen, roof]", "no AGV 'roof'"},
            {"latency: 0.2, fov: [0.8]", "must be [across x, across y]"},
        }) {
-    std::string bad = kScene;
+    std::string bad = kTrackerScene;
     if (edit.find("fov") != std::string::npos)
       bad.replace(bad.find("fov: [0.8, 0.8], latency: 0.2"), 29, edit);
     else

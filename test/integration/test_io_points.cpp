@@ -47,7 +47,7 @@ emu::IoPort* port(emu::Emulator& emu, const std::string& device, const std::stri
   return p;
 }
 
-int count(const std::string& text, const std::string& pattern) {
+int regex_matches(const std::string& text, const std::string& pattern) {
   const std::regex re(pattern);
   return int(std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
 }
@@ -80,7 +80,7 @@ TEST(IoPoints, WritesAreCheckedAgainstTheDeclarationAndTheDevice) {
   EXPECT_NE(speed->write(11, "test").find("must be in [0, 10], not 11"), std::string::npos);
   EXPECT_NE(speed->write(-1, "test").find("must be in [0, 10]"), std::string::npos);
   EXPECT_NE(port(emu, "stop", "release_one")->write(1, "test").find("beam is out"), std::string::npos);
-  EXPECT_EQ(count(plant.events_text(), R"re("device":"(stop|chain)","event":"bad_command","via":"test")re"), 6);
+  EXPECT_EQ(regex_matches(plant.events_text(), R"re("device":"(stop|chain)","event":"bad_command","via":"test")re"), 6);
   EXPECT_EQ(beam->read(), 0);  // nothing refused changed anything
   EXPECT_EQ(speed->read(), 0.5);
   EXPECT_EQ(speed->write(0.25, "test"), "");
@@ -124,8 +124,8 @@ TEST(IoPoints, AStopDrivenByRandomScansReleasesExactlyOneTrolleyPerRisingEdge) {
       emu.step();
     }
     const std::string log = plant.events_text();
-    const int released = count(log, R"("event":"release_one")");
-    const int through = count(log, R"("event":"resubscribed","trolley":"t[12]","was_blocked_by":"stop stop")");
+    const int released = regex_matches(log, R"("event":"release_one")");
+    const int through = regex_matches(log, R"("event":"resubscribed","trolley":"t[12]","was_blocked_by":"stop stop")");
     EXPECT_EQ(released, edges) << "seed " << seed;
     EXPECT_EQ(through, released) << "seed " << seed;
     EXPECT_GT(released, 0) << "seed " << seed;

@@ -8,7 +8,7 @@ namespace {
 
 using emu::testing::Plant;
 
-const char* const kScene = R"(
+const char* const kLaserScene = R"(
 scene: {name: lidar, frame_rate: 100, substeps: 2}
 entities:
   - {name: floor, shapes: [{box: [20, 20, 0.1]}], pose: {xyz: [0, 0, -0.05]}}
@@ -28,7 +28,7 @@ devices:
 }  // namespace
 
 TEST(LaserScanner, RidesOnItsAgvAndScansAtItsRate) {
-  Plant plant(kScene);
+  Plant plant(kLaserScene);
   const emu::Vec3 start = plant.at("lidar");
   plant.run(2.0);
   EXPECT_EQ(plant.diagnostic("lidar", "scans"), "20");  // 10 Hz for 2 s
@@ -39,7 +39,7 @@ TEST(LaserScanner, RidesOnItsAgvAndScansAtItsRate) {
 TEST(LaserScanner, ScannersOutOfPhaseScanInTheirOwnFrames) {
   // a second scanner at the same rate, half a period later: 10 scans in the first second for
   // the first (0.1 .. 1.0 s), 9 for the second (0.15 .. 0.95 s), never in the same frame
-  std::string s = kScene;
+  std::string s = kLaserScene;
   s += R"(  - type: laser_scanner
     name: lidar_late
     pose: {xyz: [-0.3, 0, 0.2], rpy: [0, 0, 3.14159]}
@@ -58,7 +58,7 @@ TEST(LaserScanner, ScannersOutOfPhaseScanInTheirOwnFrames) {
 }
 
 TEST(LaserScanner, ASceneThatMakesNoSenseIsRefusedWithTheLine) {
-  std::string bad = kScene;
+  std::string bad = kLaserScene;
   bad.replace(bad.find("fov: 3.14159"), 12, "fov: 3.14159, range_min: 30");
   try {
     Plant plant(bad);

@@ -18,7 +18,7 @@ namespace {
 
 // A grey floor, a red box at (1, 0) and a blue one at (-1.2, 0.5), both 0.5 m cubes on the
 // floor; the sun from +x, a little -y, 45 degrees up, so the red box's shadow falls towards -x.
-const std::string kScene = R"(scene: {frame_rate: 100}
+const std::string kCameraScene = R"(scene: {frame_rate: 100}
 entities:
   - {name: floor, shapes: [{box: [10, 10, 0.1], pose: {xyz: [0, 0, -0.05]}}], tags: {color: grey}}
   - {name: red_box, pose: {xyz: [1, 0, 0.25]}, shapes: [{box: [0.5, 0.5, 0.5]}], tags: {color: red}}
@@ -111,7 +111,7 @@ double brightness(const Vec3& c) { return c.sum() / 3; }
 TEST(PlantCamera, WritesPicturesAtTheFirstFrameAndEveryInterval) {
   PictureDir out;
   emu::testing::Plant plant(
-      kScene +
+      kCameraScene +
       camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 64, height: 40, interval: 0.5, out_dir: '" +
                         out.path.string() + "'"));
   plant.run(0.01);
@@ -130,8 +130,8 @@ TEST(PlantCamera, ThePerspectivePictureShowsTheBoxesTheirShadowAndTheSky) {
   PictureDir out;
   const Pinhole cam{Vec3(0, -6, 1.5), Vec3(0, 0, 0.25), Vec3::UnitZ(), 45, 320, 200};
   emu::testing::Plant plant(
-      kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 320, height: 200, sun: " + kSun +
-                                 ", out_dir: '" + out.path.string() + "'"));
+      kCameraScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 320, height: 200, sun: " + kSun +
+                                       ", out_dir: '" + out.path.string() + "'"));
   plant.run(0.01);
   const Picture p = read_ppm(out.path / "cam_000001.ppm");
   ASSERT_EQ(p.width, 320);
@@ -154,10 +154,10 @@ TEST(PlantCamera, ThePerspectivePictureShowsTheBoxesTheirShadowAndTheSky) {
 TEST(PlantCamera, AnOrthographicTopViewSeesBothBoxesWhereTheyAre) {
   PictureDir out;
   // 6 m across 300 pixels: 50 px/m, the picture's centre at the world's origin, +y up (north).
-  emu::testing::Plant plant(kScene + camera("top",
-                                            "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, "
-                                            "ortho_width: 6, width: 300, height: 200, out_dir: '" +
-                                                out.path.string() + "'"));
+  emu::testing::Plant plant(kCameraScene + camera("top",
+                                                  "eye: [0, 0, 10], target: [0, 0, 0], projection: orthographic, "
+                                                  "ortho_width: 6, width: 300, height: 200, out_dir: '" +
+                                                      out.path.string() + "'"));
   plant.run(0.01);
   const Picture p = read_ppm(out.path / "top_000001.ppm");
   auto pixel = [&](double x, double y) { return p.at(150 + 50 * x, 100 - 50 * y); };
@@ -173,7 +173,7 @@ TEST(PlantCamera, AnOrthographicTopViewSeesBothBoxesWhereTheyAre) {
 
 TEST(PlantCamera, WorkpiecesComeOutInTheirTypesColour) {
   PictureDir out;
-  emu::testing::Plant plant(kScene + "include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\n" +
+  emu::testing::Plant plant(kCameraScene + "include: [" EMULATOR_MODELS_DIR "/workpieces/types.yaml]\n" +
                             camera("top",
                                    "eye: [0, 0, 5], target: [0, 0, 0], projection: orthographic, ortho_width: 0.4, "
                                    "width: 100, height: 100, interval: 0.02, out_dir: '" +
@@ -214,7 +214,7 @@ TEST(PlantCamera, APictureShowsTheFrameItWasTakenAtWhileTheWorldMovesOn) {
 TEST(PlantCamera, RenderingLeavesTheWorldAsItWas) {
   PictureDir out;
   emu::testing::Plant plant(
-      kScene +
+      kCameraScene +
       camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 32, height: 20, interval: 0.01, out_dir: '" +
                         out.path.string() + "'"));
   const size_t entities = plant.world().entity_count();
@@ -230,7 +230,7 @@ namespace {
 void expect_config_error(const std::string& params, const std::string& expected) {
   PictureDir out;
   try {
-    emu::testing::Plant plant(kScene + camera("cam_bad", params + ", out_dir: '" + out.path.string() + "'"));
+    emu::testing::Plant plant(kCameraScene + camera("cam_bad", params + ", out_dir: '" + out.path.string() + "'"));
     ADD_FAILURE() << "no error for " << params;
   } catch (const ConfigError& e) {
     const std::string what = e.what();
@@ -253,7 +253,7 @@ TEST(PlantCamera, BadParametersAreConfigErrorsNamingDeviceAndKey) {
 
 TEST(PlantCamera, WithoutOutDirThePicturesGoIntoTheRunsOutputFolder) {
   emu::testing::Plant plant(
-      kScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 16, height: 10, interval: 1"));
+      kCameraScene + camera("cam", "eye: [0, -6, 1.5], target: [0, 0, 0.25], width: 16, height: 10, interval: 1"));
   plant.emu->step();
   const auto dir = std::filesystem::path(plant.emu->options().out_dir) / "pictures";
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;

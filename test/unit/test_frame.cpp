@@ -7,7 +7,10 @@
 
 #include "emulator/emulator.hpp"
 
+#include "scene_text.hpp"
+
 using namespace emu;
+using emu::testing::scene_of;
 namespace fs = std::filesystem;
 
 namespace {
@@ -100,14 +103,6 @@ DeviceRegistry make_registry() {
                            {"look_for", ParamType::String, "''", "a device it does not name"}},
                           -10));
   return r;
-}
-
-Scene scene_of(const std::string& yaml) {
-  fs::path p = fs::temp_directory_path() / ("emu_frame_" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << yaml;
-  Scene s = load_scene(p.string());
-  fs::remove(p);
-  return s;
 }
 
 }  // namespace

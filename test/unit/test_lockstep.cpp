@@ -14,7 +14,10 @@
 #include "emulator/emulator.hpp"
 #include "emulator/pacer.hpp"
 
+#include "scene_text.hpp"
+
 using namespace emu;
+using emu::testing::scene_of;
 namespace fs = std::filesystem;
 
 TEST(Lockstep, TheHorizonIsTheEarliestNextCycle) {
@@ -52,13 +55,7 @@ TEST(Lockstep, BadAcksAreRefusedAndSilentClientsDropped) {
 }
 
 namespace {
-Scene empty_scene() {
-  fs::path p = fs::temp_directory_path() / ("emu_lockstep_" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << "scene: {frame_rate: 100}\n";
-  Scene s = load_scene(p.string());
-  fs::remove(p);
-  return s;
-}
+Scene empty_scene() { return emu::testing::scene_of("scene: {frame_rate: 100}\n"); }
 
 double wall_now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 

@@ -11,18 +11,13 @@
 #include "emulator/emulator.hpp"
 #include "emulator/pacer.hpp"
 
+#include "scene_text.hpp"
+
 using namespace emu;
+using emu::testing::scene_of;
 namespace fs = std::filesystem;
 
 namespace {
-
-Scene scene_of(const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("emu_pacer_" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << text;
-  Scene s = load_scene(p.string());
-  fs::remove(p);
-  return s;
-}
 
 struct StepWorld {
   DeviceRegistry reg;

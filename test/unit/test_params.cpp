@@ -19,7 +19,7 @@ const std::vector<ParamSpec> kSpecs = {
 };
 const SourceLoc kWhere{"scene.yaml", 7};
 
-std::string error_of(const std::string& yaml) {
+std::string param_error_of(const std::string& yaml) {
   try {
     Params::validate(kSpecs, YAML::Load(yaml), kWhere, "dev");
   } catch (const ConfigError& e) {
@@ -46,16 +46,17 @@ TEST(Params, DefaultsAndValues) {
 }
 
 TEST(Params, ErrorsNameTheKey) {
-  EXPECT_EQ(error_of("{port: 1, sped: 2}"),
+  EXPECT_EQ(param_error_of("{port: 1, sped: 2}"),
             "scene.yaml:1: device 'dev': parameter 'sped': unknown parameter (this type takes: count, enabled, label, "
             "names, points, port, size, speed, track)");
-  EXPECT_EQ(error_of("{}"), "scene.yaml:7: device 'dev': parameter 'port': required, no default (required)");
-  EXPECT_EQ(error_of("{port: 1, speed: fast}"), "scene.yaml:1: device 'dev': parameter 'speed': expected double");
-  EXPECT_EQ(error_of("{port: 1, speed: .nan}"), "scene.yaml:1: device 'dev': parameter 'speed': must be finite");
-  EXPECT_EQ(error_of("{port: 1.5}"), "scene.yaml:1: device 'dev': parameter 'port': expected int");
-  EXPECT_EQ(error_of("{port: 1, size: [1, 2]}"), "scene.yaml:1: device 'dev': parameter 'size': expected vec3");
-  EXPECT_EQ(error_of("{port: 1, enabled: maybe}"), "scene.yaml:1: device 'dev': parameter 'enabled': expected bool");
-  EXPECT_EQ(error_of("[1, 2]"), "scene.yaml:7: device 'dev': params must be a map of key: value");
+  EXPECT_EQ(param_error_of("{}"), "scene.yaml:7: device 'dev': parameter 'port': required, no default (required)");
+  EXPECT_EQ(param_error_of("{port: 1, speed: fast}"), "scene.yaml:1: device 'dev': parameter 'speed': expected double");
+  EXPECT_EQ(param_error_of("{port: 1, speed: .nan}"), "scene.yaml:1: device 'dev': parameter 'speed': must be finite");
+  EXPECT_EQ(param_error_of("{port: 1.5}"), "scene.yaml:1: device 'dev': parameter 'port': expected int");
+  EXPECT_EQ(param_error_of("{port: 1, size: [1, 2]}"), "scene.yaml:1: device 'dev': parameter 'size': expected vec3");
+  EXPECT_EQ(param_error_of("{port: 1, enabled: maybe}"),
+            "scene.yaml:1: device 'dev': parameter 'enabled': expected bool");
+  EXPECT_EQ(param_error_of("[1, 2]"), "scene.yaml:7: device 'dev': params must be a map of key: value");
 }
 
 TEST(Params, ADeviceRefusingAValueReadsLikeTheValidation) {

@@ -6,7 +6,10 @@
 
 #include "emulator/world.hpp"
 
+#include "scene_text.hpp"
+
 using namespace emu;
+using emu::testing::at;
 
 namespace {
 EntitySpec shape_entity(const std::string& name, const Shape& s, const Pose& pose, BodyType body = BodyType::Static) {
@@ -17,7 +20,6 @@ EntitySpec shape_entity(const std::string& name, const Shape& s, const Pose& pos
   e.body = body;
   return e;
 }
-Pose at(double x, double y, double z) { return Pose(Vec3(x, y, z), Quat::Identity()); }
 }  // namespace
 
 TEST(Rays, HitBoxSphereCylinderAtKnownDistances) {

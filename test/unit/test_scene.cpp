@@ -29,7 +29,7 @@ struct TempDir {
 };
 
 // Returns the error message of loading `text`, or "" if it loaded.
-std::string error_of(const std::string& text, std::string* path_out = nullptr) {
+std::string scene_error_of(const std::string& text, std::string* path_out = nullptr) {
   TempDir t;
   std::string p = t.write("scene.yaml", text);
   if (path_out) *path_out = fs::weakly_canonical(p).string();
@@ -105,44 +105,44 @@ TEST(Scene, IncludesAreRelativeToTheIncludingFile) {
 }
 
 TEST(SceneErrors, NameFileAndLine) {
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    colour: red\n"),
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    colour: red\n"),
             "scene.yaml:3: entity: unknown key 'colour' (allowed: body, contact_events, friction, mass, name, parent, "
             "pose, restitution, rolling_friction, sensor, shapes, tags)");
-  EXPECT_EQ(error_of("scene:\n  frame_rate: -5\n"), "scene.yaml:2: scene.frame_rate: must be positive, not -5");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n  - name: a\n"), "scene.yaml:3: duplicate entity name 'a'");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    body: floating\n"),
+  EXPECT_EQ(scene_error_of("scene:\n  frame_rate: -5\n"), "scene.yaml:2: scene.frame_rate: must be positive, not -5");
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n  - name: a\n"), "scene.yaml:3: duplicate entity name 'a'");
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    body: floating\n"),
             "scene.yaml:3: entity 'a': body must be static, kinematic or dynamic, not 'floating'");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    parent: b\n"),
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    parent: b\n"),
             "scene.yaml:3: entity 'a': parent 'b' is not an entity declared before it");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    shapes:\n      - box: [1, 0, 1]\n"),
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    shapes:\n      - box: [1, 0, 1]\n"),
             "scene.yaml:4: box sides (m): must be in [1e-05, 10000], not 0");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    pose: {xyz: [1, .nan, 0]}\n"),
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    pose: {xyz: [1, .nan, 0]}\n"),
             "scene.yaml:3: pose.xyz (m): must be finite");
-  EXPECT_EQ(error_of("devices:\n  - type: presence_sensor\n"), "scene.yaml:2: device without a name");
+  EXPECT_EQ(scene_error_of("devices:\n  - type: presence_sensor\n"), "scene.yaml:2: device without a name");
   EXPECT_EQ(
-      error_of("devices:\n  - {type: x, name: 'bad name'}\n"),
+      scene_error_of("devices:\n  - {type: x, name: 'bad name'}\n"),
       "scene.yaml:2: device name 'bad name' is not a valid ROS name (letters, digits and _, each level starting with a "
       "letter, levels separated by /)");
-  EXPECT_EQ(error_of("entities:\n  - name: a\n    body: dynamic\n"),
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    body: dynamic\n"),
             "scene.yaml:2: entity 'a': a dynamic body needs at least one shape");
-  EXPECT_EQ(error_of("devices:\n  - type: x\n    name: d\n    phase: 0.01\n"),
+  EXPECT_EQ(scene_error_of("devices:\n  - type: x\n    name: d\n    phase: 0.01\n"),
             "scene.yaml:4: device 'd': phase (s) offsets the calls of a device with a rate; give it a rate");
-  EXPECT_EQ(error_of("devices:\n  - type: x\n    name: d\n    rate: 10\n    phase: 0.1\n"),
+  EXPECT_EQ(scene_error_of("devices:\n  - type: x\n    name: d\n    rate: 10\n    phase: 0.1\n"),
             "scene.yaml:5: device 'd': phase (s) must be below one period of its rate (0.100000 s)");
-  EXPECT_EQ(error_of("devices:\n  - type: x\n    name: d\n    rate: 10\n    phase: -0.01\n"),
+  EXPECT_EQ(scene_error_of("devices:\n  - type: x\n    name: d\n    rate: 10\n    phase: -0.01\n"),
             "scene.yaml:5: device 'd': phase (s): must be in [0, 0.1], not -0.01");
 }
 
 TEST(SceneErrors, YamlSyntaxMissingMeshMissingInclude) {
-  std::string m = error_of("entities:\n  - name: a\n    shapes: [box: [1, 2\n");
+  std::string m = scene_error_of("entities:\n  - name: a\n    shapes: [box: [1, 2\n");
   EXPECT_NE(m.find("scene.yaml:"), std::string::npos) << m;
   EXPECT_NE(m.find("YAML syntax error"), std::string::npos) << m;
-  m = error_of("entities:\n  - name: a\n    shapes:\n      - mesh: {file: nowhere.stl}\n");
+  m = scene_error_of("entities:\n  - name: a\n    shapes:\n      - mesh: {file: nowhere.stl}\n");
   EXPECT_EQ(m.rfind("scene.yaml:4: mesh: ", 0), 0u) << m;
   EXPECT_NE(m.find("nowhere.stl: cannot open mesh file"), std::string::npos) << m;
-  m = error_of("include: [other.yaml]\n");
+  m = scene_error_of("include: [other.yaml]\n");
   EXPECT_EQ(m.rfind("scene.yaml:1: included file not found: ", 0), 0u) << m;
-  EXPECT_EQ(error_of("include: [scene.yaml]\n").rfind("scene.yaml:1: include cycle", 0), 0u);
+  EXPECT_EQ(scene_error_of("include: [scene.yaml]\n").rfind("scene.yaml:1: include cycle", 0), 0u);
 }
 
 TEST(SceneErrors, MissingFile) {
@@ -156,12 +156,12 @@ TEST(SceneErrors, MissingFile) {
 
 // Issue 14, item 5: nonsense that used to load without a word.
 TEST(SceneErrors, DuplicateKeysNameBothLines) {
-  EXPECT_EQ(error_of("scene:\n  frame_rate: 100\n  frame_rate: 7\n"),
+  EXPECT_EQ(scene_error_of("scene:\n  frame_rate: 100\n  frame_rate: 7\n"),
             "scene.yaml:3: duplicate key 'frame_rate' (first at line 2): YAML would keep only one of them");
-  EXPECT_EQ(error_of("include: []\nentities: []\ninclude: [x.yaml]\n"),
+  EXPECT_EQ(scene_error_of("include: []\nentities: []\ninclude: [x.yaml]\n"),
             "scene.yaml:3: duplicate key 'include' (first at line 1): YAML would keep only one of them");
   // at any depth, device parameters included
-  EXPECT_EQ(error_of("devices:\n  - type: t\n    name: d\n    params:\n      a: 1\n      b: {c: 1, c: 2}\n"),
+  EXPECT_EQ(scene_error_of("devices:\n  - type: t\n    name: d\n    params:\n      a: 1\n      b: {c: 1, c: 2}\n"),
             "scene.yaml:6: duplicate key 'c' (first at line 6): YAML would keep only one of them");
 }
 
@@ -194,12 +194,13 @@ TEST(SceneErrors, HugeAndDegenerateNumbersAreRefused) {
       {"scene: {max_bodies: 2.5}\n", "scene.max_bodies: expected a whole number 1..1000000"},
   };
   for (const auto& c : cases) {
-    const std::string m = error_of(c.text);
+    const std::string m = scene_error_of(c.text);
     EXPECT_NE(m.find(c.says), std::string::npos) << c.text << " -> " << m;
     EXPECT_EQ(m.rfind("scene.yaml:", 0), 0u) << m;  // names the file and line
   }
-  EXPECT_NE(error_of("entities:\n  - {name: " + std::string(10000, 'a') + "}\n").find("10000 characters: at most 128"),
-            std::string::npos);
+  EXPECT_NE(
+      scene_error_of("entities:\n  - {name: " + std::string(10000, 'a') + "}\n").find("10000 characters: at most 128"),
+      std::string::npos);
 }
 
 // Whole numbers keep their own range, not the default bound of numbers (1e9): a ten-digit seed

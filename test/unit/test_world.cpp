@@ -5,7 +5,10 @@
 
 #include "emulator/world.hpp"
 
+#include "scene_text.hpp"
+
 using namespace emu;
+using emu::testing::at;
 
 namespace {
 
@@ -19,8 +22,6 @@ EntitySpec box(const std::string& name, BodyType body, const Vec3& size, const P
   s.parent = parent;
   return s;
 }
-
-Pose at(double x, double y, double z) { return Pose(Vec3(x, y, z), Quat::Identity()); }
 
 void run(SteppedWorld& w, int frames, std::uint64_t& frame) {
   for (int i = 0; i < frames; ++i) w.step(5, ++frame);

@@ -7,6 +7,16 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+# Unity builds: a target's sources are compiled in batches of up to 8, one compiler run each.
+# Most of a source's compile time here is the headers it shares with its neighbours (ROS's,
+# yaml-cpp's, pybind11's, gtest's) and their templates, read and instantiated once per batch:
+# this cut the project's compile time by nearly half on CI's two cores. The price: the sources
+# of a target share one scope per batch, so file-local helpers need names of their own
+# (scripts/check-unity-names). While editing one file, -DEMULATOR_UNITY_BUILD=OFF recompiles
+# only that file.
+option(EMULATOR_UNITY_BUILD "compile each target's sources in unity batches" ON)
+set(CMAKE_UNITY_BUILD ${EMULATOR_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 
 # The repository around the catkin workspace: plugins/, python_devices/, models/, test/.
 get_filename_component(EMULATOR_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
@@ -42,6 +52,8 @@ target_include_directories(emulator_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_include_directories(emulator_core PUBLIC ${EMBREE_INCLUDE_DIRS})
 target_link_libraries(emulator_core PUBLIC yaml-cpp PkgConfig::ODE ${EMBREE_LIBRARIES} dl pthread)
 target_compile_definitions(emulator_core PRIVATE EMULATOR_PLUGIN_DIR="${EMULATOR_PLUGIN_DIR}")
+# Everything else waits for the core: two batches of equal size keep both cores busy.
+set_target_properties(emulator_core PROPERTIES UNITY_BUILD_BATCH_SIZE 9)
 
 # --- embedded CPython for Python devices ------------------------------------------------------
 add_library(emulator_python SHARED src/python/python_host.cpp src/python/core_module.cpp)
@@ -55,10 +67,21 @@ target_compile_definitions(emulator_python PRIVATE
 
 # --- the ROS node -------------------------------------------------------------------------------
 include_directories(include include_ros ${catkin_INCLUDE_DIRS})
+# The ROS side of the device contract, precompiled once for the plugins and the bridge: ros/ros.h
+# alone is 240,000 lines and was half of a small plugin's compile time. Those targets reuse this
+# header (same flags: position-independent, the package's standard and warnings).
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/plugin_pch.cpp" "// the anchor of the ROS side's precompiled header (emulator_plugin_pch)\n")
+add_library(emulator_plugin_pch OBJECT "${CMAKE_CURRENT_BINARY_DIR}/plugin_pch.cpp")
+target_include_directories(emulator_plugin_pch PRIVATE include "${EMULATOR_ROS_INCLUDE_DIR}" ${catkin_INCLUDE_DIRS}
+  ${EIGEN3_INCLUDE_DIR})
+target_precompile_headers(emulator_plugin_pch PRIVATE <ros/ros.h> "${EMULATOR_ROS_INCLUDE_DIR}/emulator/ros.hpp")
+set_target_properties(emulator_plugin_pch PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_dependencies(emulator_plugin_pch ${catkin_EXPORTED_TARGETS})
 add_library(emulator_ros SHARED src/ros/ros_bridge.cpp src/ros/master.cpp src/ros/master_watch.cpp src/ros/device_callbacks.cpp)
 target_include_directories(emulator_ros PUBLIC include_ros src/ros)
 target_link_libraries(emulator_ros PUBLIC emulator_core ${catkin_LIBRARIES})
 add_dependencies(emulator_ros ${catkin_EXPORTED_TARGETS})
+target_precompile_headers(emulator_ros REUSE_FROM emulator_plugin_pch)
 add_executable(emulator_node src/ros/main.cpp src/ros/cli.cpp src/ros/device_list.cpp)
 set_target_properties(emulator_node PROPERTIES OUTPUT_NAME emulator)
 target_link_libraries(emulator_node emulator_ros emulator_python)
@@ -71,6 +94,7 @@ function(emulator_plugin)
   target_link_libraries(${P_NAME} ${P_LINK} emulator_core ${catkin_LIBRARIES})
   target_include_directories(${P_NAME} PRIVATE "${EMULATOR_ROS_INCLUDE_DIR}" ${catkin_INCLUDE_DIRS})
   add_dependencies(${P_NAME} ${catkin_EXPORTED_TARGETS})
+  target_precompile_headers(${P_NAME} REUSE_FROM emulator_plugin_pch)
   set_target_properties(${P_NAME} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${EMULATOR_PLUGIN_DIR}")
   install(TARGETS ${P_NAME} LIBRARY DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}/plugins)  # beside the node
 endfunction()

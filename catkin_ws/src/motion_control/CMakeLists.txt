@@ -7,6 +7,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# Each extension's sources compiled as one unity batch: they share Eigen's and pybind11's headers,
+# most of their compile time (see the emulator package's CMakeLists; EMULATOR_UNITY_BUILD=OFF
+# turns it off for both packages).
+option(EMULATOR_UNITY_BUILD "compile each target's sources in unity batches" ON)
+set(CMAKE_UNITY_BUILD ${EMULATOR_UNITY_BUILD})
+
 find_package(catkin REQUIRED COMPONENTS rospy actionlib_msgs geometry_msgs message_generation)
 # Debian's ROS Python is /usr/bin/python3; the extension must be built for that interpreter.
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development)

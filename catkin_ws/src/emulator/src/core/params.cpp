@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "emulator/params.hpp"
 
 #include <algorithm>
@@ -32,12 +33,6 @@ const char* param_type_name(ParamType t) {
 }
 
 namespace {
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 bool is_numeric(ParamType t) {
   return t == ParamType::Int || t == ParamType::Double || t == ParamType::Vec3 || t == ParamType::DoubleList;

@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "emulator/scene.hpp"
 
 #include <cmath>
@@ -38,12 +39,6 @@ void check_keys(const YAML::Node& map, const SourceLoc& at, const std::string& w
       fail(loc_of(kv.first, at.file), what + ": unknown key '" + k + "' (allowed: " + list + ")");
     }
   }
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
 }
 
 // Every number of a scene is finite and within the plausible range of what it is.

@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "emulator/world.hpp"
 
 #include <ode/ode.h>
@@ -94,12 +95,6 @@ void ode_init_once() {
     dSetDebugHandler(&ode_error);
     dSetMessageHandler(&ode_message);
   });
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
 }
 
 std::string check_size(double v, const char* what) {
