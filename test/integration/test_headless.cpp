@@ -139,3 +139,17 @@ TEST(Headless, FilterTagSensesByTagAndByValue) {
   EXPECT_EQ(occupants("steel_only"), "steel");
   EXPECT_EQ(occupants("all"), "plain plastic steel");
 }
+
+TEST(Headless, ASceneCollisionGroupNeverMeetsItself) {
+  // Two crates dropped on one floor: the one of the floor's group falls through it, the other
+  // rests on it. The key reaches the world from the scene file.
+  Plant plant(R"(scene: {frame_rate: 100}
+entities:
+  - {name: floor, collision_group: fixture, shapes: [{box: [2, 2, 0.1]}], pose: [0, 0, -0.05]}
+  - {name: through, body: dynamic, mass: 1, collision_group: fixture, shapes: [{box: [0.2, 0.2, 0.2]}], pose: [-0.5, 0, 0.3]}
+  - {name: resting, body: dynamic, mass: 1, shapes: [{box: [0.2, 0.2, 0.2]}], pose: [0.5, 0, 0.3]}
+)");
+  plant.run(1.0);
+  EXPECT_LT(plant.at("through").z(), -1.0);
+  EXPECT_NEAR(plant.at("resting").z(), 0.1, 0.01);
+}

@@ -79,9 +79,12 @@ entities:
   - name: b
     parent: a
     pose: {xyz: [0, 1, 0], quat: [0, 0, 0, 1]}
+    collision_group: gripper/jaws
 )");
   Scene s = load_scene(p);
   ASSERT_EQ(s.entities.size(), 2u);
+  EXPECT_EQ(s.entities[0].collision_group, "");
+  EXPECT_EQ(s.entities[1].collision_group, "gripper/jaws");
   const auto& a = s.entities[0];
   EXPECT_EQ(a.body, BodyType::Dynamic);
   EXPECT_DOUBLE_EQ(a.mass, 2);
@@ -105,11 +108,16 @@ TEST(Scene, IncludesAreRelativeToTheIncludingFile) {
 }
 
 TEST(SceneErrors, NameFileAndLine) {
-  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    colour: red\n"),
-            "scene.yaml:3: entity: unknown key 'colour' (allowed: body, contact_events, friction, mass, name, parent, "
-            "pose, restitution, rolling_friction, sensor, shapes, tags)");
+  EXPECT_EQ(
+      scene_error_of("entities:\n  - name: a\n    colour: red\n"),
+      "scene.yaml:3: entity: unknown key 'colour' (allowed: body, collision_group, contact_events, friction, mass, "
+      "name, parent, "
+      "pose, restitution, rolling_friction, sensor, shapes, tags)");
   EXPECT_EQ(scene_error_of("scene:\n  frame_rate: -5\n"), "scene.yaml:2: scene.frame_rate: must be positive, not -5");
   EXPECT_EQ(scene_error_of("entities:\n  - name: a\n  - name: a\n"), "scene.yaml:3: duplicate entity name 'a'");
+  EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    collision_group: 'arm 1'\n"),
+            "scene.yaml:3: entity 'a': collision_group 'arm 1' is not a valid ROS name (letters, digits and _, each "
+            "level starting with a letter, levels separated by /)");
   EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    body: floating\n"),
             "scene.yaml:3: entity 'a': body must be static, kinematic or dynamic, not 'floating'");
   EXPECT_EQ(scene_error_of("entities:\n  - name: a\n    parent: b\n"),

@@ -472,7 +472,7 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
   const std::string& file = at.file;
   check_keys(n, at, "entity",
              {"name", "parent", "pose", "body", "shapes", "mass", "friction", "restitution", "rolling_friction",
-              "sensor", "contact_events", "tags"});
+              "sensor", "contact_events", "collision_group", "tags"});
   if (!n["name"]) fail(at, "entity without a name");
   EntitySpec e;
   e.name = get_name(n["name"], at, "entity name");
@@ -488,6 +488,7 @@ EntitySpec parse_entity(const YAML::Node& n, const SourceLoc& at, const std::str
   get_material(n, at, what, e.material);
   if (n["sensor"]) e.sensor = get_bool(n["sensor"], at, what + ": sensor");
   if (n["contact_events"]) e.contact_events = get_bool(n["contact_events"], at, what + ": contact_events");
+  if (n["collision_group"]) e.collision_group = get_name(n["collision_group"], at, what + ": collision_group");
   if (n["tags"]) e.tags = get_tags(n["tags"], at);
   if (auto sh = n["shapes"]) {
     if (!sh.IsSequence()) fail(loc_of(sh, file), what + ": shapes must be a list");
