@@ -52,7 +52,9 @@ TEST(AddDevices, ADeviceWithARateIsScheduledFromWhenItWasAdded) {
       p.emu->add_devices("{type: agv, name: agv_1, rate: 10, params: {behaviour: circle, ros: false}}", "r").error, "");
   p.run(1.0);  // 100 frames: calls at 0.1 s, 0.2 s, ... after the addition
   for (const auto& d : p.emu->device_infos())
-    if (d.name == "agv_1") EXPECT_EQ(d.calls, 2u * 10u) << "pre_step and post_step, ten times each";
+    if (d.name == "agv_1") {
+      EXPECT_EQ(d.calls, 2u * 10u) << "pre_step and post_step, ten times each";
+    }
 }
 
 TEST(AddDevices, BadEntriesAreRefusedWithTheirLineAndAddNothing) {
@@ -272,6 +274,8 @@ TEST(AddDevices, FuzzMutantsOfEveryShippedDeviceAreAddedOrRefusedAndThePlantRuns
       ASSERT_NO_THROW(p.run(0.03));
     }
     for (const auto& d : p.emu->device_infos())
-      if (own.count(d.name)) EXPECT_FALSE(d.faulted) << d.name << ": " << d.fault;
+      if (own.count(d.name)) {
+        EXPECT_FALSE(d.faulted) << d.name << ": " << d.fault;
+      }
   }
 }

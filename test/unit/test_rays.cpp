@@ -169,7 +169,9 @@ TEST(Rays, PassingOverSkippedEntitiesFindsTheFirstOneNotSkipped) {
         const auto& h = (*hits)[r];
         ASSERT_EQ(h ? h->entity : kNoEntity, want)
             << "seed " << seed << ", ray " << r << (hits == &live ? " (live)" : " (frozen)");
-        if (h) EXPECT_NEAR(h->distance, best, 1e-4) << "seed " << seed << ", ray " << r;
+        if (h) {
+          EXPECT_NEAR(h->distance, best, 1e-4) << "seed " << seed << ", ray " << r;
+        }
       }
     }
   }

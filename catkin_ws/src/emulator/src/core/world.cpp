@@ -45,6 +45,18 @@ bool Region::contains(const Vec3& w) const {
   return (l.cwiseAbs().array() <= (size / 2).array()).all();
 }
 
+// Every geom's data pointer: what the collision callbacks read about it. Outside the anonymous
+// namespace because World::Impl (declared in the header) holds them.
+struct GeomTag {
+  EntityId id;
+  int index;  // of the geom among its entity's: with id, the order in which pairs meet
+  unsigned long cat;
+  double friction, restitution, rolling;
+  const Entity* entity;          // stable: entities are held by unique_ptr
+  const Vec3* surface_velocity;  // kinematic: the velocity its device gave it (else null)
+  std::uint32_t group;           // its entity's collision group, interned (0: none)
+};
+
 namespace {
 
 // Collision categories. ODE tests a pair when either side's collide bits match the other's
@@ -56,16 +68,6 @@ enum : unsigned long {
   kCatSensor = 8,
   kCatListen = 16,
   kCatAll = 31,
-};
-
-struct GeomTag {
-  EntityId id;
-  int index;  // of the geom among its entity's: with id, the order in which pairs meet
-  unsigned long cat;
-  double friction, restitution, rolling;
-  const Entity* entity;          // stable: entities are held by unique_ptr
-  const Vec3* surface_velocity;  // kinematic: the velocity its device gave it (else null)
-  std::uint32_t group;           // its entity's collision group, interned (0: none)
 };
 
 std::uint64_t pair_key(EntityId a, EntityId b) {
@@ -223,10 +225,7 @@ struct World::Impl {
   };
   std::vector<Candidate> candidates;  // of the broad phase, until collide_candidates
 
-  static std::uint64_t key_of(dGeomID g) {
-    auto* t = static_cast<const GeomTag*>(dGeomGetData(g));
-    return (std::uint64_t(t->id) << 20) | std::uint64_t(t->index);
-  }
+  static std::uint64_t key_of(const GeomTag& t) { return (std::uint64_t(t.id) << 20) | std::uint64_t(t.index); }
 
   static void near(void* data, dGeomID a, dGeomID b) {
     auto* self = static_cast<Impl*>(data);
@@ -234,9 +233,11 @@ struct World::Impl {
       dSpaceCollide2(a, b, data, &Impl::near);
       return;
     }
-    const std::uint32_t group = static_cast<const GeomTag*>(dGeomGetData(a))->group;
-    if (group && group == static_cast<const GeomTag*>(dGeomGetData(b))->group) return;  // one robot's links
-    const std::uint64_t ka = key_of(a), kb = key_of(b);
+    // each tag read once: the broad phase calls this for every overlapping pair
+    const auto& ta = *static_cast<const GeomTag*>(dGeomGetData(a));
+    const auto& tb = *static_cast<const GeomTag*>(dGeomGetData(b));
+    if (ta.group && ta.group == tb.group) return;  // one robot's links
+    const std::uint64_t ka = key_of(ta), kb = key_of(tb);
     if (ka < kb)
       self->candidates.push_back({ka, kb, a, b});
     else

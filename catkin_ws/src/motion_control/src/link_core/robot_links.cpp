@@ -76,9 +76,14 @@ std::vector<std::uint32_t> RobotLinks::send(const std::vector<int>& robots, cons
   if (robots.size() != targets.size()) throw std::invalid_argument("send: as many target rows as robots");
   if (fd_ < 0) throw std::runtime_error("send: the links are closed");
   const size_t n = robots.size();
-  std::vector<std::array<std::uint8_t, udp::kCommandSize>> packets(n);
-  std::vector<iovec> iov(n);
-  std::vector<mmsghdr> msgs(n);
+  if (packets_.size() < n) {
+    packets_.resize(n);
+    iov_.resize(n);
+    msgs_.resize(n);
+  }
+  auto& packets = packets_;
+  auto& iov = iov_;
+  auto& msgs = msgs_;
   std::vector<std::uint32_t> seqs(n);
   const double t = now_s();
   for (size_t k = 0; k < n; ++k) {

@@ -10,6 +10,7 @@
 // the command it answers, and whether each robot has answered the last command.
 #pragma once
 #include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <array>
 #include <cstdint>
@@ -119,6 +120,10 @@ class RobotLinks {
   udp::BatchReader reader_;
   std::uint64_t strangers_ = 0;
   std::vector<Timing> timings_;
+  // a cycle's datagrams, kept from cycle to cycle: send allocates only the seqs it returns
+  std::vector<std::array<std::uint8_t, udp::kCommandSize>> packets_;
+  std::vector<iovec> iov_;
+  std::vector<mmsghdr> msgs_;
 };
 
 }  // namespace link_core
