@@ -61,26 +61,26 @@ class FeederThroughRos(unittest.TestCase):
         return out
 
     def test_the_flow_the_barrier_and_bad_commands(self):
-        # free flow: rings reach the box at the far end, none below the plate
-        self.run_s(40)
+        # free flow: rings reach the box at the far end (1.2 m at about 0.09 m/s), none below the plate
+        self.run_s(25)
         first = self.count()
         self.assertGreater(first, 5, "no O-ring reached the box")
         for x, z in self.rings():
             if 0.0 < x < 1.2:
                 self.assertGreater(z, TOP - 0.001, "a ring in the plate at x = %.3f" % x)
-        # the barrier in: after those beyond it have drained, none passes
+        # the barrier in: after those beyond it have drained (0.75 m to go, at most 9 s), none passes
         insert = wait_service("/barrier_1/insert", SetBool)
         self.assertTrue(insert(True).success)
-        self.run_s(20)
+        self.run_s(12)
         self.assertTrue(self.barrier.msgs and self.barrier.msgs[-1].data, "barrier_1 not reported in")
         held = self.count()
-        self.run_s(20)
+        self.run_s(12)
         self.assertEqual(self.count(), held, "rings passed the inserted barrier")
         pocket = [x for x, z in self.rings() if x < 0.45]
         self.assertGreater(len(pocket), 20, "the pocket did not fill")
         # the barrier out: the pile goes on to the box
         self.assertTrue(insert(False).success)
-        self.run_s(30)
+        self.run_s(20)
         self.assertGreater(self.count(), held + 10, "the pile did not move on when the barrier went out")
         # the feeder stopped: nothing moves on
         enable = wait_service("/feeder_1/enable", SetBool)
