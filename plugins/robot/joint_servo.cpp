@@ -6,29 +6,57 @@
 namespace emu::robot {
 
 JointServo::JointServo(const ServoLimits& limits, double position)
-    : limits_(limits), position_(position), target_(position), last_target_(position) {}
+    : limits_(limits), position_(position), target_(position), last_target_(position), sent_(position) {}
+
+namespace {
+double within(const ServoLimits& l, double x) {
+  return l.limited ? std::clamp(x, l.lower, l.upper)
+                   : std::clamp(x, -JointServo::kUnlimitedBound, JointServo::kUnlimitedBound);
+}
+}  // namespace
 
 bool JointServo::set_target(double target, double period) {
-  double t = target;
-  if (limits_.limited)
-    t = std::clamp(t, limits_.lower, limits_.upper);
-  else
-    t = std::clamp(t, -kUnlimitedBound, kUnlimitedBound);
+  const double t = within(limits_, target);
   if (period > 0) {
-    // a jump is no stream: its speed is capped by what the joint can do
-    stream_speed_ = std::min(std::abs(t - target_) / period, limits_.velocity);
+    // The stream's speed is from target to target as sent, whether or not the servo led
+    // between them. A jump is no stream: its speed and its change are capped by what the joint
+    // can do. The change is known from the second target of a stream on.
+    const double v = std::clamp((t - sent_) / period, -limits_.velocity, limits_.velocity);
+    const double a = stream_period_ == period ? (v - stream_velocity_) / period : 0;
+    stream_acceleration_ = std::clamp(a, -limits_.acceleration, limits_.acceleration);
+    stream_velocity_ = v;
+    stream_speed_ = std::abs(v);
     stream_left_ = period;
   } else {
     stream_left_ = 0;
   }
-  target_ = t;
+  stream_period_ = period;
+  target_ = sent_ = t;
   return t == target;
 }
 
+void JointServo::lead_by(double lead, double dt) {
+  if (!(lead > 0) || !(stream_period_ > 0)) {
+    target_ = sent_;
+    return;
+  }
+  // The parabola through the stream's last three targets, on past the last: off the stream's
+  // path by its jerk's share alone, where a straight line would be off by its acceleration's.
+  // A joint whose stream stands (its last two targets the same: a motion that ended, or a joint
+  // it does not move) stands: its slowing down to that is over, not to be carried on backwards.
+  // (A motion's last slowing step, if late, is carried on as the parabola says: it may turn back
+  // by its deceleration's share of two cycles, 7e-5 rad at 1.2 rad/s^2, until the last target
+  // comes.)
+  const double v = stream_velocity_, a = stream_acceleration_, T = stream_period_, t = v == 0 ? 0 : lead;
+  target_ = within(limits_, sent_ + v * t + a * (t * t + t * T) / 2);
+  stream_speed_ = std::min(std::abs(v + a * (t + T / 2)), limits_.velocity);
+  stream_left_ = std::max(stream_left_, dt);
+}
+
 void JointServo::hold() {
-  target_ = last_target_ = position_;
+  target_ = last_target_ = sent_ = position_;
   velocity_ = 0;
-  stream_left_ = 0;
+  stream_left_ = stream_period_ = 0;
 }
 
 double JointServo::braking_speed(double dt) const {
@@ -52,8 +80,11 @@ void JointServo::advance(double v, double dt) {
   v = std::clamp(v, -limits_.velocity, limits_.velocity);
   double p = position_ + v * dt;
   if (limits_.limited) p = std::clamp(p, limits_.lower, limits_.upper);
-  // Land exactly on a target it reaches, rather than a rounding error beside it.
-  if ((error > 0 && p > target_) || (error < 0 && p < target_) || std::abs(target_ - p) < 1e-12) p = target_;
+  // Land exactly on a target it reaches, rather than a rounding error beside it. A joint that
+  // stands on its target within rounding is not landing: it moves on as the arm moves it, or
+  // joints a rounding error before and after their targets would part.
+  const bool reaches = std::abs(error) > 1e-12 && ((error > 0 && p > target_) || (error < 0 && p < target_));
+  if (reaches || std::abs(target_ - p) < 1e-12) p = target_;
   velocity_ = (p - position_) / dt;
   position_ = p;
 }

@@ -25,6 +25,10 @@ class JointServo {
   // instead of braking as if each target were a place to stop. 0: the target's move over the
   // next step is its speed (a lone target, or a stream whose timing is not known).
   bool set_target(double target, double period = 0);
+  // The stream's time runs `lead` seconds past its last target (the next one is late): the
+  // target is where the stream heads, its last targets carried on for that long, so the joint
+  // keeps its pace instead of braking for it. 0: the last target itself.
+  void lead_by(double lead, double dt);
   // Advances dt seconds. A streamed, feasible target is followed without lag (the target's own
   // speed since the last step is allowed for); a jump is braked for, so it stops on it.
   void step(double dt);
@@ -42,8 +46,12 @@ class JointServo {
  private:
   ServoLimits limits_;
   double position_ = 0, velocity_ = 0, target_ = 0, last_target_ = 0;
-  double stream_speed_ = 0;  // |the stream's speed| while stream_left_ > 0
-  double stream_left_ = 0;   // s for which stream_speed_ holds
+  double sent_ = 0;                 // the last target set (a led target is not one)
+  double stream_period_ = 0;        // the last target's cycle; 0: a lone target
+  double stream_velocity_ = 0;      // the stream's last step over its cycle, signed
+  double stream_acceleration_ = 0;  // the change of that from the step before
+  double stream_speed_ = 0;         // |the speed the target moves at| while stream_left_ > 0
+  double stream_left_ = 0;          // s for which stream_speed_ holds
 };
 
 }  // namespace emu::robot

@@ -1,5 +1,6 @@
 #include "low_level_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -62,6 +63,10 @@ LowLevelController::Verdict LowLevelController::command(const std::vector<double
     }
   mode_ = Mode::Running;
   since_command_ = 0;
+  // A stream that broke off (late past what is carried on) starts again from this command.
+  if (period <= 0 || stream_period_ <= 0 || stream_late_ > kLeadCycles * stream_period_ + 1e-9) stream_late_ = 0;
+  stream_period_ = period;
+  stream_late_ -= period;
   if (clamped) {
     clamped_pending_ = true;
     why = "target of joint '" + which + "' beyond its limits: clamped";
@@ -82,61 +87,77 @@ bool LowLevelController::step(double dt) {
       mode_ = Mode::ProtectiveStop;
       stop_reason_ = "no command for " + std::to_string(int(std::round(silent * 1000))) + " ms (watchdog " +
                      std::to_string(int(std::round(watchdog_timeout_ * 1000))) + " ms)";
-      for (auto& s : servos_) s.hold();
+      stop_servos();
       stopped = true;
+    } else if (stream_period_ > 0) {
+      // where the stream heads by the end of this step, past its last command if that is late
+      stream_late_ += dt;
+      const double lead = std::clamp(stream_late_, 0.0, kLeadCycles * stream_period_);
+      for (auto& s : servos_) s.lead_by(lead, dt);
     }
   }
   if (mode_ != Mode::ProtectiveStop && dt > 0) advance_together(dt);
   return stopped;
 }
 
-// When a target asks more than a joint's speed or acceleration allows (a late or skipped
-// command, a jump), clamping each joint alone would take the tool off its path: the joints
-// would arrive out of step. So every joint's wanted velocity is scaled by one factor, the
-// largest that keeps all of them within their limits, and the arm stays on the line in joint
-// space between where it is and where it was sent. Where no common factor exists and the arm
-// stands on its target or has passed it still moving (a stream's command came a frame or two
-// late: every joint would have to stop or turn back), it brakes with all joints in step, as a
-// path-keeping stop does: each joint's speed cut by the same ratio, so it carries on along the
-// path it was on instead of leaving it, and heads for the target once it is slow enough for a
-// common factor. Otherwise (a target ahead but nearer than one frame at this speed), each
-// joint is held within its own limits, as near its target as they let it.
+// When a target asks more than a joint's speed or acceleration allows (a jump, or a lone target
+// that came late), clamping each joint alone would take the tool off its path: the joints would
+// arrive out of step. So every joint's wanted velocity is scaled by one factor, the largest that
+// keeps all of them within their limits, and the arm stays on the line in joint space between
+// where it is and where it was sent. Where no common factor exists (the path bends and the arm
+// is fast: a joint near its turning point has passed its target while the others have not), the
+// arm blends the velocity it has with the one wanted, the feasible blend nearest the wanted one
+// (path_blend.hpp): it bends from the path's tangent onto its chord as the path does. Where not
+// even a blend is within the limits, it brakes with all joints in step, as a path-keeping stop
+// does: each joint's speed cut by the same ratio, so it carries on along the path it was on.
+// (A stream whose command is late does not come here: its target is led on, see step.)
 void LowLevelController::advance_together(double dt) {
   const size_t n = servos_.size();
-  std::vector<double> want(n);
+  want_.resize(n);
+  current_.resize(n);
+  ranges_.resize(n);
   double lo = 0, hi = 1;
-  double keep = 0;     // the least share of its speed every joint can brake to in this step
-  bool passed = true;  // every joint on its target, or moving away from it
+  double keep = 0;  // the least share of its speed every joint can brake to in this step
   for (size_t i = 0; i < n; ++i) {
     const JointServo& s = servos_[i];
-    want[i] = (s.target() - s.position()) / dt;  // there in this step
-    const double w = want[i], dv = s.limits().acceleration * dt, v0 = s.velocity();
+    want_[i] = (s.target() - s.position()) / dt;  // there in this step
+    const double w = want_[i], dv = s.limits().acceleration * dt, v0 = s.velocity();
     const double vmax = std::min(s.limits().velocity, s.braking_speed(dt));
+    current_[i] = v0;
+    ranges_[i] = {std::max(-vmax, v0 - dv), std::min(vmax, v0 + dv)};
     if (std::abs(v0) > 0) keep = std::max(keep, 1 - dv / std::abs(v0));
-    if (w * v0 > 0) passed = false;
     if (std::abs(w) < 1e-15) {
       if (std::abs(v0) > dv) lo = 2, hi = 0;  // it must brake: no common factor
       continue;
     }
-    // k * w within [-vmax, vmax] and within [v0 - dv, v0 + dv]
-    double a = std::max(-vmax, v0 - dv) / w, b = std::min(vmax, v0 + dv) / w;
+    // k * w within the range
+    double a = ranges_[i].lower / w, b = ranges_[i].upper / w;
     if (a > b) std::swap(a, b);
     lo = std::max(lo, a);
     hi = std::min(hi, b);
   }
-  if (lo > hi && passed) {
-    for (auto& s : servos_) s.advance(keep * s.velocity(), dt);
+  if (lo <= hi) {
+    for (size_t i = 0; i < n; ++i) servos_[i].advance(hi * want_[i], dt);
     return;
   }
-  const double k = lo <= hi ? hi : 1.0;
-  for (size_t i = 0; i < n; ++i) servos_[i].advance(k * want[i], dt);
+  Blend blend;
+  if (nearest_feasible_blend(current_, want_, ranges_, blend)) {
+    for (size_t i = 0; i < n; ++i) servos_[i].advance(blend.of_current * current_[i] + blend.of_wanted * want_[i], dt);
+    return;
+  }
+  for (auto& s : servos_) s.advance(keep * s.velocity(), dt);
+}
+
+void LowLevelController::stop_servos() {
+  for (auto& s : servos_) s.hold();
+  stream_period_ = stream_late_ = 0;
 }
 
 bool LowLevelController::protective_stop(const std::string& reason) {
   if (mode_ == Mode::ProtectiveStop) return false;
   mode_ = Mode::ProtectiveStop;
   stop_reason_ = reason;
-  for (auto& s : servos_) s.hold();
+  stop_servos();
   return true;
 }
 
@@ -145,7 +166,7 @@ bool LowLevelController::reset(std::string& why) {
     why = std::string("not in a protective stop (") + mode_name(mode_) + ")";
     return false;
   }
-  for (auto& s : servos_) s.hold();
+  stop_servos();
   mode_ = Mode::Idle;  // the watchdog arms again with the next command
   stop_reason_.clear();
   since_command_ = 0;

@@ -7,6 +7,7 @@
 
 #include "arm_model.hpp"
 #include "joint_servo.hpp"
+#include "path_blend.hpp"
 #include "udp_protocol.hpp"
 
 namespace emu::robot {
@@ -28,6 +29,13 @@ class LowLevelController {
   // Advances dt seconds of sim time: the watchdog, then the servos. True when the protective
   // stop began in this step (its reason in stop_reason()).
   bool step(double dt);
+  // A stream's cycles run on whether or not their commands came in time. While the next command
+  // is late, the last one is carried on at the stream's speed, for at most this many cycles
+  // (as many as the robot keeps for late commands): the arm keeps its path and its pace through
+  // the gap, where braking and catching up would cut the path's corner. Late commands, when
+  // they come, take the place of the estimate. A stream that ends is held at its last target
+  // by its client (each cycle sends it) or stopped by the watchdog.
+  static constexpr double kLeadCycles = 2;
   bool reset(std::string& why);  // leaves a protective stop; false (with why) when not in one
   // A protective stop for a reason outside the controller (a breakdown); false if in one already.
   bool protective_stop(const std::string& reason);
@@ -43,14 +51,19 @@ class LowLevelController {
 
  private:
   void advance_together(double dt);
+  void stop_servos();  // each where it stands, and no stream
 
   std::vector<JointServo> servos_;
   std::vector<std::string> names_;
   Mode mode_ = Mode::Idle;
   double watchdog_timeout_;
   double since_command_ = 0;
+  double stream_period_ = 0;  // the last command's cycle (0: a lone target, never led)
+  double stream_late_ = 0;    // s the stream's time is past its last command's cycle
   bool clamped_now_ = false, clamped_pending_ = false;
   std::string stop_reason_;
+  std::vector<double> want_, current_;  // advance_together's, kept from step to step
+  std::vector<VelocityRange> ranges_;
 };
 
 }  // namespace emu::robot

@@ -587,7 +587,9 @@ class Robot final : public Device {
   int replies_due_ = 0;
   std::deque<udp::Command> queue_;
   static constexpr size_t kMaxQueued = 3;  // more: the oldest is dropped (counted as overrun)
-  static constexpr double kBurst = 2;      // control cycles kept for late commands
+  // control cycles a frame may take: its own and those kept for late commands, as many as the
+  // controller carries a late stream on for, so a late command takes the place of its estimate
+  static constexpr double kBurst = 1 + LowLevelController::kLeadCycles;
   double control_rate_ = 125, cycles_ = 0;
   std::uint32_t applied_seq_ = 0;
   std::uint64_t overrun_ = 0;

@@ -104,10 +104,13 @@ TEST(ProducerProperty, NoneInsideAnotherNoneLostNoneHeldBackForNothing) {
       }
       if (made) free_since = -1;
       ASSERT_LE(made, 1u) << "frame " << f << ": two made in one frame at one outlet";
-      if (free_since >= 0)
+      if (free_since >= 0) {
         ASSERT_LE(t + dt - free_since, allowed_wait + 1e-9)
             << "frame " << f << ": the outlet was clear since " << free_since << " s and nothing was made";
-      if (c.max_alive) ASSERT_LE(int(wp.ids().size()), c.max_alive) << "frame " << f;
+      }
+      if (c.max_alive) {
+        ASSERT_LE(int(wp.ids().size()), c.max_alive) << "frame " << f;
+      }
       // nothing lost: every workpiece made is there, or the picker took it
       ASSERT_EQ(wp.ids().size() + picked.size(), seen.size()) << "frame " << f;
       // the picker takes the workpiece nearest the outlet, now and then (a robot clearing it)

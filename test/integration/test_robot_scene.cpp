@@ -220,8 +220,10 @@ TEST(RobotScene, BadParametersNameTheDeviceAndKey) {
 // Issue 15, item 3, as a property: over seeded random feasible streams (sums of sines that start
 // from rest, on several joints at once, within the URDF's speed and the arm's acceleration), at
 // frame rates above, at and below the 125 Hz command rate, the arm after each frame is within one
-// cycle's target step of the target that frame applied; a stream that stops ends on its last
-// target. A failure prints the seed.
+// cycle's target step of the target that frame applied, and on the stream's path (within 5e-4 rad
+// of it, a cycle either side of that target: behind it while a cycle lasts two frames, ahead of it
+// on the stream's estimate when a frame ends inside the next cycle); a stream that stops ends on
+// its last target. A failure prints the seed.
 TEST(RobotScene, PropertyAFeasibleStreamIsTrackedWithinOneCycle) {
   std::mt19937 rng(15);
   const double cycle = 1 / 125.0;
@@ -279,11 +281,22 @@ TEST(RobotScene, PropertyAFeasibleStreamIsTrackedWithinOneCycle) {
         err = std::max(err, std::abs(client.last.position[j] - applied[j]));
       }
       if (err - step > worst - allowed_at_worst) worst = err, allowed_at_worst = step;
+      // and on the stream's path: its nearest point within a cycle either side of the applied target
+      double off = 1e9;
+      for (int k = -50; k <= 50; ++k) {
+        const std::vector<double> p = target((seq + k / 50.0) * cycle);
+        double d = 0;
+        for (size_t j = 0; j < 6; ++j) d = std::max(d, std::abs(client.last.position[j] - p[j]));
+        off = std::min(off, d);
+      }
+      ASSERT_LE(off, 5e-4) << "seed " << seed << ", frame rate " << frame_rate << ", frame " << f << ": " << off
+                           << " rad off the stream's path";
       if (t > 4.05) {  // the stream has stopped: the arm stays on its last target
         const std::vector<double> last = target(10);
         for (size_t j = 0; j < 6; ++j) max_past[j] = std::max(max_past[j], std::abs(client.last.position[j] - last[j]));
       }
-      ASSERT_LE(err, step + 1e-9) << "seed " << seed << ", frame rate " << frame_rate << ", frame " << f << ": " << err
+      // (1e-4: a frame that ends inside a cycle has the arm on the stream's estimate past it)
+      ASSERT_LE(err, step + 1e-4) << "seed " << seed << ", frame rate " << frame_rate << ", frame " << f << ": " << err
                                   << " rad off the applied target, one cycle's step is " << step;
     }
     // once the stream has stopped, the arm is on its last target and stays there (no overshoot)

@@ -63,6 +63,13 @@ def run(ctl, seconds, until=lambda: False):
     return late
 
 
+def until_answered(ctl, arms):
+    """Commands until every robot has answered (within seconds: on a loaded machine the emulator
+    can take a while to bind its sockets), and a little longer."""
+    run(ctl, 5.0, lambda: all(a.state is not None for a in arms))
+    run(ctl, 0.1)
+
+
 def measured(arm):
     return np.array(arm.state.positions[:6])
 
@@ -79,7 +86,7 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
         target[:3, 3] += [0.1, -0.05 * k, -0.08]
         move, _ = linear_move(chain, q0, target, 0.25, 1.0, 1.0, 2.0)
         motions.append(Motion(move, target))
-    run(ctl, 0.3)  # the robots answer: states come back
+    until_answered(ctl, arms)
     assert all(a.state is not None and a.state.mode == u.MODE_RUNNING for a in arms), [a.state for a in arms]
     for arm, m in zip(arms, motions):
         ctl.start(arm.name, m, ctl.commanded(arm.name))
@@ -107,12 +114,16 @@ def test_three_arms_track_lines_through_the_real_robots(cell):
     skipped = [a.state.commands_dropped + a.state.frames_clamped - s for a, s in zip(arms, skipped0)]
     stalled = max(behind) - min(behind)
     steady = late <= 3 * PERIOD and stalled <= 3 * PERIOD and not any(skipped)
+    print("off the line (mm):", ["%.3f" % (1e3 * d) for d in off_line], "steady" if steady else "stalled")
     assert max(off_line) < (0.001 if steady else 0.005), (
         off_line, "latest cycle %.0f ms late" % (1e3 * late), "emulator %.0f ms behind" % (1e3 * stalled),
         "dropped or clamped per arm", skipped)
     assert max(m.position_error for m in motions) < 0.0005
     assert max(m.angle_error for m in motions) < np.radians(0.1)
-    # idle, the commands go on (the watchdog wants them) and the arms stay running and still
+    # idle, the commands go on (the watchdog wants them) and the arms stay running and still.
+    # "Arrived" allows the arm to settle (within settle_tol): a late frame in the last cycle
+    # carries the stream's slowing on, and the last target then puts the arm back on it.
+    run(ctl, 0.1)
     held = [measured(a) for a in arms]
     run(ctl, 0.5)
     for a, q in zip(arms, held):
@@ -124,7 +135,7 @@ def test_a_watchdog_stop_aborts_the_motion_and_holds_where_the_arm_stopped(cell)
     ctl, arms, chain, emu = cell
     q0 = ctl.commanded("robot_0")
     m = Motion(joint_move(chain, q0, q0 + 0.5, 1.0, 2.0))
-    run(ctl, 0.3)
+    until_answered(ctl, arms)
     ctl.start("robot_0", m, q0)
     run(ctl, 0.4)
     time.sleep(0.2)  # the motion-control PC stalls: no commands for 200 ms, the watchdog is 50 ms

@@ -1,8 +1,11 @@
 // The low-level controller: commands, the watchdog's protective stop, reset, bad targets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
+#include <random>
 #include <sstream>
 
 #include "low_level_controller.hpp"
@@ -111,17 +114,16 @@ TEST(LowLevelController, AJumpIsTakenWithAllJointsInStep) {
   for (size_t j = 0; j < 6; ++j) EXPECT_NEAR(c.positions()[j], goal[j], 1e-12);
 }
 
-TEST(LowLevelController, AGapInTheStreamIsBrakedOnThePath) {
+TEST(LowLevelController, AGapInTheStreamIsCarriedOnAtItsPace) {
   // A motion controller's stream along a joint-space line, where a frame or two find no
-  // command (it came late) and the next ones take two, as the robot's token bucket lets it. The arm
-  // brakes in the gap with all joints in step, as a path-keeping stop does, so it stays on
-  // the line and the tool on its path; each joint braking alone would take it off.
+  // command (it came late) and the next ones take two, as the robot's token bucket lets it. The
+  // arm carries the stream on through the gap at its speed, so it is where the stream is at
+  // every frame, on the line and on time; braking for the gap and catching up after it would
+  // lag, and on a bending path cut its corner.
   const ArmModel a = arm();
   LowLevelController c(a, 15.0, {}, 10.0);
   std::string why;
   const std::vector<double> d = {0.5, -0.2, 0.1, 0.05, 0.3, -0.4};  // rad/s: the stream's speed
-  double norm2 = 0;
-  for (double x : d) norm2 += x * x;
   const double period = 0.008;
   auto along = [&](int k) {
     std::vector<double> t(6);
@@ -137,10 +139,140 @@ TEST(LowLevelController, AGapInTheStreamIsBrakedOnThePath) {
     for (int n = burst[frame % burst.size()]; n > 0; --n)
       ASSERT_NE(c.command(along(++sent), why, period), LowLevelController::Verdict::Rejected) << why;
     c.step(period);
-    const auto q = c.positions();
-    double s = 0, off = 0;
-    for (size_t j = 0; j < 6; ++j) s += q[j] * d[j] / norm2;
-    for (size_t j = 0; j < 6; ++j) off += (q[j] - s * d[j]) * (q[j] - s * d[j]);
-    EXPECT_LT(std::sqrt(off), 1e-9) << "frame " << frame << (gap ? " (the gap)" : "");
+    if (frame < 10) continue;  // from rest, the first cycles are a start
+    const auto q = c.positions(), v = c.velocities(), on_time = along(frame + 1);
+    for (size_t j = 0; j < 6; ++j) {
+      EXPECT_NEAR(q[j], on_time[j], 1e-9) << "frame " << frame << (gap ? " (the gap)" : "") << ", joint " << j;
+      EXPECT_NEAR(v[j], d[j], 1e-9) << "frame " << frame << (gap ? " (the gap)" : "") << ", joint " << j;
+    }
   }
+}
+
+TEST(LowLevelController, AStreamThatStopsComingIsCarriedOnTwoCyclesAndThenHeld) {
+  // Carrying a late stream on is bounded: two cycles past its last command (what the robot keeps
+  // for late commands), then the arm stops there; the watchdog ends it as before.
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 0.1);
+  std::string why;
+  const double period = 0.008, speed = 0.2;
+  int k = 0;
+  for (; k < 50; ++k) {
+    ASSERT_NE(c.command({speed * k * period, 0, 0, 0, 0, 0}, why, period), LowLevelController::Verdict::Rejected);
+    c.step(period);
+  }
+  const double last = speed * (k - 1) * period;
+  for (int f = 0; f < 10; ++f) c.step(period);
+  EXPECT_EQ(c.mode(), Mode::Running);
+  EXPECT_NEAR(c.targets()[0], last + 2 * speed * period, 1e-12);
+  EXPECT_NEAR(c.positions()[0], c.targets()[0], 1e-12);
+  EXPECT_EQ(c.velocities()[0], 0);
+  for (int f = 0; f < 5; ++f) c.step(period);
+  EXPECT_EQ(c.mode(), Mode::ProtectiveStop);
+}
+
+TEST(LowLevelController, AStreamThatEndsStandsOnItsLastTargetThroughLateFrames) {
+  // A motion ends as a motion controller ends it: slowing down, then the last target sent every
+  // cycle. Frames without a command (late ones) carry a slowing stream on to its stop at most,
+  // never back, so the arm stands exactly on the last target.
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 10.0);
+  std::string why;
+  const double period = 0.008;
+  auto at = [&](int k) {  // 0.3 rad/s slowing to rest at k = 100, then standing
+    const double s = std::min(k, 100) * period, T = 100 * period;
+    return std::vector<double>{0.3 * (s - s * s / (2 * T)), 0, 0, 0, 0, 0};
+  };
+  int k = 0;
+  std::vector<double> target = at(0);
+  for (int frame = 0; frame < 200; ++frame) {
+    const bool late = frame % 7 == 3;  // now and then a frame finds no command; the next takes two
+    for (int n = late ? 0 : (frame % 7 == 4 ? 2 : 1); n > 0; --n)
+      ASSERT_NE(c.command(at(++k), why, period), LowLevelController::Verdict::Rejected) << why;
+    c.step(period);
+    if (k > 100) {
+      EXPECT_EQ(c.positions()[0], at(100)[0]) << "frame " << frame << (late ? " (late)" : "");
+    }
+  }
+}
+
+// A property over seeded random streams along curved joint paths (sums of sines from rest, within
+// the joints' speed and the arm's acceleration), with random gaps: a frame or two without a command
+// (it came late), after which the frames take two until the stream has caught up, as the robot's
+// token bucket lets them. Wherever the gap falls, the arm stays on the path the stream traces: its
+// joints never leave it to head each for its own target. A failure prints the seed.
+TEST(LowLevelController, PropertyAGappyStreamStaysOnItsCurvedPath) {
+  const ArmModel a = arm();
+  const double period = 0.008;
+  std::mt19937 rng(17);
+  double worst_of_all = 0;
+  for (int c = 0; c < 40; ++c) {
+    const unsigned seed = rng();
+    std::mt19937 r(seed);
+    struct Wave {
+      double amp, w, phase;
+    };
+    std::vector<std::vector<Wave>> waves(6);
+    std::uniform_real_distribution<double> amp(0.05, 0.6), freq(0.2, 1.5), phase(0, 2 * M_PI);
+    for (auto& jw : waves)
+      for (int k = 0; k < 2; ++k) {
+        Wave w{amp(r), 2 * M_PI * freq(r), phase(r)};
+        // speed amp*w and acceleration amp*w^2 each within a quarter of the limits (3.14, 15)
+        w.amp = std::min({w.amp, 0.75 / w.w, 3.5 / (w.w * w.w)});
+        jw.push_back(w);
+      }
+    // from rest: each wave enters through a smooth ramp over the first second
+    auto path = [&](double t) {
+      std::vector<double> q(6, 0.0);
+      const double ramp = t < 1 ? t * t * t * (10 - 15 * t + 6 * t * t) : 1;
+      for (size_t j = 0; j < 6; ++j)
+        for (const auto& w : waves[j]) q[j] += ramp * w.amp * (std::sin(w.w * t + w.phase) - std::sin(w.phase));
+      return q;
+    };
+    // the path, densely sampled once; the distance in joint space from q to it near time t
+    const double ds = 5e-4;
+    std::vector<std::vector<double>> samples;
+    for (int i = 0; i * ds <= 4.2; ++i) samples.push_back(path(i * ds));
+    auto off_path = [&](const std::vector<double>& q, double t) {
+      double best = 1e9;
+      const int from = std::max(0, int((t - 0.05) / ds)), to = std::min(int(samples.size()) - 1, int((t + 0.05) / ds));
+      for (int i = from; i < to; ++i) {
+        const std::vector<double>&p0 = samples[i], &p1 = samples[i + 1];
+        double dd = 0, dq = 0;
+        for (size_t j = 0; j < 6; ++j) dd += (p1[j] - p0[j]) * (p1[j] - p0[j]), dq += (q[j] - p0[j]) * (p1[j] - p0[j]);
+        const double u = dd > 0 ? std::clamp(dq / dd, 0.0, 1.0) : 0;
+        double d2 = 0;
+        for (size_t j = 0; j < 6; ++j) d2 += std::pow(q[j] - p0[j] - u * (p1[j] - p0[j]), 2);
+        best = std::min(best, std::sqrt(d2));
+      }
+      return best;
+    };
+    LowLevelController ctl(a, 15.0, {}, 10.0);
+    std::string why;
+    // Command k is sent for cycle k and reaches the robot a frame or two late now and then (the
+    // order kept). The robot takes them as its device does: a token per cycle, up to two kept for
+    // late commands, one command per token.
+    std::uniform_real_distribution<double> chance(0, 1);
+    const double late_share = std::uniform_real_distribution<double>(0.03, 0.15)(r);
+    std::vector<int> arrival(600);
+    for (size_t k = 1; k < arrival.size(); ++k) {
+      const int delay = k > 10 && chance(r) < late_share ? 1 + int(r() % 2) : 0;
+      arrival[k] = std::max(arrival[k - 1], int(k) + delay);
+    }
+    int taken = 0;
+    double tokens = 0;
+    for (int frame = 1; frame <= 500; ++frame) {
+      tokens = std::min(tokens + 1, 2.0);
+      const int before = taken;
+      while (tokens >= 1 && arrival[taken + 1] <= frame) {
+        tokens -= 1;
+        ASSERT_NE(ctl.command(path(++taken * period), why, period), LowLevelController::Verdict::Rejected) << why;
+      }
+      ctl.step(period);
+      const double off = off_path(ctl.positions(), taken * period);
+      worst_of_all = std::max(worst_of_all, off);
+      ASSERT_LT(off, 3e-4) << "seed " << seed << ", frame " << frame << (taken == before ? " (a gap)" : "") << ": "
+                           << off << " rad off the path";
+    }
+  }
+  std::cout << "worst distance from the path over all seeds: " << worst_of_all << " rad\n";
 }
