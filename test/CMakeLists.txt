@@ -51,6 +51,17 @@ if(CATKIN_ENABLE_TESTING)
   set(example_test "${CMAKE_CURRENT_SOURCE_DIR}/../examples/scenario_test")
   file(CREATE_LINK "${example_test}/test_line.py" "${CATKIN_DEVEL_PREFIX}/lib/emulator/test_line.py" SYMBOLIC)
   add_rostest("${example_test}/line.test" DEPENDENCIES emulator_node conveyor)
+  # `catkin_make run_tests -j2` runs two scenarios at a time (each rostest has a master of its
+  # own). These bind the demonstrator's and the robot cell's fixed robot ports (UDP 50101 on),
+  # so they take turns: each waits for the one before it.
+  set(previous "")
+  foreach(name demonstrator demonstrator_faults runtime_fuzz_demonstrator robot)
+    string(REPLACE "/" "_" target "_run_tests_emulator_rostest_${CMAKE_CURRENT_SOURCE_DIR}/rostest/${name}.test")
+    if(previous)
+      add_dependencies(${target} ${previous})
+    endif()
+    set(previous ${target})
+  endforeach()
 endif()
 
 add_subdirectory(bench)

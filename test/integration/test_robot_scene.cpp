@@ -22,7 +22,8 @@ namespace {
 
 const std::vector<double> kHome = {0, -1.5708, 1.5708, -1.5708, -1.5708, 0};
 
-int base_port() { return 42000 + int(::getpid() % 5000) * 2; }
+// below the demonstrator's fixed robot ports (50101 on), whose scenarios may run meanwhile
+int base_port() { return 42000 + int(::getpid() % 3500) * 2; }
 
 // Two robots on loopback ports; `more_entities`: list items added to the scene's entities.
 std::string robot_entry(const std::string& name, const std::string& xyz, int port) {

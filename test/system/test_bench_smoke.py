@@ -6,6 +6,13 @@ import csv
 import os
 import subprocess
 
+import pytest
+
+# With pytest-xdist (scripts/test runs two workers), the benchmarks' smoke runs and the distributed
+# demonstrator take turns on one: they start plants with the demonstrator's fixed robot ports, and
+# network namespaces of fixed names.
+pytestmark = pytest.mark.xdist_group("plant")
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCH = os.path.join(ROOT, "test", "bench")
 

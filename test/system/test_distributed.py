@@ -20,6 +20,11 @@ from conftest import ROOT, stop_group as stop  # noqa: E402
 sys.path.insert(0, os.path.join(ROOT, "test", "rostest"))
 from demonstrator_checks import problems, read_events  # noqa: E402
 
+# With pytest-xdist (scripts/test runs two workers), the benchmarks' smoke runs and the distributed
+# demonstrator take turns on one: they start plants with the demonstrator's fixed robot ports, and
+# network namespaces of fixed names.
+pytestmark = pytest.mark.xdist_group("plant")
+
 HOSTS = {"plant": "127.77.0.1", "control": "127.77.0.2"}
 MASTER_PORT = 11677
 

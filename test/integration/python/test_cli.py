@@ -108,6 +108,11 @@ def test_a_signal_at_any_moment_leaves_only_complete_lines(tmp_path, sig):
         out = tmp_path / ("out%d" % k)
         p = subprocess.Popen([EMULATOR_BIN, EXAMPLE, "--no-ros", "--mode", "free", "--out", str(out)],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # the delay counts from the run's start (its logs open), not the process's: a loaded
+        # machine took more than the first delay to load the plugins and the scene
+        started = time.monotonic()
+        while not (out / "perf.csv").exists() and time.monotonic() - started < 30 and p.poll() is None:
+            time.sleep(0.01)
         time.sleep(delay)
         p.send_signal(sig)
         p.wait(30)

@@ -22,6 +22,10 @@ from motion_control.kinematics import Chain
 from motion_control.planning import joint_move
 from ur_rtde_client import MISSING, rtde_io, rtde_receive
 
+# With pytest-xdist (scripts/test runs two workers), these take turns on one: each binds RTDE's
+# fixed port 30004 on the same two loopback addresses.
+pytestmark = pytest.mark.xdist_group("rtde")
+
 URDF = os.path.join(MODELS, "robots", "arm5_finger_gripper.urdf")
 HOMES = [[0.0, -1.3, 1.6, -1.87, -1.57, 0.0], [0.3, -1.2, 1.5, -1.8, -1.57, 0.2]]
 ADDRESSES = ["127.0.0.21", "127.0.0.22"]
