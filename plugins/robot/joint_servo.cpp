@@ -15,19 +15,23 @@ double within(const ServoLimits& l, double x) {
 }
 }  // namespace
 
-bool JointServo::set_target(double target, double period) {
+bool JointServo::set_target(double target, double period, bool stream_starts) {
   const double t = within(limits_, target);
   if (period > 0) {
     // The stream's speed is from target to target as sent, whether or not the servo led
-    // between them. A jump is no stream: its speed and its change are capped by what the joint
-    // can do. The change is known from the second target of a stream on.
-    const double v = std::clamp((t - sent_) / period, -limits_.velocity, limits_.velocity);
-    const double a = stream_period_ == period ? (v - stream_velocity_) / period : 0;
+    // between them; its change from the step before. Neither is known from a stream's first
+    // target (after a pause, a lone target or a stop, the step from the last one spans more
+    // than a cycle), nor the change from its second. A jump is no stream: its speed and its
+    // change are capped by what the joint can do.
+    stream_points_ = stream_starts || stream_period_ != period ? 1 : std::min(stream_points_ + 1, 3);
+    const double v = stream_points_ >= 2 ? std::clamp((t - sent_) / period, -limits_.velocity, limits_.velocity) : 0;
+    const double a = stream_points_ >= 3 ? (v - stream_velocity_) / period : 0;
     stream_acceleration_ = std::clamp(a, -limits_.acceleration, limits_.acceleration);
     stream_velocity_ = v;
     stream_speed_ = std::abs(v);
     stream_left_ = period;
   } else {
+    stream_points_ = 0;
     stream_left_ = 0;
   }
   stream_period_ = period;
@@ -45,8 +49,9 @@ void JointServo::lead_by(double lead, double dt) {
   // A joint whose stream stands (its last two targets the same: a motion that ended, or a joint
   // it does not move) stands: its slowing down to that is over, not to be carried on backwards.
   // (A motion's last slowing step, if late, is carried on as the parabola says: it may turn back
-  // by its deceleration's share of two cycles, 7e-5 rad at 1.2 rad/s^2, until the last target
-  // comes.)
+  // by up to a (L^2 + L T) / 2 - v L until the last target comes: 7e-5 rad in the line test's
+  // ending at 1.2 rad/s^2, 3e-3 rad at the 15 rad/s^2 limit. A joint at its position limit
+  // stops there while the others lead on.)
   const double v = stream_velocity_, a = stream_acceleration_, T = stream_period_, t = v == 0 ? 0 : lead;
   target_ = within(limits_, sent_ + v * t + a * (t * t + t * T) / 2);
   stream_speed_ = std::min(std::abs(v + a * (t + T / 2)), limits_.velocity);
@@ -57,6 +62,13 @@ void JointServo::hold() {
   target_ = last_target_ = sent_ = position_;
   velocity_ = 0;
   stream_left_ = stream_period_ = 0;
+  stream_points_ = 0;
+}
+
+void JointServo::brake_to(double target) {
+  target_ = last_target_ = sent_ = within(limits_, target);
+  stream_left_ = stream_period_ = 0;
+  stream_points_ = 0;
 }
 
 double JointServo::braking_speed(double dt) const {

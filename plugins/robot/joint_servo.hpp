@@ -24,7 +24,9 @@ class JointServo {
   // however the frames fall: between two targets the servo moves on at the stream's speed
   // instead of braking as if each target were a place to stop. 0: the target's move over the
   // next step is its speed (a lone target, or a stream whose timing is not known).
-  bool set_target(double target, double period = 0);
+  // `stream_starts`: this target begins a stream (or begins it again after a break), so the
+  // step from the last one is no stream's step.
+  bool set_target(double target, double period = 0, bool stream_starts = false);
   // The stream's time runs `lead` seconds past its last target (the next one is late): the
   // target is where the stream heads, its last targets carried on for that long, so the joint
   // keeps its pace instead of braking for it. 0: the last target itself.
@@ -33,6 +35,9 @@ class JointServo {
   // speed since the last step is allowed for); a jump is braked for, so it stops on it.
   void step(double dt);
   void hold();  // stop where it stands: the target becomes the position
+  // Brake to a stop at `target` (ahead, within reach): a target that stands, not one that jumped
+  // there in this step (whose jump would count as its speed).
+  void brake_to(double target);
   // The parts of step, for an arm that scales all its joints together (see
   // LowLevelController): the fastest speed from which this joint still stops on its target,
   // and moving at (about) v, which is still held within this joint's limits.
@@ -48,6 +53,7 @@ class JointServo {
   double position_ = 0, velocity_ = 0, target_ = 0, last_target_ = 0;
   double sent_ = 0;                 // the last target set (a led target is not one)
   double stream_period_ = 0;        // the last target's cycle; 0: a lone target
+  int stream_points_ = 0;           // the stream's targets so far, up to 3 (a parabola's)
   double stream_velocity_ = 0;      // the stream's last step over its cycle, signed
   double stream_acceleration_ = 0;  // the change of that from the step before
   double stream_speed_ = 0;         // |the speed the target moves at| while stream_left_ > 0

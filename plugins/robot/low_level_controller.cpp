@@ -54,19 +54,24 @@ LowLevelController::Verdict LowLevelController::command(const std::vector<double
       why = "target of joint '" + names_[i] + "' is not finite";
       return Verdict::Rejected;
     }
+  // A stream starts with this command, or starts again: after a lone target, a stop, another
+  // cycle, or a break (late past what is carried on, so the arm braked on its path).
+  const bool starts = period > 0 && (stream_period_ <= 0 || period != stream_period_);
   bool clamped = false;
   std::string which;
   for (size_t i = 0; i < t.size(); ++i)
-    if (!servos_[i].set_target(t[i], period)) {
+    if (!servos_[i].set_target(t[i], period, starts)) {
       clamped = true;
       if (which.empty()) which = names_[i];
     }
   mode_ = Mode::Running;
   since_command_ = 0;
-  // A stream that broke off (late past what is carried on) starts again from this command.
-  if (period <= 0 || stream_period_ <= 0 || stream_late_ > kLeadCycles * stream_period_ + 1e-9) stream_late_ = 0;
+  if (starts) restarting_ = true;
   stream_period_ = period;
-  stream_late_ -= period;
+  // A stream's cycles count from its start; the commands of the frame that starts it (late ones,
+  // caught up after a break) all count as its first cycle, or the stream would seem ahead of
+  // the frames by all but one of them and never be led on again.
+  stream_late_ = restarting_ || period <= 0 ? -period : stream_late_ - period;
   if (clamped) {
     clamped_pending_ = true;
     why = "target of joint '" + which + "' beyond its limits: clamped";
@@ -76,6 +81,7 @@ LowLevelController::Verdict LowLevelController::command(const std::vector<double
 }
 
 bool LowLevelController::step(double dt) {
+  restarting_ = false;
   clamped_now_ = clamped_pending_;
   clamped_pending_ = false;
   bool stopped = false;
@@ -92,8 +98,12 @@ bool LowLevelController::step(double dt) {
     } else if (stream_period_ > 0) {
       // where the stream heads by the end of this step, past its last command if that is late
       stream_late_ += dt;
-      const double lead = std::clamp(stream_late_, 0.0, kLeadCycles * stream_period_);
-      for (auto& s : servos_) s.lead_by(lead, dt);
+      if (stream_late_ > kLeadCycles * stream_period_ + 1e-9) {
+        brake_on_path(dt);  // late past what is carried on: the stream broke off
+      } else {
+        const double lead = std::max(stream_late_, 0.0);
+        for (auto& s : servos_) s.lead_by(lead, dt);
+      }
     }
   }
   if (mode_ != Mode::ProtectiveStop && dt > 0) advance_together(dt);
@@ -125,6 +135,8 @@ void LowLevelController::advance_together(double dt) {
     const double vmax = std::min(s.limits().velocity, s.braking_speed(dt));
     current_[i] = v0;
     ranges_[i] = {std::max(-vmax, v0 - dv), std::min(vmax, v0 + dv)};
+    // Faster than it can brake to in one step: the one velocity left is braking as hard as it can.
+    if (ranges_[i].lower > ranges_[i].upper) ranges_[i].lower = ranges_[i].upper = v0 > 0 ? v0 - dv : v0 + dv;
     if (std::abs(v0) > 0) keep = std::max(keep, 1 - dv / std::abs(v0));
     if (std::abs(w) < 1e-15) {
       if (std::abs(v0) > dv) lo = 2, hi = 0;  // it must brake: no common factor
@@ -146,6 +158,17 @@ void LowLevelController::advance_together(double dt) {
     return;
   }
   for (auto& s : servos_) s.advance(keep * s.velocity(), dt);
+}
+
+// The stream broke off: the arm stops where it would by braking with all joints in step along the
+// way it moves, as a path-keeping stop does (the joint slowest to stop sets the pace), rather
+// than on the estimate it was led to, which it would reach at full speed, pass and come back to.
+// The next command starts the stream again.
+void LowLevelController::brake_on_path(double dt) {
+  double stop_in = 0;
+  for (const auto& s : servos_) stop_in = std::max(stop_in, std::abs(s.velocity()) / s.limits().acceleration);
+  for (auto& s : servos_) s.brake_to(s.position() + s.velocity() * (stop_in + dt) / 2);
+  stream_period_ = stream_late_ = 0;
 }
 
 void LowLevelController::stop_servos() {

@@ -52,6 +52,7 @@ class LowLevelController {
  private:
   void advance_together(double dt);
   void stop_servos();  // each where it stands, and no stream
+  void brake_on_path(double dt);
 
   std::vector<JointServo> servos_;
   std::vector<std::string> names_;
@@ -60,6 +61,7 @@ class LowLevelController {
   double since_command_ = 0;
   double stream_period_ = 0;  // the last command's cycle (0: a lone target, never led)
   double stream_late_ = 0;    // s the stream's time is past its last command's cycle
+  bool restarting_ = false;   // this frame's commands started the stream
   bool clamped_now_ = false, clamped_pending_ = false;
   std::string stop_reason_;
   std::vector<double> want_, current_;  // advance_together's, kept from step to step

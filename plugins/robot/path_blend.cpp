@@ -38,9 +38,10 @@ bool nearest_feasible_blend(const std::vector<double>& current, const std::vecto
     polygon = clip(polygon, -current[i], -wanted[i], -ranges[i].lower);
   }
   if (polygon.empty()) return false;
-  // |a c + b w - w|^2 = a^2 cc + 2 a (b - 1) cw + (b - 1)^2 ww: convex, so its least over the
-  // polygon is at the free minimum if that is inside, else on an edge. Every edge is searched
-  // (a polygon of a dozen vertices at most), each in closed form.
+  // |a c + b w - w|^2 = a^2 cc + 2 a (b - 1) cw + (b - 1)^2 ww: convex, and least (0) at the
+  // square's corner (0, 1), or along a line through it when c is along w. So its least over the
+  // polygon is on the polygon's boundary, a vertex or within an edge: every edge is searched
+  // (4 + 2 n vertices at most), each in closed form.
   double cc = 0, cw = 0, ww = 0;
   for (size_t i = 0; i < current.size(); ++i) {
     cc += current[i] * current[i];

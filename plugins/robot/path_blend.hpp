@@ -3,7 +3,7 @@
 // velocity nearest the one wanted, among blends of the velocity it has and the one wanted. A blend
 // stays in the plane of the path's tangent and its chord to the target, so the tool bends from the
 // one onto the other as the path itself does, instead of each joint heading for its own target.
-// No ROS, no world: plain geometry, unit-tested through LowLevelController.
+// No ROS, no world: plain geometry, unit-tested on its own (test_path_blend.cpp).
 #pragma once
 #include <vector>
 

@@ -221,7 +221,7 @@ TEST(RobotScene, BadParametersNameTheDeviceAndKey) {
 // Issue 15, item 3, as a property: over seeded random feasible streams (sums of sines that start
 // from rest, on several joints at once, within the URDF's speed and the arm's acceleration), at
 // frame rates above, at and below the 125 Hz command rate, the arm after each frame is within one
-// cycle's target step of the target that frame applied, and on the stream's path (within 5e-4 rad
+// cycle's target step of the target that frame applied (and 1e-4 rad), and on the stream's path (within 5e-4 rad
 // of it, a cycle either side of that target: behind it while a cycle lasts two frames, ahead of it
 // on the stream's estimate when a frame ends inside the next cycle); a stream that stops ends on
 // its last target. A failure prints the seed.

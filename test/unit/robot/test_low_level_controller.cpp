@@ -148,26 +148,65 @@ TEST(LowLevelController, AGapInTheStreamIsCarriedOnAtItsPace) {
   }
 }
 
-TEST(LowLevelController, AStreamThatStopsComingIsCarriedOnTwoCyclesAndThenHeld) {
+TEST(LowLevelController, AStreamThatStopsComingIsCarriedOnTwoCyclesAndThenBrakedOnItsWay) {
   // Carrying a late stream on is bounded: two cycles past its last command (what the robot keeps
-  // for late commands), then the arm stops there; the watchdog ends it as before.
+  // for late commands). Then the stream has broken off, and the arm brakes on its way, as a
+  // path-keeping stop does: it never turns back, and stops within its braking distance of where
+  // the stream was carried to.
   const ArmModel a = arm();
-  LowLevelController c(a, 15.0, {}, 0.1);
+  LowLevelController c(a, 15.0, {}, 0.5);
   std::string why;
-  const double period = 0.008, speed = 0.2;
+  const double period = 0.008, speed = 1.0, accel = 15.0;
   int k = 0;
   for (; k < 50; ++k) {
     ASSERT_NE(c.command({speed * k * period, 0, 0, 0, 0, 0}, why, period), LowLevelController::Verdict::Rejected);
     c.step(period);
   }
   const double last = speed * (k - 1) * period;
-  for (int f = 0; f < 10; ++f) c.step(period);
+  double before = c.positions()[0];
+  for (int f = 0; f < 40; ++f) {
+    c.step(period);
+    EXPECT_GE(c.positions()[0], before) << "frame " << f << ": it turned back";
+    before = c.positions()[0];
+  }
   EXPECT_EQ(c.mode(), Mode::Running);
-  EXPECT_NEAR(c.targets()[0], last + 2 * speed * period, 1e-12);
-  EXPECT_NEAR(c.positions()[0], c.targets()[0], 1e-12);
   EXPECT_EQ(c.velocities()[0], 0);
-  for (int f = 0; f < 5; ++f) c.step(period);
-  EXPECT_EQ(c.mode(), Mode::ProtectiveStop);
+  EXPECT_GT(c.positions()[0], last + speed * period);  // it was carried on, then braked
+  EXPECT_LE(c.positions()[0], last + 3 * speed * period + speed * speed / (2 * accel) + 1e-9);
+  // A stream that starts again from there is a new one: its first command, late, is not carried
+  // on at a speed taken across the break (from where the old one was sent).
+  const double from = c.positions()[0] + 0.001;
+  ASSERT_NE(c.command({from, 0, 0, 0, 0, 0}, why, period), LowLevelController::Verdict::Rejected);
+  c.step(period);
+  c.step(period);  // its next command is late
+  EXPECT_EQ(c.targets()[0], from);
+  ASSERT_NE(c.command({from + 0.001, 0, 0, 0, 0, 0}, why, period), LowLevelController::Verdict::Rejected);
+  c.step(period);
+  c.step(period);  // late again, two cycles now: led on at the new stream's own speed, 0.125 rad/s
+  EXPECT_NEAR(c.targets()[0], from + 0.003, 1e-12);
+}
+
+TEST(LowLevelController, AStreamThatStartsAgainWithABurstIsStillCarriedOnWhenLate) {
+  // After a break the stream starts again with the late commands caught up in one frame (three,
+  // as the robot allows). Its cycles count from there: a later late command is carried on as
+  // before, not taken for a stream that runs ahead of the frames.
+  const ArmModel a = arm();
+  LowLevelController c(a, 15.0, {}, 10.0);
+  std::string why;
+  const double period = 0.008, speed = 0.3;
+  int k = 0;
+  auto send = [&](int n) {
+    for (; n > 0; --n)
+      ASSERT_NE(c.command({speed * ++k * period, 0, 0, 0, 0, 0}, why, period), LowLevelController::Verdict::Rejected);
+  };
+  for (int f = 0; f < 30; ++f) send(1), c.step(period);
+  for (int f = 0; f < 5; ++f) c.step(period);  // a break
+  send(3);
+  c.step(period);
+  for (int f = 0; f < 5; ++f) send(1), c.step(period);
+  const double last = speed * k * period;
+  c.step(period);  // the next command is late
+  EXPECT_NEAR(c.targets()[0], last + speed * period, 1e-12);
 }
 
 TEST(LowLevelController, AStreamThatEndsStandsOnItsLastTargetThroughLateFrames) {
@@ -250,7 +289,7 @@ TEST(LowLevelController, PropertyAGappyStreamStaysOnItsCurvedPath) {
     std::string why;
     // Command k is sent for cycle k and reaches the robot a frame or two late now and then (the
     // order kept). The robot takes them as its device does: a token per cycle, up to two kept for
-    // late commands, one command per token.
+    // late commands (three a frame at most), one command per token.
     std::uniform_real_distribution<double> chance(0, 1);
     const double late_share = std::uniform_real_distribution<double>(0.03, 0.15)(r);
     std::vector<int> arrival(600);
@@ -261,7 +300,7 @@ TEST(LowLevelController, PropertyAGappyStreamStaysOnItsCurvedPath) {
     int taken = 0;
     double tokens = 0;
     for (int frame = 1; frame <= 500; ++frame) {
-      tokens = std::min(tokens + 1, 2.0);
+      tokens = std::min(tokens + 1, 1 + LowLevelController::kLeadCycles);
       const int before = taken;
       while (tokens >= 1 && arrival[taken + 1] <= frame) {
         tokens -= 1;

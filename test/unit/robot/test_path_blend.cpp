@@ -76,6 +76,19 @@ TEST(PathBlend, AFeasibleWantedVelocityIsTakenWhole) {
   EXPECT_DOUBLE_EQ(b.of_wanted, 1);
 }
 
+TEST(PathBlend, DegenerateCasesHaveAnAnswerWithinTheRanges) {
+  Blend b{};
+  // the velocity it has along the wanted one: the wanted one, when feasible
+  ASSERT_TRUE(nearest_feasible_blend({1, 2}, {0.5, 1}, {{0, 0.6}, {0, 1.2}}, b));
+  EXPECT_NEAR(b.of_current * 1 + b.of_wanted * 0.5, 0.5, 1e-12);
+  // a range of one velocity (a joint braking as hard as it can)
+  ASSERT_TRUE(nearest_feasible_blend({1, 1}, {0, 2}, {{0.9, 0.9}, {0, 3}}, b));
+  EXPECT_NEAR(b.of_current, 0.9, 1e-12);
+  // nothing moves and nothing is wanted
+  ASSERT_TRUE(nearest_feasible_blend({0, 0}, {0, 0}, {{-1, 1}, {-1, 1}}, b));
+  EXPECT_TRUE(std::isfinite(b.of_current) && std::isfinite(b.of_wanted));
+}
+
 TEST(PathBlend, NoBlendWithinTheRangesIsSaid) {
   Blend b{};
   // a joint that must move faster than either velocity could make it
