@@ -59,10 +59,8 @@ void JointServo::lead_by(double lead, double dt) {
 }
 
 void JointServo::hold() {
-  target_ = last_target_ = sent_ = position_;
+  brake_to(position_);
   velocity_ = 0;
-  stream_left_ = stream_period_ = 0;
-  stream_points_ = 0;
 }
 
 void JointServo::brake_to(double target) {
