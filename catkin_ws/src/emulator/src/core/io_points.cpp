@@ -41,8 +41,11 @@ std::string number(double v) {
   return s.str();
 }
 
+}  // namespace
+
 // A port is a point of one device; it holds the device's record, which lives as long as the
 // emulator, and a slot with the point's value as the record last read it (DeviceState::served).
+// Not file-local: the store below, a member type of Emulator, holds them.
 class DevicePort final : public IoPort {
  public:
   DevicePort(DeviceState& target, const IoPointSpec& spec, double& slot) : target_(target), spec_(spec), value_(slot) {
@@ -60,8 +63,6 @@ class DevicePort final : public IoPort {
   const IoPointSpec& spec_;
   double& value_;
 };
-
-}  // namespace
 
 // The ports side by side, and their values apart from them, packed (a deque never moves what it
 // holds): the values a frame refreshes and a server reads are then eight to a cache line, not one

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <map>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -194,23 +195,70 @@ struct World::Impl {
     if (name.empty()) return 0;
     return groups.try_emplace(name, std::uint32_t(groups.size() + 1)).first->second;
   }
+  // A collision group's kinematic geoms (a robot's links) are one simple space inside the
+  // kinematic space: the broad phase sees a hundred arms as a hundred boxes, never pairs a
+  // link with its neighbour (which overlap at every joint), and a group that listens for
+  // contacts meets the statics in one query. Nothing ever collides the space with itself.
+  // Its sublevel is below the world's spaces' (kSpaceLevel), so that dSpaceCollide2 with the
+  // statics walks the quadtree once with the group's box instead of once for each link.
+  std::map<std::uint32_t, dSpaceID> group_spaces;
+  static constexpr int kSpaceLevel = 1;
+  dSpaceID kinematic_space_of(std::uint32_t group) {
+    if (!group) return kinematic;
+    dSpaceID& s = group_spaces[group];
+    if (!s) {
+      s = dSimpleSpaceCreate(kinematic);
+      dSpaceSetSublevel(s, kSpaceLevel - 1);
+    }
+    return s;
+  }
+  // A group space left empty (its robot removed) leaves the broad phase.
+  void drop_if_empty(dSpaceID s) {
+    if (s == kinematic || s == dynamic || s == statics || dSpaceGetNumGeoms(s) > 0) return;
+    for (auto it = group_spaces.begin(); it != group_spaces.end(); ++it)
+      if (it->second == s) {
+        group_spaces.erase(it);
+        dSpaceDestroy(s);
+        listener_queries_stale = true;
+        return;
+      }
+  }
   std::unordered_map<const TriMesh*, dTriMeshDataID> mesh_data;
   std::vector<std::shared_ptr<TriMesh>> meshes_kept;
   std::vector<EntityId> dynamic_ids;  // sorted by id, for a deterministic sync order
   std::set<EntityId> driven;          // kinematic entities with a velocity
   // Kinematic entities that asked for contact events also meet static geometry (an AGV's
-  // bumper against a wall): once per frame, each against the static quadtree.
+  // bumper against a wall): once per frame, each (or its group) against the static quadtree.
   // sorted by id, with their physics: walked every frame, so neither a tree nor a lookup each
   std::vector<std::pair<EntityId, Physics*>> kinematic_listeners;
   void listen(EntityId id, Physics* ph) {
     auto it = std::lower_bound(kinematic_listeners.begin(), kinematic_listeners.end(), std::make_pair(id, ph),
                                [](const auto& a, const auto& b) { return a.first < b.first; });
     if (it == kinematic_listeners.end() || it->first != id) kinematic_listeners.insert(it, {id, ph});
+    listener_queries_stale = true;
   }
   void unlisten(EntityId id) {
     auto it = std::lower_bound(kinematic_listeners.begin(), kinematic_listeners.end(), id,
                                [](const auto& a, EntityId b) { return a.first < b; });
     if (it != kinematic_listeners.end() && it->first == id) kinematic_listeners.erase(it);
+    listener_queries_stale = true;
+  }
+  // What meets the statics each frame: a listener's geoms, or once its group's space (whose
+  // members that do not listen are not let through by their collide bits).
+  std::vector<dGeomID> listener_queries;
+  bool listener_queries_stale = false;
+  const std::vector<dGeomID>& queries_against_statics() {
+    if (!listener_queries_stale) return listener_queries;
+    listener_queries.clear();
+    for (const auto& [id, ph] : kinematic_listeners)
+      for (dGeomID g : ph->geoms) {
+        dSpaceID s = dGeomGetSpace(g);
+        dGeomID q = s && s != kinematic ? reinterpret_cast<dGeomID>(s) : g;
+        if (std::find(listener_queries.begin(), listener_queries.end(), q) == listener_queries.end())
+          listener_queries.push_back(q);
+      }
+    listener_queries_stale = false;
+    return listener_queries;
   }
   std::uint64_t frame = 0;      // the frame being stepped
   unsigned long rand_seed = 0;  // ODE's random state for this world's steps
@@ -347,6 +395,7 @@ World::World(const PhysicsSettings& s) : settings_(s), impl_(new Impl), rays_(ne
   dVector3 c = {0, 0, 0, 0}, ext = {2 * s.static_extent, 2 * s.static_extent, 2 * s.static_extent, 0};
   impl_->statics = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
   impl_->kinematic = dSweepAndPruneSpaceCreate(nullptr, dSAP_AXES_XYZ);  // mark_initial may choose a quadtree
+  for (dSpaceID space : {impl_->dynamic, impl_->statics, impl_->kinematic}) dSpaceSetSublevel(space, Impl::kSpaceLevel);
   impl_->contacts = dJointGroupCreate(0);
   impl_->max_contacts = s.max_contacts;
 }
@@ -372,15 +421,12 @@ std::string World::name_of(EntityId id) const {
 }
 
 Entity& World::mut(EntityId id) {
-  auto f = entities_.find(id);
-  if (f == entities_.end()) throw std::invalid_argument("no entity with id " + std::to_string(id));
-  return *f->second;
+  Entity* e = entities_.find(id);
+  if (!e) throw std::invalid_argument("no entity with id " + std::to_string(id));
+  return *e;
 }
 
-const Entity* World::get(EntityId id) const {
-  auto f = entities_.find(id);
-  return f == entities_.end() ? nullptr : f->second.get();
-}
+const Entity* World::get(EntityId id) const { return entities_.find(id); }
 
 bool World::is_within(EntityId id, EntityId root) const {
   for (EntityId e = id; e != kNoEntity;) {
@@ -402,7 +448,7 @@ EntityId World::id_of(const std::string& name) const {
 }
 
 void World::for_each(const std::function<void(const Entity&)>& f) const {
-  for (EntityId id : order_) f(*entities_.at(id));
+  for (EntityId id : order_) f(entities_.at(id));
 }
 
 void World::writable(const char* what) const {
@@ -454,7 +500,7 @@ Entity& World::enter(EntitySpec spec, EntityId parent, EntityId id) {
   if (id >= next_id_) next_id_ = id + 1;
   e->parent = parent;
   e->local = spec.pose;
-  const Pose parent_world = parent ? entities_.at(parent)->world : Pose();
+  const Pose parent_world = parent ? entities_.at(parent).world : Pose();
   e->world = parent_world * spec.pose;
   if (spec.body == BodyType::Dynamic && parent) {
     // Physics owns a dynamic body's pose: it starts where the parent put it, then is free.
@@ -462,14 +508,14 @@ Entity& World::enter(EntitySpec spec, EntityId parent, EntityId id) {
     e->local = e->world;
     spec.parent.clear();
   }
-  e->static_chain = spec.body == BodyType::Static && (!e->parent || entities_.at(e->parent)->static_chain);
+  e->static_chain = spec.body == BodyType::Static && (!e->parent || entities_.at(e->parent).static_chain);
   e->spec = std::move(spec);
   Entity& ent = *e;
-  if (ent.parent) entities_.at(ent.parent)->children.push_back(ent.id);
+  if (ent.parent) entities_.at(ent.parent).children.push_back(ent.id);
   by_name_[ent.spec.name] = ent.id;
   order_.insert(ent.id);
   if (!ent.static_chain) moving_.insert(std::upper_bound(moving_.begin(), moving_.end(), ent.id), ent.id);
-  entities_[ent.id] = std::move(e);
+  entities_.insert(std::move(e));
   ++structure_version_;
   return ent;
 }
@@ -498,9 +544,10 @@ void World::create_physics(Entity& ent) {
     cat |= kCatListen;
     if (!ent.spec.sensor) collide = kCatAll;  // sensors sense what moves, never static geometry
   }
-  dSpaceID space = ent.spec.body == BodyType::Dynamic       ? impl_->dynamic
-                   : (ent.static_chain && !ent.spec.sensor) ? impl_->statics
-                                                            : impl_->kinematic;
+  dSpaceID space = ent.spec.body == BodyType::Dynamic ? impl_->dynamic
+                   : (ent.static_chain && !ent.spec.sensor)
+                       ? impl_->statics
+                       : impl_->kinematic_space_of(impl_->group_of(ent.spec.collision_group));
 
   if (own_body) {
     ph.body = dBodyCreate(impl_->world);
@@ -602,16 +649,18 @@ void World::create_physics(Entity& ent) {
 void World::remove(EntityId id) {
   writable("remove an entity");
   for (auto& f : remove_listeners_) f(id);
-  if (!entities_.count(id)) return;  // a listener removed it already
+  if (!entities_.contains(id)) return;  // a listener removed it already
   Entity& e = mut(id);
   for (EntityId c : std::vector<EntityId>(e.children)) remove(c);
   if (e.parent) {
-    auto& sib = entities_.at(e.parent)->children;
+    auto& sib = entities_.at(e.parent).children;
     sib.erase(std::remove(sib.begin(), sib.end(), id), sib.end());
   }
   auto f = impl_->phys.find(id);
   if (f != impl_->phys.end()) {
+    dSpaceID space = f->second.geoms.empty() ? nullptr : dGeomGetSpace(f->second.geoms[0]);
     for (dGeomID g : f->second.geoms) dGeomDestroy(g);
+    if (space) impl_->drop_if_empty(space);
     if (f->second.body) dBodyDestroy(f->second.body);
     impl_->phys.erase(f);
   }
@@ -663,19 +712,49 @@ void World::place_in_physics(Entity& e) {
 
 void World::update_subtree(Entity& e, bool self_moved) {
   if (self_moved) {
-    e.world = e.parent ? entities_.at(e.parent)->world * e.local : e.local;
+    e.world = e.parent ? entities_.at(e.parent).world * e.local : e.local;
     place_in_physics(e);
   }
   if (e.in_rays && !e.rays_stale) {
     e.rays_stale = true;
     rays_stale_.push_back(e.id);
   }
-  for (EntityId c : e.children) update_subtree(*entities_.at(c), true);
+  for (EntityId c : e.children) update_subtree(entities_.at(c), true);
 }
 
 void World::set_local_pose(EntityId id, const Pose& local) {
   writable("move an entity");
-  Entity& e = mut(id);
+  move_locally(mut(id), local);
+}
+
+void World::set_local_poses(const EntityId* ids, const Pose* locals, size_t n) {
+  writable("move an entity");
+  constexpr size_t kAhead = 16;
+  Entity* batch[kAhead];
+  for (size_t at = 0; at < n; at += kAhead) {
+    const size_t m = std::min(kAhead, n - at);
+    for (size_t i = 0; i < m; ++i) {
+      batch[i] = &mut(ids[at + i]);
+      __builtin_prefetch(&batch[i]->spec.body);
+      __builtin_prefetch(&batch[i]->spec.shapes);
+      __builtin_prefetch(&batch[i]->local);
+      __builtin_prefetch(&batch[i]->world);
+      __builtin_prefetch(&batch[i]->physics);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      auto* ph = static_cast<const Impl::Physics*>(batch[i]->physics);
+      __builtin_prefetch(ph);
+      __builtin_prefetch(batch[i]->spec.shapes.data());
+    }
+    for (size_t i = 0; i < m; ++i) {
+      auto* ph = static_cast<const Impl::Physics*>(batch[i]->physics);
+      __builtin_prefetch(ph->geoms.data());
+    }
+    for (size_t i = 0; i < m; ++i) move_locally(*batch[i], locals[at + i]);
+  }
+}
+
+void World::move_locally(Entity& e, const Pose& local) {
   if (!local.finite()) throw std::invalid_argument("entity '" + e.name() + "': pose is not finite");
   if (local.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
     throw std::invalid_argument("entity '" + e.name() + "': position beyond the " + num(SceneLimits::coordinate) +
@@ -686,19 +765,19 @@ void World::set_local_pose(EntityId id, const Pose& local) {
   mark_moved(e, frame_ + 1);  // seen by the next /tf publication
   update_subtree(e, true);
   auto& ph = *static_cast<Impl::Physics*>(e.physics);
-  if (ph.body && is_active(id)) dBodyEnable(ph.body);  // a pooled body stays out of service
+  if (ph.body && is_active(e.id)) dBodyEnable(ph.body);  // a pooled body stays out of service
 }
 
 void World::set_world_pose(EntityId id, const Pose& w) {
   Entity& e = mut(id);
-  const Pose parent = e.parent ? entities_.at(e.parent)->world : Pose();
+  const Pose parent = e.parent ? entities_.at(e.parent).world : Pose();
   set_local_pose(id, parent.inverse() * w);
 }
 
 const Pose& World::world_pose(EntityId id) const {
-  auto f = entities_.find(id);
-  if (f == entities_.end()) throw std::invalid_argument("no entity with id " + std::to_string(id));
-  return f->second->world;
+  const Entity* e = entities_.find(id);
+  if (!e) throw std::invalid_argument("no entity with id " + std::to_string(id));
+  return e->world;
 }
 
 void World::set_velocity(EntityId id, const Vec3& lin, const Vec3& ang) {
@@ -848,9 +927,9 @@ void World::step(int substeps, std::uint64_t frame) {
   // what they lift or drag stays in contact with them within the frame.
   auto advance_driven = [&](double dt) {
     for (EntityId id : impl_->driven) {
-      Entity& e = *entities_.at(id);
+      Entity& e = entities_.at(id);
       const auto& ph = *static_cast<const Impl::Physics*>(e.physics);
-      const Quat parent_q = e.parent ? entities_.at(e.parent)->world.q : Quat::Identity();
+      const Quat parent_q = e.parent ? entities_.at(e.parent).world.q : Quat::Identity();
       e.local.p += parent_q.conjugate() * ph.lin * dt;
       const double angle = ph.ang.norm() * dt;
       if (angle > 0) {
@@ -880,19 +959,19 @@ void World::step(int substeps, std::uint64_t frame) {
   }
   // Kinematic entities and sensors among themselves: once per frame is what sensing needs.
   dSpaceCollide(impl_->kinematic, impl_.get(), &Impl::near);
-  for (const auto& [id, ph] : impl_->kinematic_listeners)
-    for (dGeomID g : ph->geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
+  for (dGeomID q : impl_->queries_against_statics())
+    dSpaceCollide2(q, reinterpret_cast<dGeomID>(impl_->statics), impl_.get(), &Impl::near);
   impl_->collide_candidates();
   // Bring entities in line with their bodies.
   auto sync = [&](EntityId id, Impl::Physics& ph) {
-    Entity& e = *entities_.at(id);
+    Entity& e = entities_.at(id);
     const dReal* p = dBodyGetPosition(ph.body);
     const dReal* q = dBodyGetQuaternion(ph.body);
     Quat rot(q[0], q[1], q[2], q[3]);
     rot.normalize();
     e.world = Pose(Vec3(p[0], p[1], p[2]) - rot * ph.com, rot);
     if (e.parent)
-      e.local = entities_.at(e.parent)->world.inverse() * e.world;
+      e.local = entities_.at(e.parent).world.inverse() * e.world;
     else
       e.local = e.world;
     mark_moved(e, frame);
@@ -938,8 +1017,9 @@ void World::choose_broad_phase() {
   if (n <= kQuadtreeAbove || (quad && 2 * n < 3 * quadtree_built_for_)) return;
   std::vector<dGeomID> geoms;  // a quadtree cannot list its geoms (dSpaceGetGeom): the entities can
   for (EntityId id : order_)   // in creation order, as the world does everything that could matter
-    for (dGeomID g : static_cast<const Impl::Physics*>(entities_.at(id)->physics)->geoms)
+    for (dGeomID g : static_cast<const Impl::Physics*>(entities_.at(id).physics)->geoms)
       if (dGeomGetSpace(g) == impl_->kinematic) geoms.push_back(g);
+  for (const auto& [group, space] : impl_->group_spaces) geoms.push_back(reinterpret_cast<dGeomID>(space));
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   for (dGeomID g : geoms) {
     dReal aabb[6];
@@ -950,6 +1030,7 @@ void World::choose_broad_phase() {
   const Vec3 mid = (lo + hi) / 2, half = ((hi - lo) / 2).array() * 1.2 + 10.0;
   dVector3 c = {mid.x(), mid.y(), mid.z(), 0}, ext = {2 * half.x(), 2 * half.y(), 2 * half.z(), 0};
   dSpaceID tree = dQuadTreeSpaceCreate(nullptr, c, ext, 7);
+  dSpaceSetSublevel(tree, Impl::kSpaceLevel);
   for (dGeomID g : geoms) {
     dSpaceRemove(impl_->kinematic, g);
     dSpaceAdd(tree, g);
@@ -969,7 +1050,7 @@ void World::mark_initial() {
 
 void World::mark_initial_since(EntityId first) {
   for (auto it = order_.lower_bound(first); it != order_.end(); ++it) {
-    const Entity& e = *entities_.at(*it);
+    const Entity& e = entities_.at(*it);
     initial_[*it] = Marked{e.spec, e.local, linear_velocity(*it), angular_velocity(*it),
                            e.spec.body != BodyType::Dynamic || is_active(*it)};
   }
@@ -983,16 +1064,16 @@ void World::restore_initial() {
   for (EntityId id : order_)
     if (!initial_.count(id)) made.push_back(id);
   for (auto it = made.rbegin(); it != made.rend(); ++it)
-    if (entities_.count(*it)) remove(*it);
+    if (entities_.contains(*it)) remove(*it);
   // what was removed since comes back under its id, parents first (a parent's id is smaller)
   for (const auto& [id, m] : initial_)
-    if (!entities_.count(id)) {
+    if (!entities_.contains(id)) {
       EntitySpec spec = m.spec;
       spec.pose = m.local;
       add_as(spec, id);
     }
   for (const auto& [id, m] : initial_) {
-    Entity& e = *entities_.at(id);
+    Entity& e = entities_.at(id);
     if (e.static_chain) continue;  // never moved
     e.local = m.local;
     mark_moved(e, frame_ + 1);
@@ -1050,10 +1131,10 @@ void World::set_contact_events(EntityId id, bool on) {
 
 void World::sync_rays() const {
   for (EntityId id : rays_stale_) {
-    auto f = entities_.find(id);
-    if (f == entities_.end()) continue;  // removed since
-    f->second->rays_stale = false;
-    rays_->move(id, f->second->world);
+    Entity* e = entities_.find(id);
+    if (!e) continue;  // removed since
+    e->rays_stale = false;
+    rays_->move(id, e->world);
   }
   rays_stale_.clear();
 }
