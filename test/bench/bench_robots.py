@@ -22,7 +22,7 @@ For each N it measures, the least disturbed of `--runs` runs:
   test/bench/bench_robots.py [--counts 1,10,25,50,100] [--seconds 10] [--runs 3]
                              [--remote none|netns|auto] [--link-rate 100mbit] [--out DIR]
                              [--clocks stream|timer|stream,timer] [--stream-offset F]
-                             [--links compiled|python|compiled,python]
+                             [--links compiled|python|compiled,python] [--compute ahead|inline|ahead,inline]
 
 The cycles are paced as the node paces them on the wall clock, locked to the robots' state
 stream (motion_control.stream_clock); `--clocks stream,timer` also runs them on a timer of
@@ -131,9 +131,10 @@ def start_emulator(n, seconds, workdir, logs, address="127.0.0.1", run=0):
 WARM = 1.0  # s before measuring: the first states come back
 
 
-def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True):
+def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True, ahead=True):
     """The motion-control side: one JointDataController for all the arms at `host`:`ports`, at
-    125 Hz for `seconds` after a second of warm-up. What it saw, and its own CPU time."""
+    125 Hz for `seconds` after a second of warm-up, each cycle sending what the one before computed
+    (ahead, as the node does) or computing then sending (inline). What it saw, and its CPU time."""
     n = len(ports)
     with open(URDF) as f:
         chain = Chain.from_urdf(f.read())
@@ -185,7 +186,7 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True
             counts["late"] += late
             counts["missed"] += skipped - 1 if skipped > 1 else 0
         c0 = time.perf_counter()
-        ctl.cycle(now - t0)
+        ctl.cycle(now - t0, PERIOD if ahead else None)
         if measuring:
             cycle_ms.append((time.perf_counter() - c0) * 1000)
             counts["cycles"] += 1
@@ -198,7 +199,7 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True
 
     keep_going = lambda: time.perf_counter() - t0 <= seconds + WARM  # noqa: E731
     if clock == "stream":
-        run_on_stream(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter, offset=stream_offset)
+        run_on_stream(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter, offset=stream_offset, sends_first=ahead)
     else:
         run_on_timer(ctl, PERIOD, on_cycle, keep_going, now=time.perf_counter)
     late, missed, cycles, failed = counts["late"], counts["missed"], counts["cycles"], counts["failed"]
@@ -212,6 +213,7 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True
     return {
         "clock": clock if clock != "stream" else "stream+%g" % stream_offset,
         "links": "compiled" if compiled else "python",
+        "compute": "ahead" if ahead else "inline",
         # cycles per second of the measured time: 125 when every robot frame got its command (a
         # cycle waiting for answers that come a frame late runs slower without being late)
         "cycles": cycles, "cycle_rate_hz": round(cycles / measured, 2),
@@ -228,7 +230,7 @@ def drive(host, ports, seconds, clock="stream", stream_offset=0.0, compiled=True
     }
 
 
-def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0, compiled=True):
+def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0, compiled=True, ahead=True):
     """One run with n arms: the controller in this process, or on `remote` (a RemoteHost)."""
     emu, ports, out = start_emulator(n, seconds, workdir, logs, remote.local_address if remote else "127.0.0.1", k)
     if remote:
@@ -236,7 +238,8 @@ def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0,
                                            remote.local_address, "--ports", ",".join(map(str, ports)),
                                            "--seconds", str(seconds), "--clocks", clock,
                                            "--stream-offset", str(offset),
-                                           "--links", "compiled" if compiled else "python"]), capture_output=True,
+                                           "--links", "compiled" if compiled else "python",
+                                           "--compute", "ahead" if ahead else "inline"]), capture_output=True,
                            text=True)
         with open(os.path.join(logs, "robots_%d.controller.stderr" % n), "a") as log:
             log.write("--- run %d\n%s" % (k + 1, p.stderr))
@@ -246,7 +249,7 @@ def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0,
             sys.exit("the remote controller failed with %d arms (exit %d): see %s" % (n, p.returncode, log.name))
         seen = json.loads(p.stdout.strip().splitlines()[-1])
     else:
-        seen = drive("127.0.0.1", ports, seconds, clock, offset, compiled)
+        seen = drive("127.0.0.1", ports, seconds, clock, offset, compiled, ahead)
     emu.terminate()
     emu.wait(20)
     perf = list(csv.DictReader(open(os.path.join(out, "perf.csv"))))
@@ -265,10 +268,10 @@ def run(n, seconds, workdir, logs, remote=None, k=0, clock="stream", offset=0.0,
     })
 
 
-def best_run(n, seconds, workdir, logs, runs, remote=None, clock="stream", offset=0.0, compiled=True):
+def best_run(n, seconds, workdir, logs, runs, remote=None, clock="stream", offset=0.0, compiled=True, ahead=True):
     """The least disturbed of `runs` runs: fewest arms stopped by their watchdog, then fewest
     late and missed cycles, then the lowest p99."""
-    rows = [run(n, seconds, workdir, logs, remote, k, clock, offset, compiled) for k in range(runs)]
+    rows = [run(n, seconds, workdir, logs, remote, k, clock, offset, compiled, ahead) for k in range(runs)]
     return dict(min(rows, key=lambda r: (r["arms_stopped"], r["late_cycles"] + r["missed_cycles"],
                                          r["latency_p99_ms"])), runs=runs)
 
@@ -278,7 +281,10 @@ def plot(path, rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 4, figsize=(18, 4))
-    variant = lambda r: "%s, %s links" % (r.get("clock", "stream"), r.get("links", "compiled"))  # noqa: E731
+
+    def variant(r):
+        return "%s, %s links, computed %s" % (r.get("clock", "stream"), r.get("links", "compiled"),
+                                              r.get("compute", "inline"))
     variants = sorted({variant(r) for r in rows})
     for v in variants:
         rs = [r for r in rows if variant(r) == v]
@@ -329,13 +335,16 @@ def main():
     ap.add_argument("--links", default="compiled",
                     help="the controller's links to the robots: compiled (one socket for all), python (the "
                          "reference, one socket per robot), or both: compiled,python")
+    ap.add_argument("--compute", default="ahead",
+                    help="ahead: each cycle sends at once what the one before computed (as the node runs on the "
+                         "wall clock); inline: it computes, then sends; or both: ahead,inline")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_out"))
     ap.add_argument("--drive", metavar="HOST", help=argparse.SUPPRESS)  # the remote side, started by the bench
     ap.add_argument("--ports", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.drive:
         seen = drive(a.drive, [int(p) for p in a.ports.split(",")], a.seconds, a.clocks, a.stream_offset,
-                     a.links == "compiled")
+                     a.links == "compiled", a.compute == "ahead")
         print(json.dumps(seen), flush=True)
         return
     logs = os.path.join(a.out, "robots_logs")  # the emulator's stderr of every run
@@ -362,10 +371,13 @@ def main():
                     for links in a.links.split(","):
                         if links not in ("compiled", "python"):
                             sys.exit("--links: compiled or python, got %r" % links)
-                        r = dict(best_run(n, a.seconds, work, logs, a.runs, remote, clock, a.stream_offset,
-                                          links == "compiled"), link=link)
-                        print(r, flush=True)
-                        rows.append(r)
+                        for compute in a.compute.split(","):
+                            if compute not in ("ahead", "inline"):
+                                sys.exit("--compute: ahead or inline, got %r" % compute)
+                            r = dict(best_run(n, a.seconds, work, logs, a.runs, remote, clock, a.stream_offset,
+                                              links == "compiled", compute == "ahead"), link=link)
+                            print(r, flush=True)
+                            rows.append(r)
     finally:
         if remote:
             remote.__exit__(None, None, None)

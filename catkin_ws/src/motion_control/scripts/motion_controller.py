@@ -358,6 +358,9 @@ class MotionControllerNode:
         # ~lockstep_idle s (below the robots' watchdog): holding arms need no 125 Hz
         self.idle_wait = float(rospy.get_param("~lockstep_idle", 0.0))
         self.stream_offset = float(rospy.get_param("~stream_offset", 0.0))
+        # on the wall clock a cycle sends what the one before computed, then computes the next:
+        # its commands leave as the robots' answers come in, however long the computing takes
+        self.ahead = self.period if bool(rospy.get_param("~compute_ahead", True)) else None
         StreamClock(self.period, self.stream_offset)  # a bad ~stream_offset stops the node here, named
         self.lockstep = LockstepClient(rospy.get_name(), self.period)
         self.stats_every = max(1, int(round(self.rate)))
@@ -374,9 +377,9 @@ class MotionControllerNode:
         def on_cycle(now, late, skipped):
             self.late += late
             self.missed += skipped
-            self.run_cycle(now)
+            self.run_cycle(now, self.ahead)
         run_on_stream(self.controller, self.period, on_cycle, lambda: not rospy.is_shutdown(), now=rospy.get_time,
-                      offset=self.stream_offset)
+                      offset=self.stream_offset, sends_first=self.ahead is not None)
 
     def on_time(self, now):
         with self.cycle_lock:  # the first call comes from loop(), the others from /clock's thread
@@ -392,10 +395,11 @@ class MotionControllerNode:
                 self.next_t += self.period
                 self.run_cycle(now)
 
-    def run_cycle(self, now):
-        """One control cycle at ROS time `now`, then the ack that lets free mode go on."""
+    def run_cycle(self, now, ahead=None):
+        """One control cycle at ROS time `now`, then the ack that lets free mode go on (which
+        waits for the cycle's commands anyway: under sim time they are computed, then sent)."""
         wall = time.perf_counter()
-        self.controller.cycle(now)
+        self.controller.cycle(now, ahead)
         spent = time.perf_counter() - wall
         self.cycles += 1
         self.cycle_time_sum += spent

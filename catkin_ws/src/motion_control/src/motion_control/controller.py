@@ -106,7 +106,7 @@ class JointDataController:
         self.iterations = iterations
         self.compiled = compiled                # the compiled kinematics core, or the numpy reference
         self._lock = threading.Lock()
-        self._last_now = None
+        self._last_now = None                   # the time the commanded joints were computed for
         self._ending = []                       # (arm, motion, measured joints, success, message)
         self._line_ends = {}                    # id(chain) -> (moves, their ends stacked)
 
@@ -179,35 +179,56 @@ class JointDataController:
 
     # --- the control cycle --------------------------------------------------------------------
 
-    def cycle(self, now):
+    def cycle(self, now, ahead=None):
+        """One control cycle at `now`. ahead None: the commands for `now`, computed and sent (the
+        reference order). ahead a time (s, the period when the cycles are locked to the robots'
+        stream): the commands computed in the cycle before are sent at once, then those for
+        now + ahead are computed for the next cycle, so that a cycle's commands go out as soon
+        as it starts, the robots' answers just in, and reach their next frame however long the
+        computing takes. The states read at the start still decide what is sent: an arm found
+        in a protective stop holds where it stopped, an aborted move's arm holds its last target."""
         with self._lock:
-            dt = self.period if self._last_now is None else max(now - self._last_now, 1e-6)
-            self._last_now = now
             self._read_states()
-            linear, joint = [], []
-            for arm in self.arms.values():
-                m = arm.motion
-                if m is None or arm.q_cmd is None:
-                    continue
-                if m.t0 is None:
-                    m.t0 = now
-                (linear if m.move.kind == "linear" else joint).append(arm)
-            for arm in joint:
-                t = now - arm.motion.t0
-                arm.q_cmd = arm.motion.move.joints(t)
-                arm.motion.tool = None          # computed on demand: FK per arm per cycle costs
-                arm.motion.q = arm.q_cmd
-                arm.motion.progress = arm.motion.move.fraction(t)
-            if linear:
-                self._track_lines(linear, now, dt)
-            known = [arm for arm in self._arm_list if arm.q_cmd is not None]
-            seqs = self.links.send([arm.index for arm in known], [arm.q_cmd for arm in known])
-            for arm, seq in zip(known, seqs):
-                m = arm.motion
-                if m is not None and m.final_seq is None and m.on_target and now - m.t0 >= m.move.duration:
-                    m.final_seq = seq           # the first command holding the final target
+            if ahead is None or self._last_now is None:
+                self._compute(now)
+            self._send()
             self._check_arrivals(now)
+            if ahead is not None:
+                self._compute(now + ahead)
             self._finish_ended()
+
+    def _compute(self, now):
+        """Every moving arm's next target (arm.q_cmd), for time `now`."""
+        dt = self.period if self._last_now is None else max(now - self._last_now, 1e-6)
+        self._last_now = now
+        linear, joint = [], []
+        for arm in self.arms.values():
+            m = arm.motion
+            if m is None or arm.q_cmd is None:
+                continue
+            if m.t0 is None:
+                m.t0 = now
+            (linear if m.move.kind == "linear" else joint).append(arm)
+        for arm in joint:
+            t = now - arm.motion.t0
+            arm.q_cmd = arm.motion.move.joints(t)
+            arm.motion.tool = None          # computed on demand: FK per arm per cycle costs
+            arm.motion.q = arm.q_cmd
+            arm.motion.progress = arm.motion.move.fraction(t)
+        if linear:
+            self._track_lines(linear, now, dt)
+
+    def _send(self):
+        """Every arm its commanded joints, moving or not (the robot's watchdog wants a command
+        every cycle), as computed for the time `_last_now`."""
+        now = self._last_now
+        known = [arm for arm in self._arm_list if arm.q_cmd is not None]
+        seqs = self.links.send([arm.index for arm in known], [arm.q_cmd for arm in known])
+        for arm, seq in zip(known, seqs):
+            m = arm.motion
+            if m is not None and m.t0 is not None and m.final_seq is None and m.on_target \
+                    and now - m.t0 >= m.move.duration:
+                m.final_seq = seq           # the first command holding the final target
 
     def _read_states(self):
         for index, mode, clamped, lag, lag_joint in self.links.take():

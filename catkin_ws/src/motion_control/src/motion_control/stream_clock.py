@@ -72,10 +72,12 @@ class StreamClock:
         return late, int(behind / self.period) if late else 0
 
 
-def run_on_stream(controller, period, on_cycle, keep_going, now=time.monotonic, offset=0.0):
+def run_on_stream(controller, period, on_cycle, keep_going, now=time.monotonic, offset=0.0, sends_first=False):
     """Calls on_cycle(now, late, skipped) for every cycle, locked to the state stream of the
     controller's robots (a JointDataController: fds(), receive(fd), answered()), until
-    keep_going() is false. Waits in epoll between cycles, woken by the states as they come."""
+    keep_going() is false. Waits in epoll between cycles, woken by the states as they come.
+    sends_first: on_cycle sends its commands as it starts, computed a cycle ahead (the offset
+    then needs no room for the computing)."""
     clock = StreamClock(period, offset)
     poller = select.epoll()
     for fd in controller.fds():
@@ -88,7 +90,7 @@ def run_on_stream(controller, period, on_cycle, keep_going, now=time.monotonic, 
             if t >= start:
                 late, skipped = clock.started(t)
                 on_cycle(t, late, skipped)
-                clock.computed(now() - t)
+                clock.computed(0.0 if sends_first else now() - t)
                 continue
             wait = start - t
             if wait <= 0:
