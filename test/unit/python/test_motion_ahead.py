@@ -10,35 +10,12 @@ import pytest
 from motion_control.controller import Arm, JointDataController, Motion
 from motion_control.kinematics import Chain
 from motion_control.planning import joint_move, linear_move
-from motion_control import udp_robot as u
 
 from conftest import MODELS
 from test_robot_links import SteadyRobots, wait_readable_links
 
 PERIOD = 1 / 125.0
 HOME = np.array([0.0, -1.3, 1.6, -1.87, -1.57, 0.0])
-
-
-class RecordingRobots(SteadyRobots):
-    """SteadyRobots that keep every command's targets, robot by robot."""
-
-    def __init__(self, n, joints):
-        super().__init__(n, joints)
-        self.received = [[] for _ in range(n)]
-
-    def serve(self):
-        for k, (r, offset) in enumerate(zip(self.robots, self.offsets)):
-            while True:
-                try:
-                    data, peer = r.sock.recvfrom(512)
-                except BlockingIOError:
-                    break
-                seq, _, targets = u.decode_command(data)
-                self.received[k].append(np.array(targets))
-                r.seq += 1
-                q = [t + offset for t in targets]
-                r.sock.sendto(u.encode_state(u.RobotState(r.seq, seq, u.MODE_RUNNING, 0, 0.008 * r.seq, q,
-                                                          [0.0] * len(q), 0, 0)), peer)
 
 
 def plan(chain, rng, n):
@@ -59,7 +36,7 @@ def plan(chain, rng, n):
 
 def run(chain, arms_plan, ahead, cycles=600):
     n = len(arms_plan)
-    robots = RecordingRobots(n, 6)
+    robots = SteadyRobots(n, 6)
     arms = [Arm("robot_%d" % k, chain, ("127.0.0.1", r.port)) for k, r in enumerate(robots.robots)]
     ctl = JointDataController(arms, PERIOD)
     motions = [Motion(move, target) for _, move, target, _ in arms_plan]

@@ -258,20 +258,23 @@ def wait_readable_links(links, timeout=2.0):
 class SteadyRobots:
     """Robots that apply every command at once, each off by a steady error of its own (well
     within the controller's settle tolerance): a controller's motions then arrive, all in the
-    same cycle when they end together, each measured off its goal by its own amount."""
+    same cycle when they end together, each measured off its goal by its own amount. Every
+    command's targets are kept, robot by robot (`received`)."""
 
     def __init__(self, n, joints):
         self.robots = [ScriptedRobot(joints, random.Random(k)) for k in range(n)]
         self.offsets = [1e-5 * (k + 1) for k in range(n)]
+        self.received = [[] for _ in range(n)]
 
     def serve(self):
-        for r, offset in zip(self.robots, self.offsets):
+        for k, (r, offset) in enumerate(zip(self.robots, self.offsets)):
             while True:
                 try:
                     data, peer = r.sock.recvfrom(512)
                 except BlockingIOError:
                     break
                 seq, _, targets = u.decode_command(data)
+                self.received[k].append(np.array(targets))
                 r.seq += 1
                 q = [t + offset for t in targets]
                 r.sock.sendto(u.encode_state(u.RobotState(r.seq, seq, u.MODE_RUNNING, 0, 0.008 * r.seq, q,
