@@ -10,9 +10,10 @@ struct Point {
   double a, b;  // alpha, beta
 };
 
-// Keeps the part of the convex polygon where c0 * a + c1 * b <= limit (Sutherland-Hodgman, one edge).
-std::vector<Point> clip(const std::vector<Point>& polygon, double c0, double c1, double limit) {
-  std::vector<Point> kept;
+// The part of the convex polygon where c0 * a + c1 * b <= limit, into `kept` (Sutherland-Hodgman,
+// one edge).
+void clip(const std::vector<Point>& polygon, double c0, double c1, double limit, std::vector<Point>& kept) {
+  kept.clear();
   const size_t n = polygon.size();
   for (size_t i = 0; i < n; ++i) {
     const Point& p = polygon[i];
@@ -24,7 +25,6 @@ std::vector<Point> clip(const std::vector<Point>& polygon, double c0, double c1,
       kept.push_back({p.a + t * (q.a - p.a), p.b + t * (q.b - p.b)});
     }
   }
-  return kept;
 }
 
 }  // namespace
@@ -32,10 +32,13 @@ std::vector<Point> clip(const std::vector<Point>& polygon, double c0, double c1,
 bool nearest_feasible_blend(const std::vector<double>& current, const std::vector<double>& wanted,
                             const std::vector<VelocityRange>& ranges, Blend& out) {
   // The blends within every joint's range: the unit square cut by two half-planes per joint.
-  std::vector<Point> polygon = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  // Two buffers kept between calls, the polygon clipped from one into the other: a hundred arms
+  // whose streams come here paid 2 n allocations each time (perf: nearly 3 % of their frame).
+  static thread_local std::vector<Point> polygon, clipped;
+  polygon.assign({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
   for (size_t i = 0; i < ranges.size() && !polygon.empty(); ++i) {
-    polygon = clip(polygon, current[i], wanted[i], ranges[i].upper);
-    polygon = clip(polygon, -current[i], -wanted[i], -ranges[i].lower);
+    clip(polygon, current[i], wanted[i], ranges[i].upper, clipped);
+    clip(clipped, -current[i], -wanted[i], -ranges[i].lower, polygon);
   }
   if (polygon.empty()) return false;
   // |a c + b w - w|^2 = a^2 cc + 2 a (b - 1) cw + (b - 1)^2 ww: convex, and least (0) at the

@@ -1,5 +1,6 @@
 """Small helpers for rostest nodes: wait on topics by wall time (the emulator owns sim time)."""
 import re
+import traceback
 import threading
 import time
 import unittest
@@ -81,4 +82,10 @@ class Scenario(unittest.TestCase):
         self.assertTrue(steps, "a scenario without steps")
         for name in steps:
             with self.subTest(step=name):
-                getattr(self, name)()
+                try:
+                    getattr(self, name)()
+                except Exception:
+                    # rosunit's report names a failed subtest "runTest" and drops its message:
+                    # the test's own log (ROS_HOME/log/<run>/<test>.log) keeps which step and why
+                    rospy.logerr("%s failed:\n%s", name, traceback.format_exc())
+                    raise

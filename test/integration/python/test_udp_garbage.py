@@ -104,19 +104,36 @@ def test_garbage_at_full_speed_with_commands_between(arm):
     assert emu.wait(10) == 0
 
 
+def kernel_udp_counters():
+    """The kernel's UDP counters (/proc/net/snmp) and the backlog drops of every CPU
+    (/proc/net/softnet_stat, second column)."""
+    with open("/proc/net/snmp") as f:
+        rows = [line.split() for line in f if line.startswith("Udp:")]
+    out = {k: int(v) for k, v in zip(rows[0][1:], rows[1][1:])}
+    with open("/proc/net/softnet_stat") as f:
+        out["softnet_dropped"] = sum(int(line.split()[1], 16) for line in f)
+    return out
+
+
 def test_a_burst_the_kernel_cannot_hold_is_counted(arm):
     emu, sock, port = arm
     to = ("127.0.0.1", port)
     # a burst far bigger than the socket's buffer, faster than a frame: the kernel drops most
     n = 20000
+    kernel_before = kernel_udp_counters()
+    t0 = time.monotonic()
     for i in range(n):
         sock.sendto(u.encode_command(i + 1, [0.1, 0, 0, 0, 0, 0]), to)
+    burst_s = time.monotonic() - t0
     time.sleep(0.3)
     state = ask(sock, to, n + 1, 0.1)
     applied = state.command_seq
     # the arm applies 125 a second; the rest were refused, overrun or lost in the kernel, and are
     # counted (without the kernel's count, what the socket's buffer held between two frames was
-    # all that could be counted: a few thousand of the 20,000)
-    assert state.commands_dropped >= 0.75 * n, (state.commands_dropped, applied)
+    # all that could be counted: a few thousand of the 20,000). Seen once short (13,071) in a
+    # full run two tests at a time, never alone or beside busy loops: the kernel's own counters
+    # go in the message, to tell where the rest went if it comes back.
+    kernel = {k: v - kernel_before[k] for k, v in kernel_udp_counters().items()}
+    assert state.commands_dropped >= 0.75 * n, (state.commands_dropped, applied, "burst %.2f s" % burst_s, kernel)
     assert state.commands_dropped <= n
     assert emu.poll() is None
