@@ -248,7 +248,12 @@ class RobotCell(Scenario):
         stop = [m for m in self.events.msgs if m.device == "robot_1" and m.event == "protective_stop"][-1]
         # within one control period (8 ms) plus the 50 ms timeout, plus a frame of delivery
         self.assertLess(stop.sim_time - killed_at, 0.008 + 0.05 + 0.016 + 0.02)
-        held, _ = lookup(self.tf, BASE, TCP)
+        # where the arm stands from two frames after the stop: the newest /tf when the event
+        # came may be a frame older than the stop (two topics, two connections), and the arm
+        # still on its way then (0.1 m/s: 0.8 mm a frame; it failed so twice in CI runs)
+        after = self.tf.lookup_transform(BASE, TCP, rospy.Time.from_sec(stop.sim_time + 0.016), rospy.Duration(5))
+        held = np.array([after.transform.translation.x, after.transform.translation.y,
+                         after.transform.translation.z])
         time.sleep(0.5)
         self.assertLess(np.linalg.norm(lookup(self.tf, BASE, TCP)[0] - held), 1e-9,
                         "the arm moved in a protective stop")
@@ -265,6 +270,8 @@ class RobotCell(Scenario):
         self.assertLess(np.linalg.norm(settled(self.tf, BASE, TCP) - (held + np.array([0, 0, 0.05]))), 0.0005)
 
     def step_6_bad_ros_commands_are_rejected_and_the_plant_runs_on(self):
+        # the motion controller may have been respawned by step 5: its goals are lost until then
+        self.assertTrue(self.move.wait_for_server(rospy.Duration(60)))
         pub = rospy.Publisher("/robot_2/joint_command", JointTrajectoryPoint, queue_size=1, latch=True)
         status = Collector("/robot_2/status", RobotStatus)
         time.sleep(0.5)

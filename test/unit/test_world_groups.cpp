@@ -135,3 +135,39 @@ TEST(WorldGroups, PropertyWhatTouchesIsWhatOverlapsAcrossGroups) {
     }
   }
 }
+
+TEST(WorldGroups, AGroupKeepsItsSpaceWhenTheKinematicBroadPhaseBecomesAQuadtree) {
+  // past kQuadtreeAbove kinematic geoms mark_initial() moves them into a quadtree: a group's
+  // space goes along, and still meets what its listening links touch, and nothing of itself
+  SteppedWorld w;
+  auto kinematic = [](const std::string& name, const Vec3& at, const std::string& group) {
+    EntitySpec s;
+    s.name = name;
+    s.body = BodyType::Kinematic;
+    s.shapes.push_back(Shape::box(Vec3(0.2, 0.2, 0.2)));
+    s.pose = Pose(at, Quat::Identity());
+    s.collision_group = group;
+    return s;
+  };
+  for (int i = 0; i < 2100; ++i)  // apart from each other and from the arm
+    w.add(kinematic("crate_" + std::to_string(i), Vec3(10 + (i % 50), 10 + (i / 50), 0), ""));
+  const EntityId upper = w.add(kinematic("arm/upper", Vec3(0, 0, 1), "arm"));
+  const EntityId fore = w.add(kinematic("arm/fore", Vec3(0.15, 0, 1), "arm"));  // overlaps upper
+  const EntityId post = w.add(kinematic("post", Vec3(-0.15, 0, 1), ""));        // overlaps upper
+  EntitySpec wall;
+  wall.name = "wall";
+  wall.shapes.push_back(Shape::box(Vec3(0.2, 0.2, 0.2)));
+  wall.pose = Pose(Vec3(0.3, 0, 1), Quat::Identity());  // overlaps fore
+  const EntityId wall_id = w.add(wall);
+  w.set_contact_events(upper, true);
+  w.set_contact_events(fore, true);
+  w.mark_initial();
+  std::set<std::pair<EntityId, EntityId>> met;
+  for (std::uint64_t frame = 1; frame <= 2; ++frame) {
+    w.step(1, frame);
+    for (const auto& e : w.take_pair_events())
+      if (e.begin) met.insert({std::min(e.a, e.b), std::max(e.a, e.b)});
+  }
+  EXPECT_EQ(met, (std::set<std::pair<EntityId, EntityId>>{{std::min(upper, post), std::max(upper, post)},
+                                                          {std::min(fore, wall_id), std::max(fore, wall_id)}}));
+}

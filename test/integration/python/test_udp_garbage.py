@@ -13,6 +13,12 @@ import pytest
 from conftest import EMULATOR_BIN, MODELS, free_port
 from motion_control import udp_robot as u
 
+# The two floods take turns (pytest-xdist runs tests two at a time): side by side, each came
+# short of its count now and then (the burst 10,072 of 15,000, the garbage 3,966 of 4,059), on
+# the day before's binary too; alone, or beside busy loops, never. Where the rest went is not
+# known yet: the failure message says what the kernel counted meanwhile.
+pytestmark = pytest.mark.xdist_group("udp_flood")
+
 URDF = os.path.join(MODELS, "robots", "arm5_finger_gripper.urdf")
 SEED = int(os.environ.get("FUZZ_SEED", "14"))
 
@@ -130,10 +136,10 @@ def test_a_burst_the_kernel_cannot_hold_is_counted(arm):
     applied = state.command_seq
     # the arm applies 125 a second; the rest were refused, overrun or lost in the kernel, and are
     # counted (without the kernel's count, what the socket's buffer held between two frames was
-    # all that could be counted: a few thousand of the 20,000). Seen once short (13,071) in a
-    # full run two tests at a time, never alone or beside busy loops: the kernel's own counters
-    # go in the message, to tell where the rest went if it comes back.
+    # all that could be counted: a few thousand of the 20,000). The kernel's own counters go in
+    # the message, to tell where the rest went if it comes short again (see pytestmark).
     kernel = {k: v - kernel_before[k] for k, v in kernel_udp_counters().items()}
-    assert state.commands_dropped >= 0.75 * n, (state.commands_dropped, applied, "burst %.2f s" % burst_s, kernel)
+    assert state.commands_dropped >= 0.75 * n, "%d counted, %d applied, burst %.2f s, kernel %s" % (
+        state.commands_dropped, applied, burst_s, kernel)
     assert state.commands_dropped <= n
     assert emu.poll() is None
