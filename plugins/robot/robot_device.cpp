@@ -267,8 +267,7 @@ class Robot final : public Device {
     placed_q_ = q;
     arm_.forward(q, link_poses_);
     World& w = ctx_->world();
-    // link 0 is the base, which stands where the scene put it
-    if (link_ids_.size() > 1) w.set_local_poses(&link_ids_[1], &link_poses_[1], link_ids_.size() - 1);
+    for (size_t i = 1; i < link_ids_.size(); ++i) w.set_local_pose(link_ids_[i], link_poses_[i]);
   }
 
   // --- UDP ------------------------------------------------------------------------------------

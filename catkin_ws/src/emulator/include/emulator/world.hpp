@@ -71,10 +71,6 @@ class World : public RayView {
 
   // Poses. Moving a static entity throws: make it kinematic to move it.
   void set_local_pose(EntityId id, const Pose& local);
-  // n entities at once (a robot's links, every frame): as set_local_pose for each, in order, but
-  // their records are fetched for all of them before any is touched, so that the cache misses
-  // of a cold frame overlap instead of queueing one after another.
-  void set_local_poses(const EntityId* ids, const Pose* locals, size_t n);
   void set_world_pose(EntityId id, const Pose& world);
   const Pose& world_pose(EntityId id) const;
   void set_velocity(EntityId id, const Vec3& linear, const Vec3& angular);
@@ -160,7 +156,6 @@ class World : public RayView {
   EntityId add_as(const EntitySpec& spec, EntityId id);          // add() under a given id
   Entity& enter(EntitySpec spec, EntityId parent, EntityId id);  // add(), its bookkeeping
   void update_subtree(Entity& e, bool self_moved);
-  void move_locally(Entity& e, const Pose& local);  // set_local_pose, e found
   void create_physics(Entity& e);
   void place_in_physics(Entity& e);
   Entity& mut(EntityId id);

@@ -253,10 +253,12 @@ struct World::Impl {
     for (const auto& [id, ph] : kinematic_listeners)
       for (dGeomID g : ph->geoms) {
         dSpaceID s = dGeomGetSpace(g);
-        dGeomID q = s && s != kinematic ? reinterpret_cast<dGeomID>(s) : g;
-        if (std::find(listener_queries.begin(), listener_queries.end(), q) == listener_queries.end())
-          listener_queries.push_back(q);
+        listener_queries.push_back(s && s != kinematic ? reinterpret_cast<dGeomID>(s) : g);
       }
+    // a group's space once (a search per geom was quadratic in a fleet of 10,000 listeners,
+    // rebuilt whenever one is added); the order does not matter, the pairs are sorted
+    std::sort(listener_queries.begin(), listener_queries.end());
+    listener_queries.erase(std::unique(listener_queries.begin(), listener_queries.end()), listener_queries.end());
     listener_queries_stale = false;
     return listener_queries;
   }
@@ -724,37 +726,7 @@ void World::update_subtree(Entity& e, bool self_moved) {
 
 void World::set_local_pose(EntityId id, const Pose& local) {
   writable("move an entity");
-  move_locally(mut(id), local);
-}
-
-void World::set_local_poses(const EntityId* ids, const Pose* locals, size_t n) {
-  writable("move an entity");
-  constexpr size_t kAhead = 16;
-  Entity* batch[kAhead];
-  for (size_t at = 0; at < n; at += kAhead) {
-    const size_t m = std::min(kAhead, n - at);
-    for (size_t i = 0; i < m; ++i) {
-      batch[i] = &mut(ids[at + i]);
-      __builtin_prefetch(&batch[i]->spec.body);
-      __builtin_prefetch(&batch[i]->spec.shapes);
-      __builtin_prefetch(&batch[i]->local);
-      __builtin_prefetch(&batch[i]->world);
-      __builtin_prefetch(&batch[i]->physics);
-    }
-    for (size_t i = 0; i < m; ++i) {
-      auto* ph = static_cast<const Impl::Physics*>(batch[i]->physics);
-      __builtin_prefetch(ph);
-      __builtin_prefetch(batch[i]->spec.shapes.data());
-    }
-    for (size_t i = 0; i < m; ++i) {
-      auto* ph = static_cast<const Impl::Physics*>(batch[i]->physics);
-      __builtin_prefetch(ph->geoms.data());
-    }
-    for (size_t i = 0; i < m; ++i) move_locally(*batch[i], locals[at + i]);
-  }
-}
-
-void World::move_locally(Entity& e, const Pose& local) {
+  Entity& e = mut(id);
   if (!local.finite()) throw std::invalid_argument("entity '" + e.name() + "': pose is not finite");
   if (local.p.cwiseAbs().maxCoeff() > SceneLimits::coordinate)
     throw std::invalid_argument("entity '" + e.name() + "': position beyond the " + num(SceneLimits::coordinate) +
