@@ -362,7 +362,10 @@ class MotionControllerNode:
         # its commands leave as the robots' answers come in, however long the computing takes
         self.ahead = self.period if bool(rospy.get_param("~compute_ahead", True)) else None
         StreamClock(self.period, self.stream_offset)  # a bad ~stream_offset stops the node here, named
-        self.lockstep = LockstepClient(rospy.get_name(), self.period)
+        # under sim time the cycles run on this clock (every frame's; rospy's own /clock may be
+        # thinned), unless the emulator tells the cycles over UDP (cycle_on_dues)
+        self.cycle_clock = rospy.get_param("~cycle_clock", "/clock")
+        self.lockstep = LockstepClient(rospy.get_name(), self.period, self.cycle_clock)
         self.stats_every = max(1, int(round(self.rate)))
         while not rospy.is_shutdown() and rospy.get_time() == 0.0:
             self.lockstep.cycle_done()  # here: a free-mode emulator waiting for us may start
@@ -370,8 +373,11 @@ class MotionControllerNode:
         self.next_t = rospy.get_time()
         if rospy.get_param("/use_sim_time", False):
             self.cycle_lock = threading.Lock()
-            rospy.Subscriber("/clock", Clock, lambda m: self.on_time(m.clock.to_sec()), tcp_nodelay=True)
+            self.lockstep.resolve()
             self.on_time(rospy.get_time())  # the cycle due now: the next clock may wait for its ack
+            if self.lockstep.udp is not None:
+                self.cycle_on_dues()        # returns if the acks fall back to /lockstep
+            rospy.Subscriber(self.cycle_clock, Clock, lambda m: self.on_time(m.clock.to_sec()), tcp_nodelay=True)
             return
 
         def on_cycle(now, late, skipped):
@@ -381,7 +387,21 @@ class MotionControllerNode:
         run_on_stream(self.controller, self.period, on_cycle, lambda: not rospy.is_shutdown(), now=rospy.get_time,
                       offset=self.stream_offset, sends_first=self.ahead is not None)
 
+    def cycle_on_dues(self):
+        """Free mode with lockstep over UDP: the emulator says when a cycle is due (the frame's sim
+        time, in one datagram), and the cycle's ack goes back the same way; no /clock, no ROS topic
+        on the path every frame waits on. (A second without a word sends the ack again; acks that
+        fall back to /lockstep end this loop, and the cycles go on on the clock.)"""
+        while not rospy.is_shutdown() and self.lockstep.udp is not None:
+            now = self.lockstep.wait_due(1.0)
+            if now is None:
+                continue
+            if not self.on_time(now):  # a due with no cycle (the clock went back): say where we are
+                self.lockstep.cycle_done(self.next_t, now=now, wake=self.next_t)
+
     def on_time(self, now):
+        """Runs the cycles due at `now`; how many ran."""
+        ran = 0
         with self.cycle_lock:  # the first call comes from loop(), the others from /clock's thread
             if now < self.next_t - 1.0:  # time went backwards (the emulator restarted): start over
                 self.next_t = now
@@ -394,6 +414,8 @@ class MotionControllerNode:
                     self.next_t += skipped * self.period
                 self.next_t += self.period
                 self.run_cycle(now)
+                ran += 1
+        return ran
 
     def run_cycle(self, now, ahead=None):
         """One control cycle at ROS time `now`, then the ack that lets free mode go on (which
@@ -405,7 +427,8 @@ class MotionControllerNode:
         self.cycle_time_sum += spent
         self.cycle_time_max = max(self.cycle_time_max, spent)
         moving = self.idle_wait <= 0 or self.controller.moving()
-        self.lockstep.cycle_done(self.next_t if moving else now + self.idle_wait)
+        # told of every cycle (wake), waited for in every one only while an arm moves
+        self.lockstep.cycle_done(self.next_t if moving else now + self.idle_wait, now=now, wake=self.next_t)
         if self.cycles % self.stats_every == 0:
             self.publish_stats()
 

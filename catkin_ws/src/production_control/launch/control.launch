@@ -17,9 +17,11 @@
   <!-- robot motion control: one process for the four arms -->
   <!-- The scene thins /clock (clock_rate) for the dozen nodes that need no finer time; the
        lockstep clients (motion control, the path followers) cycle faster than that and take
-       every frame's clock from /emulator/clock instead. -->
+       every frame's clock from /emulator/clock instead. Motion control's rospy keeps the thin
+       /clock: in free mode the emulator tells it its cycles over UDP, in realtime its cycles
+       run on /emulator/clock (cycle_clock). -->
   <node name="motion_controller" pkg="motion_control" type="motion_controller.py" respawn="true" respawn_delay="1">
-    <remap from="/clock" to="/emulator/clock"/>
+    <param name="cycle_clock" value="/emulator/clock"/>
     <!-- the plant's cameras stall a frame for ~0.1 s when they take a picture -->
     <param name="abort_lag" value="0.4"/>
     <!-- free mode: with no arm moving, wait for a cycle in 50 ms only (the watchdog is 0.2 s) -->

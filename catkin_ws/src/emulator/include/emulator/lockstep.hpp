@@ -23,8 +23,13 @@ class Lockstep {
   explicit Lockstep(double drop_after_s = 5.0) : drop_after_s_(drop_after_s) {}
 
   // From any thread (the ROS bridge's control thread). A NaN, negative or zero period is refused
-  // (returns false): a client is waited for until done + period, so it needs a period.
-  bool ack(const std::string& client, double done, double period, bool leaving, double wall_now);
+  // (returns false): a client is waited for until done + period, so it needs a period. A client
+  // that is told when its cycle is due (lockstep_udp.hpp) wakes at done + wake_in (0: period).
+  bool ack(const std::string& client, double done, double period, bool leaving, double wall_now, double wake_in = 0);
+
+  // The clients whose wake time the frame at `sim_time` reaches and who were not told since
+  // their last ack, into `out` (cleared first); each is then counted as told. Sim thread.
+  void take_woken(double sim_time, std::vector<std::string>& out);
 
   // What happened to the clients since the last call: joined, left, dropped (for the event log).
   struct Change {
@@ -52,6 +57,8 @@ class Lockstep {
  private:
   struct Client {
     double until = 0;      // the client's next cycle: frames may not end later than this
+    double wake = 0;       // when it is to be told its cycle is due (UDP clients)
+    bool told = false;     // told since its last ack
     double last_wall = 0;  // wall time of its last ack
   };
   double drop_after_s_;

@@ -12,6 +12,7 @@
 
 #include "emulator/emulator.hpp"
 #include "emulator/lockstep.hpp"
+#include "emulator/lockstep_udp.hpp"
 
 namespace emu {
 
@@ -36,6 +37,8 @@ class Pacer {
     lockstep_wait_for_ = wait_for;
     take_acks_ = std::move(take_acks);
   }
+  // ... and the clients that ack over UDP (lockstep_udp.hpp), told by it when they are due.
+  void set_lockstep_udp(lockstep_udp::Endpoint* udp) { lockstep_udp_ = udp; }
 
   // Runs frames until `duration` seconds of sim time (<= 0: no limit) or until stop() is called.
   void run(double duration);
@@ -73,6 +76,7 @@ class Pacer {
   Lockstep* lockstep_ = nullptr;
   std::size_t lockstep_wait_for_ = 0;
   std::function<void(double)> take_acks_;
+  lockstep_udp::Endpoint* lockstep_udp_ = nullptr;
   bool lockstep_ready_ = false;
   bool wait_for_lockstep();     // true when the next frame may run (false: stop, or keep waiting)
   std::string waiting_for_;     // the client the next frame waits for ("" while it does not wait)

@@ -5,18 +5,22 @@
 
 namespace emu {
 
-bool Lockstep::ack(const std::string& client, double done, double period, bool leaving, double wall_now) {
+bool Lockstep::ack(const std::string& client, double done, double period, bool leaving, double wall_now,
+                   double wake_in) {
   std::lock_guard<std::mutex> lk(m_);
   if (leaving) {
     if (clients_.erase(client)) changes_.push_back({client, "left"});
   } else {
     if (!std::isfinite(done) || !std::isfinite(period) || period <= 0) return false;
+    if (!std::isfinite(wake_in) || wake_in <= 0 || wake_in > period) wake_in = period;
     auto it = clients_.find(client);
     if (it == clients_.end()) {
       it = clients_.emplace(client, Client{}).first;
       changes_.push_back({client, "joined"});
     }
     it->second.until = done + period;
+    it->second.wake = done + wake_in;
+    it->second.told = false;
     it->second.last_wall = wall_now;
   }
   ++acks_;
@@ -45,6 +49,17 @@ double Lockstep::horizon(double wall_now, std::vector<Change>* changes, std::str
     changes_.clear();
   }
   return h;
+}
+
+void Lockstep::take_woken(double sim_time, std::vector<std::string>& out) {
+  out.clear();
+  std::lock_guard<std::mutex> lk(m_);
+  // within 1 us counts as reached, as for the horizon (pacer.cpp)
+  for (auto& [name, c] : clients_)
+    if (!c.told && sim_time + 1e-6 >= c.wake) {
+      c.told = true;
+      out.push_back(name);
+    }
 }
 
 void Lockstep::charge(const std::string& client, double seconds, bool new_frame) {

@@ -128,6 +128,7 @@ bool Pacer::step(std::uint32_t n, double timeout_s, std::uint64_t& frame, double
 
 bool Pacer::wait_for_lockstep() {
   if (take_acks_) take_acks_(0.0);  // those that came during the frame first
+  if (lockstep_udp_) lockstep_udp_->take_acks();
   const std::int64_t now = now_ns();
   std::vector<Lockstep::Change> changes;
   std::string& holder = holder_;
@@ -138,6 +139,9 @@ bool Pacer::wait_for_lockstep() {
   for (const auto& c : changes)
     emu_.events().write("emulator", "lockstep", JsonFields().add("client", c.client).add("what", c.what));
   if (!lockstep_ready_) lockstep_ready_ = lockstep_->clients() >= lockstep_wait_for_;
+  // the UDP clients this frame reaches are told now, held for or not (one that wakes sooner
+  // than it holds runs the cycles in between while the world goes on)
+  if (lockstep_udp_) lockstep_udp_->tell_due(emu_.sim_time());
   // a frame that begins before every client's next cycle may run: the clock then reaches (or
   // passes, by less than a frame) that cycle's time, and the client wakes. Within 1 us counts
   // as at the cycle: the clients' cycle times are float sums, the clock whole nanoseconds, and
@@ -151,7 +155,9 @@ bool Pacer::wait_for_lockstep() {
   // keep serving device calls while waiting: a client's commands for this frame may come
   // through them, and an ack wakes the wait at once
   if (idle_) idle_(0.0);
-  if (take_acks_)
+  if (lockstep_udp_ && lockstep_udp_->has(holder))
+    lockstep_udp_->wait(0.001);  // its ack wakes the wait at once; a /lockstep one is taken next look
+  else if (take_acks_)
     take_acks_(0.001);
   else
     lockstep_->wait_for_ack(0.001);

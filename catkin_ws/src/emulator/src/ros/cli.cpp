@@ -20,6 +20,9 @@ options:
                              ack each cycle on /lockstep; free mode never runs ahead of them)
   --lockstep-drop S          free mode: stop waiting for a lockstep controller silent for S
                              seconds of wall time (default 5)
+  --lockstep-port P          free mode: the UDP port lockstep clients may ack on instead of
+                             /lockstep (0, the default: any free one; -1: none), named in the
+                             parameter /emulator/lockstep_udp
   --duration S               stop after S seconds of sim time (default: run until SIGINT/SIGTERM)
   --out DIR                  write DIR/events.jsonl and DIR/perf.csv
   --seed N                   seed of every device's random numbers (default: the scene's)
@@ -82,6 +85,11 @@ CliOptions parse_cli(int argc, char** argv) {
     } else if (a == "--lockstep-drop") {
       o.lockstep_drop = number(a, value());
       if (o.lockstep_drop <= 0) throw std::invalid_argument("--lockstep-drop must be positive");
+    } else if (a == "--lockstep-port") {
+      const double n = number(a, value());
+      if (n < -1 || n > 65535 || n != std::floor(n))
+        throw std::invalid_argument("--lockstep-port must be a port number, 0 (any free one) or -1 (none)");
+      o.lockstep_port = int(n);
     } else if (a == "--duration") {
       o.duration = number(a, value());
       if (o.duration < 0) throw std::invalid_argument("--duration must not be negative");

@@ -1,9 +1,12 @@
 // rosrun emulator emulator SCENE [options]: see cli.cpp for the options.
+#include <arpa/inet.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <iostream>
 #include <mutex>
 
@@ -49,6 +52,29 @@ void install_signals() {
 
 // Where a free-mode run's time went, client by client (on stderr and in the event log): the
 // first thing to read when free mode runs slower than expected.
+// The UDP lockstep endpoint where this host's ROS nodes are reached (ROS_IP, else ROS_HOSTNAME,
+// else loopback), so where its lockstep clients on any host send; a host name is bound on every
+// address and advertised by name. A port that cannot be bound is said and left out (the clients
+// then ack on /lockstep), never fatal. `advertised` gets "host:port".
+std::unique_ptr<emu::lockstep_udp::Endpoint> open_lockstep_udp(emu::Lockstep& lockstep, int port,
+                                                               std::string& advertised) {
+  advertised.clear();
+  if (port < 0) return nullptr;
+  const char* ip = std::getenv("ROS_IP");
+  const char* name = std::getenv("ROS_HOSTNAME");
+  const std::string host = ip && *ip ? ip : name && *name ? name : "127.0.0.1";
+  in_addr probe{};
+  const bool literal = inet_pton(AF_INET, host.c_str(), &probe) == 1;
+  try {
+    auto ep = std::make_unique<emu::lockstep_udp::Endpoint>(lockstep, literal ? host : "0.0.0.0", port);
+    advertised = host + ":" + std::to_string(ep->port());
+    return ep;
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "[emulator] %s; lockstep clients ack on /lockstep only\n", e.what());
+    return nullptr;
+  }
+}
+
 void report_lockstep_waits(const emu::Lockstep& lockstep, emu::EventLog& events) {
   auto waited = lockstep.waited();
   std::vector<std::pair<std::string, emu::Lockstep::Waited>> by_time(waited.begin(), waited.end());
@@ -169,6 +195,8 @@ int main(int argc, char** argv) {
         pacer.stop();
       });
     emu::Lockstep lockstep(opt.lockstep_drop);
+    std::unique_ptr<emu::lockstep_udp::Endpoint> lockstep_udp;
+    std::string lockstep_endpoint;  // "host:port", as advertised
     if (bridge) {
       bridge->attach(pacer);
       // while no frame runs (step mode, paused) calls are still answered: the C++ devices' and
@@ -180,7 +208,11 @@ int main(int argc, char** argv) {
       if (opt.mode == emu::PaceMode::Free) {
         bridge->attach_lockstep(lockstep);
         pacer.set_lockstep(&lockstep, opt.lockstep_wait, [&](double s) { bridge->take_lockstep_acks(s); });
-      } else if (opt.lockstep_wait > 0) {
+        lockstep_udp = open_lockstep_udp(lockstep, opt.lockstep_port, lockstep_endpoint);
+        pacer.set_lockstep_udp(lockstep_udp.get());
+      }
+      bridge->advertise_lockstep_udp(lockstep_endpoint);
+      if (opt.mode != emu::PaceMode::Free && opt.lockstep_wait > 0) {
         std::fprintf(stderr, "[emulator] --lockstep-wait ignored: only free mode waits for lockstep clients\n");
       }
     }
@@ -207,6 +239,10 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(emulator.frame()), emulator.sim_time(),
                  static_cast<unsigned long long>(emulator.stats().overruns));
     report_lockstep_waits(lockstep, emulator.events());
+    if (lockstep_udp)
+      std::fprintf(stderr, "[emulator] lockstep over UDP (%s): %llu dues sent, %llu datagrams dropped\n",
+                   lockstep_endpoint.c_str(), static_cast<unsigned long long>(lockstep_udp->dues_sent()),
+                   static_cast<unsigned long long>(lockstep_udp->dropped()));
     emulator.shutdown();
     python.shutdown();
     bridge.reset();

@@ -196,6 +196,13 @@ void RosBridge::attach_lockstep(Lockstep& lockstep) {
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 }
 
+void RosBridge::advertise_lockstep_udp(const std::string& host_port) {
+  if (host_port.empty())
+    pnh_.deleteParam("lockstep_udp");
+  else
+    pnh_.setParam("lockstep_udp", host_port);
+}
+
 void RosBridge::take_lockstep_acks(double max_wait_s) {
   if (max_wait_s > 0)
     lockstep_queue_.callAvailable(ros::WallDuration(max_wait_s));

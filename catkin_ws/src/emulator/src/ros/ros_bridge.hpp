@@ -31,6 +31,9 @@ class RosBridge final : public FrameHooks {
   // The sim thread takes the lockstep acks itself while it waits for them (no spinner thread
   // between the ack and the next frame: one wakeup less a frame); waits at most max_wait_s.
   void take_lockstep_acks(double max_wait_s);
+  // Names the UDP lockstep endpoint ("host:port") in ~lockstep_udp; empty: deletes the parameter,
+  // so that a client does not take an earlier run's port.
+  void advertise_lockstep_udp(const std::string& host_port);
   void* facility(DeviceContext& device, const std::type_info& type) override;  // a ros::NodeHandle
   void deliver() override;
   void on_reset() override;

@@ -23,6 +23,7 @@ import rospy
 from rospy.impl import simtime
 
 from emulator_msgs.msg import LockstepAck
+from emulator_msgs.lockstep_udp import UdpLockstep, parse_endpoint
 
 
 def ensure_sim_time(client):
@@ -40,7 +41,9 @@ def ensure_sim_time(client):
 
 
 class LockstepClient:
-    def __init__(self, client, period):
+    def __init__(self, client, period, cycle_clock="/clock"):
+        """cycle_clock: the clock topic the client's cycles run on under sim time (it needs every
+        frame's; a scene may thin /clock)."""
         self.client = client
         self.period = float(period)
         self.active = False
@@ -53,20 +56,91 @@ class LockstepClient:
                 warnings.simplefilter("ignore")  # rospy's advice to give a queue_size
                 self.pub = rospy.Publisher("/lockstep", LockstepAck, tcp_nodelay=True)
             clock_rate = rospy.get_param("/emulator/clock_rate", 0.0)
-            if clock_rate and rospy.remap_name("/clock") == "/clock" and 1.0 / clock_rate > self.period:
+            if clock_rate and rospy.remap_name(cycle_clock) == "/clock" and 1.0 / clock_rate > self.period:
                 rospy.logwarn("%s: the emulator publishes /clock at %g Hz of sim time only, and this client "
                               "cycles every %g s: remap /clock to /emulator/clock (every frame)"
                               % (client, clock_rate, self.period))
+        self.udp = None             # lockstep_udp.UdpLockstep once the emulator names its endpoint
+        self._udp_decided = self.pub is None
+        self._udp_looked = -1e9     # wall time of the last look at the parameters
+        self._udp_since = None      # wall time of the first ack over UDP
+        self._last_ack = None       # (next_cycle, now, wake) of the last cycle_done
 
-    def cycle_done(self, next_cycle=None):
+    def _transport(self, look=False):
+        """UDP when a free-mode emulator names its endpoint (looked up at most once a second
+        until the emulator has said its mode, or now with `look`), /lockstep otherwise."""
+        if self._udp_decided or (not look and time.monotonic() - self._udp_looked < 1.0):
+            return self.udp
+        self._udp_looked = time.monotonic()
+        mode = rospy.get_param("/emulator/mode", "")
+        if not mode:
+            return None             # the emulator has not started yet: /lockstep meanwhile
+        self._udp_decided = True
+        endpoint = rospy.get_param("/emulator/lockstep_udp", "")
+        if mode == "free" and endpoint and 0 < len(self.client.encode("ascii", "replace")) < 64:
+            try:
+                self.udp = UdpLockstep(self.client, parse_endpoint(endpoint))
+                rospy.loginfo("%s: lockstep over UDP with the emulator at %s" % (self.client, endpoint))
+            except (ValueError, OSError) as e:
+                rospy.logwarn("%s: lockstep over UDP not used (%s): acks go on /lockstep" % (self.client, e))
+        return self.udp
+
+    def resolve(self):
+        """Looks now which way the acks go (a client that has seen the emulator's clock calls this
+        before its first cycle); the UdpLockstep, or None for /lockstep."""
+        return self._transport(look=True)
+
+    def _udp_reached(self):
+        """False once two seconds of wall time since the first ack over UDP brought no answer:
+        the endpoint is not reached from here (a loopback address seen from another host, an
+        emulator gone). /lockstep from then on. (An emulator paused before a client's first ack
+        answers on resuming: such a client takes /lockstep too, correct but slower.)"""
+        if self.udp.heard or self._udp_since is None or time.monotonic() - self._udp_since < 2.0:
+            return True
+        rospy.logwarn("%s: no answer from the emulator's lockstep endpoint %s:%d in 2 s: acks go on /lockstep"
+                      % ((self.client,) + self.udp.endpoint))
+        self.udp.close()
+        self.udp = None
+        return False
+
+    def cycle_done(self, next_cycle=None, now=None, wake=None):
+        """The cycle at sim time `now` (default: the clock's) has run. The emulator starts no
+        frame at or after `next_cycle` (default now + period) until the next call; over UDP it
+        says when a frame reaches `wake` (default next_cycle; at most next_cycle)."""
         if self.pub is None:
             return
+        t = rospy.get_time() if now is None else float(now)
+        self._last_ack = (next_cycle, t, wake)
+        period = self.period if next_cycle is None else max(next_cycle - t, 1e-4)
+        udp = self._transport()
+        if udp is not None:
+            udp.take()              # dues this client does not wait for (it cycles on /clock)
+            if self._udp_since is None:
+                self._udp_since = time.monotonic()
+            if self._udp_reached():
+                wake_in = period if wake is None else min(max(wake - t, 1e-4), period)
+                udp.ack(t, period, wake_in)
+                self.active = True
+                return
         if not self.active:
             self._wait_for_the_emulator()
         self.active = True
-        now = rospy.get_rostime()
-        period = self.period if next_cycle is None else max(next_cycle - now.to_sec(), 1e-4)
-        self.pub.publish(LockstepAck(client=self.client, done=now, period=period))
+        done = rospy.get_rostime() if now is None else rospy.Time.from_sec(t)
+        self.pub.publish(LockstepAck(client=self.client, done=done, period=period))
+
+    def wait_due(self, timeout):
+        """Over UDP: waits up to `timeout` s of wall time for the emulator to say this client's
+        next cycle is due; that frame's sim time, or None (also when the acks go on /lockstep,
+        whose clients cycle on /clock). With none in `timeout`, the last ack goes again (a due
+        lost, or the emulator dropped this client; two seconds without any answer and the acks
+        go on /lockstep from then on)."""
+        udp = self.udp
+        if udp is None:
+            return None
+        t = udp.wait(timeout)
+        if t is None and self._last_ack is not None:
+            self.cycle_done(*self._last_ack)
+        return t
 
     def _wait_for_the_emulator(self, timeout=5.0):
         """Joining: a free-mode emulator hears the acks only once it has connected to this
@@ -84,7 +158,10 @@ class LockstepClient:
         if self.pub is None or not self.active:
             return
         self.active = False
-        self.pub.publish(LockstepAck(client=self.client, leaving=True))
+        if self.udp is not None:
+            self.udp.leave()
+        else:
+            self.pub.publish(LockstepAck(client=self.client, leaving=True))
 
 
 _sim_time = None  # /use_sim_time, read once (a parameter read is a call to the master)

@@ -1,0 +1,137 @@
+"""Lockstep over UDP (include/emulator/lockstep_udp.hpp, emulator_msgs.lockstep_udp): a rospy
+client in free mode is told each of its cycles in a datagram and acks in one, with no ROS topic
+on the path; one whose datagrams do not reach the emulator acks on /lockstep after 2 s and is
+held just the same. A real master, the real emulator binary, a real rospy node on loopback."""
+import json
+import os
+import random
+import socket
+import subprocess
+import sys
+import time
+
+from conftest import EMULATOR_BIN, free_port, start_master, stop_group
+
+PERIOD = 0.035  # s of sim time: not a whole number of the 10 ms frames
+
+CLIENT = r"""
+import json, sys, time
+import rospy
+from emulator_msgs.lockstep import LockstepClient, sleep_until
+PERIOD = %r
+rospy.init_node("udp_client")
+deadline = time.time() + 30
+while not rospy.get_param("/emulator/mode", "") and time.time() < deadline:
+    time.sleep(0.05)
+client = LockstepClient(rospy.get_name(), PERIOD)
+udp = client.resolve()
+print(json.dumps({"transport": "udp" if udp else "ros"}), flush=True)
+nxt = PERIOD
+client.cycle_done(nxt, now=0.0)
+seen = []
+while len(seen) < 30 and time.time() < deadline:
+    if client.udp is not None:
+        t = client.wait_due(1.0)      # None: the ack went again (or fell back to /lockstep)
+        if t is None:
+            continue
+    else:                             # on /lockstep: on the clock
+        sleep_until(nxt)
+        t = rospy.get_time()
+    seen.append(t)
+    time.sleep(0.002)                 # the cycle's work: free mode would run ~10 frames meanwhile
+    nxt += PERIOD
+    client.cycle_done(nxt, now=t)
+client.leave()
+print(json.dumps({"seen": seen, "transport": "udp" if client.udp else "ros"}), flush=True)
+""" % PERIOD
+
+
+GARBAGE = 300  # datagrams of random bytes sent to the endpoint while the client cycles
+
+
+def endpoint(env):
+    """The emulator's /emulator/lockstep_udp, once it has set it."""
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        got = subprocess.run(["rosparam", "get", "/emulator/lockstep_udp"], env=env, capture_output=True, text=True,
+                             timeout=30)
+        if got.returncode == 0:
+            return got.stdout.strip()
+        time.sleep(0.1)
+    raise AssertionError("the emulator never set /emulator/lockstep_udp")
+
+
+def throw_garbage(env, seed):
+    """Random datagrams (1 to 200 bytes, none an ack: an ack's first four bytes are its magic) at
+    the emulator's endpoint, a few at a time between the client's cycles."""
+    host, port = endpoint(env).rsplit(":", 1)
+    rng = random.Random(seed)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        for i in range(GARBAGE):
+            data = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 200)))
+            if data[:4] == b"ELSA":
+                data = b"X" + data[1:]
+            s.sendto(data, (host, int(port)))
+            if i % 10 == 0:
+                time.sleep(0.01)
+
+
+def run(tmp_path, break_endpoint=False, garbage=False):
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
+               ROS_HOSTNAME="127.0.0.1", ROS_HOME=str(tmp_path))
+    scene = tmp_path / "empty.yaml"
+    scene.write_text("scene: {name: empty, frame_rate: 100}\n")
+    master = start_master(port, env)
+    emu = client = None
+    try:
+        subprocess.run(["rosparam", "set", "/use_sim_time", "true"], env=env, check=True, timeout=30)
+        emu = subprocess.Popen([EMULATOR_BIN, str(scene), "--mode", "free", "--lockstep-wait", "1", "--out",
+                                str(tmp_path / "out")], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
+        if break_endpoint:
+            # as a client on another host sees an emulator bound to loopback: nothing answers there
+            endpoint(env)  # the emulator's own value first, then this one over it
+            subprocess.run(["rosparam", "set", "/emulator/lockstep_udp", "127.0.0.1:%d" % free_port()], env=env,
+                           check=True, timeout=30)
+        client = subprocess.Popen([sys.executable, "-c", CLIENT], env=env, stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True, start_new_session=True)
+        if garbage:
+            throw_garbage(env, seed=7)
+        out, err = client.communicate(timeout=90)
+        lines = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+        assert len(lines) == 2, (out, err)
+        return lines[0]["transport"], lines[1], err, emu
+    finally:
+        for proc in (client, emu, master):
+            if proc is not None:
+                stop_group(proc)
+
+
+def cycles_held(seen):
+    """Every cycle was seen at the first frame at or after its time: the world waited for it."""
+    nxt = PERIOD
+    for i, t in enumerate(seen):
+        assert nxt - 1e-6 <= t < nxt + 0.01 - 1e-9, "cycle %d due at %.3f seen at %.3f" % (i, nxt, t)
+        nxt += PERIOD
+
+
+def test_a_client_over_udp_is_told_every_cycle_and_held_for_through_garbage(tmp_path):
+    first, last, err, emu = run(tmp_path, garbage=True)
+    assert first == "udp" and last["transport"] == "udp", err
+    assert len(last["seen"]) == 30, (last, err)
+    cycles_held(last["seen"])
+    emu_err = emu.stderr.read()
+    # every garbage datagram counted, named with its sender and why (the first ten, then every 1000th)
+    assert "lockstep over UDP (127.0.0.1:" in emu_err, emu_err
+    assert " 30 dues sent, %d datagrams dropped" % GARBAGE in emu_err, emu_err
+    assert "lockstep: datagram from 127.0.0.1:" in emu_err and "dropped (10 so far)" in emu_err, emu_err
+
+
+def test_a_client_whose_datagrams_reach_no_one_falls_back_to_the_topic(tmp_path):
+    first, last, err, emu = run(tmp_path, break_endpoint=True)
+    assert first == "udp", err
+    assert last["transport"] == "ros", err
+    assert "no answer from the emulator's lockstep endpoint" in err, err
+    assert len(last["seen"]) == 30, (last, err)
+    cycles_held(last["seen"])
