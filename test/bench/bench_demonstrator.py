@@ -6,11 +6,14 @@ its production controllers, running the short order list, in each mode (the leas
 - realtime (x1): the emulator's frame time p50 / p99 / max and overruns (target: none), from its
   perf.csv;
 - free (lockstep with the motion controller and the driving AGVs): the real-time factor, sim
-  seconds per wall second from the first frame to the end (target: 20x or more);
+  seconds per wall second from the first frame to the end (target: 20x or more), and how long
+  the frames waited for the motion controller (its hold a frame) and for the path followers;
+- free_topic: the same with the lockstep acks on /lockstep only (the emulator's UDP endpoint
+  off), for the comparison;
 - both: the CPU each process used, as a share of one core over the run, and the emulator's share
   of all the CPU the run used (is the emulator, or are the controllers, the cost?).
 
-  test/bench/bench_demonstrator.py [--modes realtime,free] [--orders FILE] [--max-sim-time S] [--runs 3]
+  test/bench/bench_demonstrator.py [--modes realtime,free,free_topic] [--orders FILE] [--max-sim-time S] [--runs 3]
                                    [--out DIR]
 
 Writes demonstrator.csv (one row per mode), demonstrator_cpu.csv (one row per mode and process)
@@ -83,8 +86,11 @@ def run(mode, orders, max_sim_time, workdir, k=0):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOME=os.path.join(out, "ros_home"))
-    cmd = ["roslaunch", "-p", str(port), "production_control", "demonstrator.launch", "mode:=" + mode,
-           "rate_factor:=1", "orders:=" + orders, "max_sim_time:=%g" % max_sim_time, "out:=" + out]
+    # free_topic: free mode with the lockstep acks on /lockstep only (no UDP endpoint)
+    launch_mode, lockstep_port = ("free", -1) if mode == "free_topic" else (mode, 0)
+    cmd = ["roslaunch", "-p", str(port), "production_control", "demonstrator.launch", "mode:=" + launch_mode,
+           "lockstep_port:=%d" % lockstep_port, "rate_factor:=1", "orders:=" + orders,
+           "max_sim_time:=%g" % max_sim_time, "out:=" + out]
     launch = subprocess.Popen(cmd, env=env, stdout=open(os.path.join(out, "roslaunch.log"), "w"),
                               stderr=subprocess.STDOUT, start_new_session=True)
     perf = os.path.join(out, "perf.csv")
@@ -125,6 +131,7 @@ def run(mode, orders, max_sim_time, workdir, k=0):
         "frame_ms_max": round(float(frames[:, 1].max()), 1),
         "overruns": int(frames[-1, 2]),
     }
+    row.update(lockstep_waits(os.path.join(out, "events.jsonl")))
     by_name = {}
     for name, secs in cpu.values():
         by_name[name] = by_name.get(name, 0.0) + secs
@@ -136,8 +143,28 @@ def run(mode, orders, max_sim_time, workdir, k=0):
     return row, cpu_rows, frames
 
 
+def lockstep_waits(events):
+    """Free mode: the wall time the frames waited for the motion controller and for the path
+    followers (the emulator's lockstep_waited events), and the motion controller's hold a frame."""
+    mc = followers = 0.0
+    mc_frames = 0
+    try:
+        for line in open(events):
+            if '"lockstep_waited"' not in line:
+                continue
+            e = json.loads(line)
+            if e["client"].endswith("motion_controller"):
+                mc, mc_frames = mc + e["seconds"], mc_frames + e["frames"]
+            else:
+                followers += e["seconds"]
+    except (OSError, ValueError, KeyError):
+        pass
+    return {"waited_mc_s": round(mc, 2), "waited_followers_s": round(followers, 2),
+            "mc_hold_ms": round(1e3 * mc / mc_frames, 3) if mc_frames else 0}
+
+
 def less_disturbed(a, b):
-    if a["mode"] == "free":
+    if a["mode"].startswith("free"):
         return a["real_time_factor"] > b["real_time_factor"]
     return (a["overruns"], a["frame_ms_p99"]) < (b["overruns"], b["frame_ms_p99"])
 
@@ -175,7 +202,8 @@ def plot(path, runs):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--modes", default="realtime,free")
+    ap.add_argument("--modes", default="realtime,free",
+                    help="of realtime, free, free_topic (free mode with the lockstep on /lockstep only)")
     ap.add_argument("--orders", default=os.path.join(ROOT, "models", "demonstrator", "orders", "short.yaml"))
     ap.add_argument("--max-sim-time", type=float, default=600)
     ap.add_argument("--runs", type=int, default=3, help="runs per mode, the modes taking turns; the least disturbed "

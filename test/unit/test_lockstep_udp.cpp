@@ -55,7 +55,7 @@ struct ClientSocket {
       double t;
       std::uint16_t flags = 0;
       if (n <= 0 || !decode_due(buf, std::size_t(n), t, &flags)) return std::nan("");
-      if (!(flags & kFlagJoined)) return t;
+      if (!(flags & kFlagHere)) return t;
       ++joined;
     }
   }

@@ -18,7 +18,8 @@ CLIENT = r"""
 import json, sys, time
 import rospy
 from emulator_msgs.lockstep import LockstepClient, sleep_until
-PERIOD = %r
+from std_srvs.srv import Trigger
+PERIOD, PAUSE_AT = %r, %r
 rospy.init_node("udp_client")
 deadline = time.time() + 30
 while not rospy.get_param("/emulator/mode", "") and time.time() < deadline:
@@ -29,7 +30,11 @@ print(json.dumps({"transport": "udp" if udp else "ros"}), flush=True)
 nxt = PERIOD
 client.cycle_done(nxt, now=0.0)
 seen = []
+resume_at = None
 while len(seen) < 30 and time.time() < deadline:
+    if resume_at is not None and time.time() > resume_at:
+        rospy.ServiceProxy("/emulator/resume", Trigger)()
+        resume_at = None
     if client.udp is not None:
         t = client.wait_due(1.0)      # None: the ack went again (or fell back to /lockstep)
         if t is None:
@@ -41,9 +46,12 @@ while len(seen) < 30 and time.time() < deadline:
     time.sleep(0.002)                 # the cycle's work: free mode would run ~10 frames meanwhile
     nxt += PERIOD
     client.cycle_done(nxt, now=t)
+    if len(seen) == PAUSE_AT:         # 3 s paused, the client waiting for dues that do not come
+        rospy.ServiceProxy("/emulator/pause", Trigger)()
+        resume_at = time.time() + 3.0
 client.leave()
 print(json.dumps({"seen": seen, "transport": "udp" if client.udp else "ros"}), flush=True)
-""" % PERIOD
+"""
 
 
 GARBAGE = 300  # datagrams of random bytes sent to the endpoint while the client cycles
@@ -76,7 +84,7 @@ def throw_garbage(env, seed):
                 time.sleep(0.01)
 
 
-def run(tmp_path, break_endpoint=False, garbage=False):
+def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOSTNAME="127.0.0.1", ROS_HOME=str(tmp_path))
@@ -94,8 +102,8 @@ def run(tmp_path, break_endpoint=False, garbage=False):
             endpoint(env)  # the emulator's own value first, then this one over it
             subprocess.run(["rosparam", "set", "/emulator/lockstep_udp", "127.0.0.1:%d" % free_port()], env=env,
                            check=True, timeout=30)
-        client = subprocess.Popen([sys.executable, "-c", CLIENT], env=env, stdout=subprocess.PIPE,
-                                  stderr=subprocess.PIPE, text=True, start_new_session=True)
+        client = subprocess.Popen([sys.executable, "-c", CLIENT % (PERIOD, pause_at)], env=env,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
         if garbage:
             throw_garbage(env, seed=7)
         out, err = client.communicate(timeout=90)
@@ -128,10 +136,20 @@ def test_a_client_over_udp_is_told_every_cycle_and_held_for_through_garbage(tmp_
     assert "lockstep: datagram from 127.0.0.1:" in emu_err and "dropped (10 so far)" in emu_err, emu_err
 
 
+def test_a_client_over_udp_stays_on_it_through_a_pause(tmp_path):
+    # no frame and no due for 3 s: the endpoint says it is there every half second, so the
+    # client does not take the silence for an endpoint that is not reached
+    first, last, err, emu = run(tmp_path, pause_at=10)
+    assert first == "udp" and last["transport"] == "udp", err
+    assert "no word from" not in err, err
+    assert len(last["seen"]) == 30, (last, err)
+    cycles_held(last["seen"])
+
+
 def test_a_client_whose_datagrams_reach_no_one_falls_back_to_the_topic(tmp_path):
     first, last, err, emu = run(tmp_path, break_endpoint=True)
     assert first == "udp", err
     assert last["transport"] == "ros", err
-    assert "no answer from the emulator's lockstep endpoint" in err, err
+    assert "no word from the emulator's lockstep endpoint" in err, err
     assert len(last["seen"]) == 30, (last, err)
     cycles_held(last["seen"])

@@ -14,12 +14,14 @@
   <arg name="monitor_required" default="true"/>
   <!-- a fault plan for the emulator (models/demonstrator/faults.yaml); "" for none -->
   <arg name="faults" default=""/>
+  <!-- free mode's UDP lockstep endpoint (plant.launch): -1 for none -->
+  <arg name="lockstep_port" default="0"/>
   <!-- bag:=true records /tf, the event log and the devices' state topics in OUT/run.bag -->
   <arg name="bag" default="false"/>
   <include file="$(find production_control)/launch/plant.launch">
     <arg name="models" value="$(arg models)"/><arg name="mode" value="$(arg mode)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/><arg name="out" value="$(arg out)"/>
-    <arg name="faults" value="$(arg faults)"/>
+    <arg name="faults" value="$(arg faults)"/><arg name="lockstep_port" value="$(arg lockstep_port)"/>
   </include>
   <include file="$(find production_control)/launch/control.launch">
     <arg name="models" value="$(arg models)"/><arg name="orders" value="$(arg orders)"/>

@@ -16,9 +16,10 @@
 //     char name[64]: the client's name, NUL-padded (1 to 63 printable characters)
 //   due, emulator -> client (to the address of its last ack), 16 bytes:
 //     u32 magic 0x44534c45 ("ELSD")   u16 version = 1   u16 flags   f64 sim time of the frame
-//     flags bit 0 "joined": not a due, the answer to a client's first ack (so that a client whose
-//     acks do not reach the emulator, a loopback address seen from another host, knows it and
-//     acks on /lockstep instead)
+//     flags bit 0 "here": not a due, the answer to a client's first ack and, every half second
+//     while no frame runs (paused, or held by another client), to every client: so that a
+//     client that hears nothing knows its acks reach no one (a loopback address seen from
+//     another host, an emulator gone) and acks on /lockstep instead
 //
 // Anything else is counted and dropped, with its sender and the reason on stderr (rate-limited):
 // a bad datagram never stops a frame. The acks go into the same Lockstep as /lockstep's, so
@@ -36,7 +37,7 @@
 namespace emu::lockstep_udp {
 
 constexpr std::uint32_t kAckMagic = 0x41534c45, kDueMagic = 0x44534c45;
-constexpr std::uint16_t kVersion = 1, kFlagLeaving = 1, kFlagJoined = 1;
+constexpr std::uint16_t kVersion = 1, kFlagLeaving = 1, kFlagHere = 1;
 constexpr std::size_t kAckSize = 96, kDueSize = 16, kNameSize = 64;
 constexpr double kMaxPeriod = 3600.0;  // s of sim time; a longer "next cycle" is no cycle
 
@@ -71,6 +72,8 @@ class Endpoint {
   // Tells every UDP client whose wake time the frame at `sim_time` reaches, once per ack; and
   // answers the clients that joined since the last call.
   void tell_due(double sim_time);
+  // While no frame runs: every half second of wall time, a "here" to every client.
+  void keep_alive();
   // Whether `client` acks here (the pacer then waits on this socket rather than on ROS).
   bool has(const std::string& client) const { return peers_.count(client) > 0; }
 
@@ -86,6 +89,7 @@ class Endpoint {
   std::vector<std::string> woken_;  // kept between frames: no allocation per frame
   std::vector<std::string> joined_;
   std::uint64_t dropped_ = 0, dues_sent_ = 0;
+  double last_alive_ = 0;  // steady-clock s of the last keep_alive round
 };
 
 }  // namespace emu::lockstep_udp

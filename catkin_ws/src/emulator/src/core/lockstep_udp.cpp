@@ -161,6 +161,21 @@ void Endpoint::take_acks() {
   }
 }
 
+void Endpoint::keep_alive() {
+  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const auto here = encode_due(0.0, kFlagHere);
+  for (const auto& name : joined_) {  // acks taken while paused: answered at once
+    auto it = peers_.find(name);
+    if (it != peers_.end())
+      sendto(fd_, here.data(), here.size(), 0, reinterpret_cast<const sockaddr*>(&it->second), sizeof it->second);
+  }
+  joined_.clear();
+  if (now - last_alive_ < 0.5) return;
+  last_alive_ = now;
+  for (const auto& [name, to] : peers_)
+    sendto(fd_, here.data(), here.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+}
+
 bool Endpoint::wait(double max_wait_s) {
   pollfd p{fd_, POLLIN, 0};
   const int ms = int(std::ceil(std::max(0.0, max_wait_s) * 1000));
@@ -180,7 +195,7 @@ void Endpoint::tell_due(double sim_time) {
            ssize_t(b.size());
   };
   if (!joined_.empty()) {
-    const auto welcome = encode_due(sim_time, kFlagJoined);
+    const auto welcome = encode_due(sim_time, kFlagHere);
     for (const auto& name : joined_) send_to(name, welcome);
     joined_.clear();
   }

@@ -155,6 +155,7 @@ bool Pacer::wait_for_lockstep() {
   // keep serving device calls while waiting: a client's commands for this frame may come
   // through them, and an ack wakes the wait at once
   if (idle_) idle_(0.0);
+  if (lockstep_udp_) lockstep_udp_->keep_alive();  // held for long (by another client), they still hear us
   if (lockstep_udp_ && lockstep_udp_->has(holder))
     lockstep_udp_->wait(0.001);  // its ack wakes the wait at once; a /lockstep one is taken next look
   else if (take_acks_)
@@ -178,6 +179,10 @@ void Pacer::run(double duration) {
       if (requested) --steps_wanted_;
     }
     if (!requested && paused_) {
+      if (lockstep_udp_) {  // their acks wait; the clients hear that someone is there
+        lockstep_udp_->take_acks();
+        lockstep_udp_->keep_alive();
+      }
       if (idle_)
         idle_(0.001);
       else

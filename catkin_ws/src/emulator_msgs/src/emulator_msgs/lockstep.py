@@ -16,6 +16,7 @@ read the clock a second time and sleep for the difference from there, so a /cloc
 in between moves the wake-up past t, possibly past the frame the emulator stopped at for this
 client: both would wait for each other (until the emulator drops the client).
 """
+import re
 import time
 import warnings
 
@@ -65,6 +66,7 @@ class LockstepClient:
         self._udp_looked = -1e9     # wall time of the last look at the parameters
         self._udp_since = None      # wall time of the first ack over UDP
         self._last_ack = None       # (next_cycle, now, wake) of the last cycle_done
+        self._udp_failed = None     # the endpoint that said nothing, not tried again
 
     def _transport(self, look=False):
         """UDP when a free-mode emulator names its endpoint (looked up at most once a second
@@ -77,9 +79,13 @@ class LockstepClient:
             return None             # the emulator has not started yet: /lockstep meanwhile
         self._udp_decided = True
         endpoint = rospy.get_param("/emulator/lockstep_udp", "")
-        if mode == "free" and endpoint and 0 < len(self.client.encode("ascii", "replace")) < 64:
+        if mode == "free" and endpoint and _NAME.fullmatch(self.client):
             try:
-                self.udp = UdpLockstep(self.client, parse_endpoint(endpoint))
+                address = parse_endpoint(endpoint)
+                if address == self._udp_failed:
+                    self._udp_decided = False   # said nothing before: not again, but look for a new one
+                    return None
+                self.udp = UdpLockstep(self.client, address)
                 rospy.loginfo("%s: lockstep over UDP with the emulator at %s" % (self.client, endpoint))
             except (ValueError, OSError) as e:
                 rospy.logwarn("%s: lockstep over UDP not used (%s): acks go on /lockstep" % (self.client, e))
@@ -91,16 +97,22 @@ class LockstepClient:
         return self._transport(look=True)
 
     def _udp_reached(self):
-        """False once two seconds of wall time since the first ack over UDP brought no answer:
-        the endpoint is not reached from here (a loopback address seen from another host, an
-        emulator gone). /lockstep from then on. (An emulator paused before a client's first ack
-        answers on resuming: such a client takes /lockstep too, correct but slower.)"""
-        if self.udp.heard or self._udp_since is None or time.monotonic() - self._udp_since < 2.0:
+        """False once the endpoint has said nothing for two seconds of wall time (since the first
+        ack over UDP, or since it last spoke: it answers the first ack, tells the dues, and says
+        it is there every half second while no frame runs). Its acks reach no one then (a
+        loopback address seen from another host, an emulator gone): /lockstep from then on, until
+        /emulator/lockstep_udp names another endpoint (a restarted emulator)."""
+        heard = self.udp.last_heard
+        since = heard if heard is not None else self._udp_since
+        if since is None or time.monotonic() - since < 2.0:
             return True
-        rospy.logwarn("%s: no answer from the emulator's lockstep endpoint %s:%d in 2 s: acks go on /lockstep"
+        rospy.logwarn("%s: no word from the emulator's lockstep endpoint %s:%d in 2 s: acks go on /lockstep"
                       % ((self.client,) + self.udp.endpoint))
+        self._udp_failed = self.udp.endpoint
         self.udp.close()
         self.udp = None
+        self._udp_since = None
+        self._udp_decided = False   # a new endpoint (a restarted emulator) is taken when named
         return False
 
     def cycle_done(self, next_cycle=None, now=None, wake=None):
@@ -163,6 +175,8 @@ class LockstepClient:
         else:
             self.pub.publish(LockstepAck(client=self.client, leaving=True))
 
+
+_NAME = re.compile(r"[!-~]{1,63}")  # what the endpoint takes as a client's name
 
 _sim_time = None  # /use_sim_time, read once (a parameter read is a call to the master)
 

@@ -7,7 +7,8 @@ topic on the path: on /lockstep a cycle was a round trip of /clock and the ack t
     ack, client -> emulator, 96 bytes: "ELSA", version 1, flags (bit 0 leaving), done, period,
         wake_in (f64 each), the client's name (64 bytes, NUL-padded)
     due, emulator -> client, 16 bytes: "ELSD", version 1, flags, the frame's sim time (f64); flags
-        bit 0 "joined": no due, the answer to the client's first ack (the endpoint is reached)
+        bit 0 "here": no due, the answer to the client's first ack, and every half second while
+        no frame runs (an endpoint silent for 2 s is not reached, or gone)
 """
 import math
 import select
@@ -17,7 +18,7 @@ import time
 
 ACK = struct.Struct("<IHHddd64s")
 DUE = struct.Struct("<IHHd")
-ACK_MAGIC, DUE_MAGIC, VERSION, FLAG_LEAVING, FLAG_JOINED = 0x41534C45, 0x44534C45, 1, 1, 1
+ACK_MAGIC, DUE_MAGIC, VERSION, FLAG_LEAVING, FLAG_HERE = 0x41534C45, 0x44534C45, 1, 1, 1
 
 
 def encode_ack(name, done, period, wake_in=0.0, leaving=False):
@@ -52,7 +53,7 @@ class UdpLockstep:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.connect(endpoint)  # replies from the endpoint only; send() skips the lookup
         self.sock.setblocking(False)
-        self.heard = False          # the endpoint answered (its first answer is to the first ack)
+        self.last_heard = None      # monotonic time of the endpoint's last datagram
         self.dues = 0
         self.last_due = None
 
@@ -80,9 +81,9 @@ class UdpLockstep:
                 continue  # an ICMP error queued on the socket
             if due is None:
                 continue
-            self.heard = True
+            self.last_heard = time.monotonic()
             t, flags = due
-            if not flags & FLAG_JOINED:
+            if not flags & FLAG_HERE:
                 self.dues += 1
                 newest = t if newest is None else max(newest, t)
         if newest is not None:
