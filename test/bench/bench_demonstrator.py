@@ -4,7 +4,7 @@ its production controllers, running the short order list, in each mode (the leas
 `--runs` runs, the modes taking turns):
 
 - realtime (x1): the emulator's frame time p50 / p99 / max and overruns (target: none), from its
-  perf.csv;
+  perf.csv, also after the first second of sim time (the launch's nodes starting);
 - free (lockstep with the motion controller and the driving AGVs): the real-time factor, sim
   seconds per wall second from the first frame to the end (target: 20x or more), and how long
   the frames waited for the motion controller (its hold a frame) and for the path followers;
@@ -33,6 +33,7 @@ import numpy as np
 from benchlib import ROOT, free_port, percentile, stop_group, write_csv
 
 TICK = os.sysconf("SC_CLK_TCK")
+WARMUP_S = 1.0  # s of sim time at the start, reported apart (the nodes starting)
 
 
 def descendants(root_pid):
@@ -80,6 +81,16 @@ def last_sim_time(perf):
         return None
 
 
+def frame_table(perf):
+    """perf.csv's sim_time, frame_wall_ms and overruns, one row a frame. By the header's names:
+    perf.csv gained columns (the frame's CPU time), and a column read by its number had the last
+    frame's CPU time reported as the run's overruns."""
+    with open(perf) as f:
+        header = f.readline().strip().split(",")
+    return np.loadtxt(perf, delimiter=",", skiprows=1,
+                      usecols=[header.index(c) for c in ("sim_time", "frame_wall_ms", "overruns")], ndmin=2)
+
+
 def run(mode, orders, max_sim_time, workdir, k=0):
     out = os.path.join(workdir, "%s_%d" % (mode, k + 1))
     os.makedirs(out, exist_ok=True)
@@ -116,7 +127,7 @@ def run(mode, orders, max_sim_time, workdir, k=0):
         result = json.load(open(os.path.join(out, "run_end.json")))
     except (OSError, ValueError):
         pass
-    frames = np.loadtxt(perf, delimiter=",", skiprows=1, usecols=(1, 2, 3))
+    frames = frame_table(perf)
     wall = sim_at_end[0] - first[0]
     row = {
         "mode": mode,
@@ -131,6 +142,11 @@ def run(mode, orders, max_sim_time, workdir, k=0):
         "frame_ms_max": round(float(frames[:, 1].max()), 1),
         "overruns": int(frames[-1, 2]),
     }
+    # the first second of sim time is the launch's: a dozen nodes start and connect on the two
+    # cores at once; after it, what the plant costs
+    warm = frames[frames[:, 0] > WARMUP_S]
+    row["frame_ms_max_after_1s"] = round(float(warm[:, 1].max()), 1) if len(warm) else 0
+    row["overruns_after_1s"] = int(warm[-1, 2] - warm[0, 2]) if len(warm) else 0
     row.update(lockstep_waits(os.path.join(out, "events.jsonl")))
     by_name = {}
     for name, secs in cpu.values():

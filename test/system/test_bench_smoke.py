@@ -5,6 +5,7 @@ asserted: these machines are shared."""
 import csv
 import os
 import subprocess
+import sys
 
 import pytest
 
@@ -88,6 +89,21 @@ def test_the_demonstrator_benchmark_runs(tmp_path):
     assert row["mode"] == "free" and float(row["sim_s"]) >= 20 and float(row["real_time_factor"]) > 0
     assert "emulator" in {r["process"] for r in rows_of(tmp_path / "demonstrator_cpu.csv")}
     assert (tmp_path / "demonstrator_runs" / "free_1" / "roslaunch.log").exists()  # its logs kept
+    perf = rows_of(tmp_path / "demonstrator_runs" / "free_1" / "perf.csv")
+    assert int(row["overruns"]) == int(perf[-1]["overruns"]) and int(row["frames"]) == len(perf)
+    assert float(row["waited_mc_s"]) > 0 and float(row["mc_hold_ms"]) > 0  # the lockstep's account is read
+
+
+def test_the_demonstrator_benchmark_reads_perf_csv_by_its_columns_names(tmp_path):
+    # a column read by its number once reported the last frame's CPU time as the run's overruns
+    sys.path.insert(0, BENCH)
+    from bench_demonstrator import frame_table
+    perf = tmp_path / "perf.csv"
+    perf.write_text("frame,sim_time,frame_wall_ms,frame_cpu_ms,overruns,entities\n"
+                    "1,0.01,1.5,3.9,0,10\n2,0.02,12.5,13.9,1,10\n3,0.03,2.5,4.9,1,10\n")
+    t = frame_table(str(perf))
+    assert t[:, 0].tolist() == [0.01, 0.02, 0.03] and t[:, 1].tolist() == [1.5, 12.5, 2.5]
+    assert t[-1, 2] == 1
 
 
 def test_the_modbus_benchmark_runs(tmp_path):
