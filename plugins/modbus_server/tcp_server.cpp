@@ -10,6 +10,8 @@
 
 #include <modbus/modbus.h>
 
+#include "emulator/thread_priority.hpp"
+
 namespace modbus_server {
 namespace {
 
@@ -51,7 +53,10 @@ bool TcpServer::start(const std::string& address, int port, std::string& why) {
     why = "cannot listen on " + address + ":" + std::to_string(port) + ": " + std::strerror(errno);
     return false;
   }
-  thread_ = std::thread([this] { serve(); });
+  thread_ = std::thread([this] {
+    emu::run_at_normal_priority();  // started while running: not at the sim thread's (--sim-priority)
+    serve();
+  });
   return true;
 }
 

@@ -18,6 +18,7 @@
 #include "camera.hpp"
 #include "emulator/device.hpp"
 #include "emulator/ros.hpp"
+#include "emulator/thread_priority.hpp"
 #include "emulator/world.hpp"
 #include "image.hpp"
 #include "renderer.hpp"
@@ -121,6 +122,7 @@ class PlantCamera final : public Device {
     in_making_ =
         std::async(std::launch::async, [rays = ctx_->world().freeze_rays(), colors = entity_colors(ctx_->world()),
                                         camera = *camera_, light = light_, path = out_dir_ + "/" + file, file] {
+          run_at_normal_priority();  // never at the sim thread's real-time priority (--sim-priority)
           // wall time for diagnostics only: it never reaches the event log
           const auto t0 = std::chrono::steady_clock::now();
           Made made{file, "", 0};

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <utility>
 
+#include "emulator/thread_priority.hpp"
+
 namespace emu::robot::rtde {
 
 // A client that does not read its data packages is dropped when this much waits for it.
@@ -58,7 +60,10 @@ bool Server::start(const std::string& address, int port, std::string& why) {
     return false;
   }
   wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-  thread_ = std::thread([this] { serve(); });
+  thread_ = std::thread([this] {
+    emu::run_at_normal_priority();  // started while running: not at the sim thread's (--sim-priority)
+    serve();
+  });
   return true;
 }
 

@@ -30,6 +30,29 @@ def test_help_and_bad_options():
     assert r.returncode == 2 and "no scene file given" in r.stderr
 
 
+def test_the_sim_priority_is_checked_and_the_frames_run_at_it(tmp_path):
+    r = run(EXAMPLE, "--no-ros", "--mode", "free", "--sim-priority", "10")
+    assert r.returncode == 2 and "--sim-priority is for realtime mode" in r.stderr, r.stderr
+    for bad in ("100", "-1", "2.5", "many"):
+        r = run(EXAMPLE, "--no-ros", "--sim-priority", bad)
+        assert r.returncode == 2 and "--sim-priority" in r.stderr, (bad, r.stderr)
+    # the sim thread (the process's main thread) at SCHED_FIFO 10 while it runs; the threads it
+    # starts while running (a camera's renders) go back to normal, by the same helper
+    p = subprocess.Popen([EMULATOR_BIN, EXAMPLE, "--no-ros", "--mode", "realtime", "--sim-priority", "10",
+                          "--duration", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(1.5)
+        stat = open("/proc/%d/stat" % p.pid).read().rsplit(")", 1)[1].split()
+        policy, priority = int(stat[38]), int(stat[37])  # fields 41 and 40 of proc(5)
+    finally:
+        _, err = p.communicate(timeout=30)
+    if os.geteuid() != 0:
+        assert "cannot run at SCHED_FIFO" in err, err
+        pytest.skip("not root: SCHED_FIFO refused, as said")
+    assert p.returncode == 0 and "frames at SCHED_FIFO priority 10" in err, err
+    assert policy == 1 and priority == 10, (policy, priority)  # SCHED_FIFO, rt_priority
+
+
 def test_list_devices_shows_every_type_with_parameters():
     r = run("--list-devices")
     assert r.returncode == 0, r.stderr

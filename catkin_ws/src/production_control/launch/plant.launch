@@ -10,6 +10,9 @@
   <arg name="lockstep_wait" default="1"/>
   <!-- free mode's UDP lockstep endpoint: 0 any free port, -1 none (the clients ack on /lockstep) -->
   <arg name="lockstep_port" default="0"/>
+  <!-- realtime: the frames at SCHED_FIFO priority (a warning where not permitted), so that a busy
+       machine does not make them late; 0 for normal. Free mode takes none. -->
+  <arg name="sim_priority" default="$(eval 50 if arg('mode') == 'realtime' else 0)"/>
   <!-- a fault plan (a file of faults:, see models/demonstrator/faults.yaml); "" for none -->
   <arg name="faults" default=""/>
   <!-- The emulator sets it too, but only once it runs: a node that roslaunch starts beside it
@@ -18,7 +21,7 @@
        roslaunch sets parameters before it starts any node. -->
   <param name="/use_sim_time" value="true"/>
   <node unless="$(eval arg('faults') != '')" name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
-        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --lockstep-port $(arg lockstep_port) --out $(arg out)"/>
+        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --lockstep-port $(arg lockstep_port) --sim-priority $(arg sim_priority) --out $(arg out)"/>
   <node if="$(eval arg('faults') != '')" name="emulator" pkg="emulator" type="emulator" required="true" output="screen"
-        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --lockstep-port $(arg lockstep_port) --out $(arg out) --faults $(arg faults)"/>
+        args="$(arg models)/demonstrator/demonstrator.yaml --mode $(arg mode) --rate-factor $(arg rate_factor) --lockstep-wait $(arg lockstep_wait) --lockstep-port $(arg lockstep_port) --sim-priority $(arg sim_priority) --out $(arg out) --faults $(arg faults)"/>
 </launch>

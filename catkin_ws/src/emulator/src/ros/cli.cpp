@@ -16,6 +16,9 @@ options:
   --mode realtime|free|step  pacing: to the wall clock (default), as fast as possible, or only
                              on ~step requests (also ~pause / ~resume in the other modes)
   --rate-factor X            realtime mode: run X times faster than the wall clock (default 1)
+  --sim-priority N           realtime mode: run the frames at SCHED_FIFO priority N (1-99; needs
+                             CAP_SYS_NICE or root, else a warning), so that a frame due gets a
+                             CPU at once however busy the machine (default 0: normal)
   --lockstep-wait N          free mode: run no frame before N controllers are in lockstep (they
                              ack each cycle on /lockstep; free mode never runs ahead of them)
   --lockstep-drop S          free mode: stop waiting for a lockstep controller silent for S
@@ -85,6 +88,11 @@ CliOptions parse_cli(int argc, char** argv) {
     } else if (a == "--lockstep-drop") {
       o.lockstep_drop = number(a, value());
       if (o.lockstep_drop <= 0) throw std::invalid_argument("--lockstep-drop must be positive");
+    } else if (a == "--sim-priority") {
+      const double n = number(a, value());
+      if (n < 0 || n > 99 || n != std::floor(n))
+        throw std::invalid_argument("--sim-priority must be a whole number from 1 to 99 (0: normal)");
+      o.sim_priority = int(n);
     } else if (a == "--lockstep-port") {
       const double n = number(a, value());
       if (n < -1 || n > 65535 || n != std::floor(n))
@@ -123,6 +131,10 @@ CliOptions parse_cli(int argc, char** argv) {
   if (!o.help && !o.list_devices && o.scene.empty()) throw std::invalid_argument("no scene file given (see --help)");
   if (o.no_ros && o.mode == PaceMode::Step)
     throw std::invalid_argument("--mode step needs ROS (the ~step service); drop --no-ros");
+  if (o.sim_priority > 0 && o.mode != PaceMode::Realtime)
+    throw std::invalid_argument(
+        "--sim-priority is for realtime mode: a free-mode frame loop at real-time priority would take the CPU "
+        "its lockstep clients need");
   if (o.lockstep_wait > 0 && o.no_ros)
     throw std::invalid_argument("--lockstep-wait needs ROS (lockstep clients ack on /lockstep); drop --no-ros");
   return o;

@@ -19,6 +19,7 @@ struct CliOptions {
   double clock_rate = -1;         // <0: the scene's
   std::size_t lockstep_wait = 0;  // free mode: lockstep clients to wait for before the first frame
   double lockstep_drop = 5.0;     // wall s of silence after which a lockstep client is dropped
+  int sim_priority = 0;           // realtime mode: SCHED_FIFO priority of the frames (0: normal)
   int lockstep_port = 0;          // free mode: UDP acks on this port (0: any free one; -1: none)
   bool start_master = false;
   bool no_ros = false;

@@ -18,6 +18,7 @@
 #include "emulator/pacer.hpp"
 #include "emulator/plugin_loader.hpp"
 #include "emulator/python_host.hpp"
+#include "emulator/thread_priority.hpp"
 #include "master.hpp"
 #include "master_watch.hpp"
 #include "ros_bridge.hpp"
@@ -221,6 +222,15 @@ int main(int argc, char** argv) {
                  scene.settings.name.c_str(), emulator.world().entity_count(), emulator.device_count(),
                  emu::pace_mode_name(opt.mode), scene.settings.frame_rate, scene.settings.substeps,
                  opt.out_dir.empty() ? "" : ", output in ", opt.out_dir.c_str());
+    if (opt.sim_priority > 0) {
+      std::string why;
+      if (emu::run_at_fifo_priority(opt.sim_priority, why))
+        std::fprintf(stderr, "[emulator] frames at SCHED_FIFO priority %d\n", opt.sim_priority);
+      else
+        std::fprintf(stderr,
+                     "[emulator] --sim-priority %d: cannot run at SCHED_FIFO (%s); the frames run at normal priority\n",
+                     opt.sim_priority, why.c_str());
+    }
     try {
       pacer.run(opt.duration);
     } catch (const std::exception& e) {
