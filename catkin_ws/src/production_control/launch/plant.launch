@@ -10,9 +10,11 @@
   <arg name="lockstep_wait" default="1"/>
   <!-- free mode's UDP lockstep endpoint: 0 any free port, -1 none (the clients ack on /lockstep) -->
   <arg name="lockstep_port" default="0"/>
-  <!-- realtime: the frames at SCHED_FIFO priority (a warning where not permitted), so that a busy
-       machine does not make them late; 0 for normal. Free mode takes none. -->
-  <arg name="sim_priority" default="$(eval 50 if arg('mode') == 'realtime' else 0)"/>
+  <!-- realtime x1: the frames at SCHED_FIFO priority (a warning where not permitted), so that a
+       busy machine does not make them late; 0 for normal. Free mode takes none, nor a faster
+       realtime: a frame loop that cannot keep up never sleeps, and at that priority it would
+       keep a core from the controllers. -->
+  <arg name="sim_priority" default="$(eval 50 if arg('mode') == 'realtime' and float(arg('rate_factor')) &lt;= 1 else 0)"/>
   <!-- a fault plan (a file of faults:, see models/demonstrator/faults.yaml); "" for none -->
   <arg name="faults" default=""/>
   <!-- The emulator sets it too, but only once it runs: a node that roslaunch starts beside it
