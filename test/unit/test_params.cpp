@@ -29,6 +29,17 @@ std::string param_error_of(const std::string& yaml) {
 }
 }  // namespace
 
+TEST(Params, DevicesDoNotShareADefaultsNode) {
+  // the defaults are parsed once for all devices; a Yaml one is each device's own copy
+  Params a = Params::validate(kSpecs, YAML::Load("{port: 1}"), kWhere, "a");
+  Params b = Params::validate(kSpecs, YAML::Load("{port: 2}"), kWhere, "b");
+  YAML::Node track = a.get_yaml("track");
+  track["changed"] = 1;
+  EXPECT_EQ(b.get_yaml("track").size(), 0u);
+  EXPECT_EQ(Params::validate(kSpecs, YAML::Load("{port: 3}"), kWhere, "c").get_yaml("track").size(), 0u);
+  EXPECT_EQ(b.get_vec3("size"), Vec3(1, 2, 3));
+}
+
 TEST(Params, DefaultsAndValues) {
   Params p =
       Params::validate(kSpecs, YAML::Load("{port: 9000, speed: 2, names: [x], track: {a: [1, 2]}}"), kWhere, "dev");

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <unordered_map>
+#include <mutex>
 
 #include "emulator/scene.hpp"
 
@@ -177,6 +179,20 @@ ParamValue convert(const ParamSpec& s, const YAML::Node& n) {
 
 }  // namespace
 
+namespace {
+// A default's YAML parsed once per text, not once per device: 10,000 AGVs of twenty-odd
+// defaults each parsed them 200,000 times (6 % of a 5 s fleet run, all of it in configure, and
+// again for every device added while running). Converted values do not share the nodes.
+YAML::Node parsed_default(const std::string& text) {
+  static std::mutex m;
+  static std::unordered_map<std::string, YAML::Node> parsed;
+  std::lock_guard<std::mutex> lk(m);
+  auto it = parsed.find(text);
+  if (it == parsed.end()) it = parsed.emplace(text, YAML::Load(text)).first;
+  return it->second;
+}
+}  // namespace
+
 Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& given, const SourceLoc& where,
                         const std::string& device) {
   Params p;
@@ -218,7 +234,8 @@ Params Params::validate(const std::vector<ParamSpec>& specs, const YAML::Node& g
     } else if (s.required()) {
       fail(where, s.name, "required, no default (" + s.doc + ")");
     } else {
-      v = YAML::Load(s.default_yaml);
+      // a Yaml value is a node a device may hold and change: its own copy
+      v = s.type == ParamType::Yaml ? YAML::Clone(parsed_default(s.default_yaml)) : parsed_default(s.default_yaml);
     }
     try {
       p.values_[s.name] = convert(s, v);
