@@ -17,9 +17,10 @@
 //   due, emulator -> client (to the address of its last ack), 16 bytes:
 //     u32 magic 0x44534c45 ("ELSD")   u16 version = 1   u16 flags   f64 sim time of the frame
 //     flags bit 0 "here": not a due, the answer to a client's first ack and, every half second
-//     while no frame runs (paused, or held by another client), to every client: so that a
-//     client that hears nothing knows its acks reach no one (a loopback address seen from
-//     another host, an emulator gone) and acks on /lockstep instead
+//     of wall time, to every client (paused, held by another client, or its next cycle far
+//     off, it would hear nothing else): so that a client that hears nothing knows its acks
+//     reach no one (a loopback address seen from another host, an emulator gone) and acks on
+//     /lockstep instead
 //
 // Anything else is counted and dropped, with its sender and the reason on stderr (rate-limited):
 // a bad datagram never stops a frame. The acks go into the same Lockstep as /lockstep's, so
@@ -72,7 +73,7 @@ class Endpoint {
   // Tells every UDP client whose wake time the frame at `sim_time` reaches, once per ack; and
   // answers the clients that joined since the last call.
   void tell_due(double sim_time);
-  // While no frame runs: every half second of wall time, a "here" to every client.
+  // Every half second of wall time, a "here" to every client; at once to those that joined.
   void keep_alive();
   // Whether `client` acks here (the pacer then waits on this socket rather than on ROS).
   bool has(const std::string& client) const { return peers_.count(client) > 0; }

@@ -141,7 +141,10 @@ bool Pacer::wait_for_lockstep() {
   if (!lockstep_ready_) lockstep_ready_ = lockstep_->clients() >= lockstep_wait_for_;
   // the UDP clients this frame reaches are told now, held for or not (one that wakes sooner
   // than it holds runs the cycles in between while the world goes on)
-  if (lockstep_udp_) lockstep_udp_->tell_due(emu_.sim_time());
+  if (lockstep_udp_) {
+    lockstep_udp_->tell_due(emu_.sim_time());
+    lockstep_udp_->keep_alive();  // a client told nothing for long (its next cycle far off) still hears us
+  }
   // a frame that begins before every client's next cycle may run: the clock then reaches (or
   // passes, by less than a frame) that cycle's time, and the client wakes. Within 1 us counts
   // as at the cycle: the clients' cycle times are float sums, the clock whole nanoseconds, and
@@ -155,7 +158,6 @@ bool Pacer::wait_for_lockstep() {
   // keep serving device calls while waiting: a client's commands for this frame may come
   // through them, and an ack wakes the wait at once
   if (idle_) idle_(0.0);
-  if (lockstep_udp_) lockstep_udp_->keep_alive();  // held for long (by another client), they still hear us
   if (lockstep_udp_ && lockstep_udp_->has(holder))
     lockstep_udp_->wait(0.001);  // its ack wakes the wait at once; a /lockstep one is taken next look
   else if (take_acks_)

@@ -99,7 +99,7 @@ class LockstepClient:
     def _udp_reached(self):
         """False once the endpoint has said nothing for two seconds of wall time (since the first
         ack over UDP, or since it last spoke: it answers the first ack, tells the dues, and says
-        it is there every half second while no frame runs). Its acks reach no one then (a
+        it is there every half second). Its acks reach no one then (a
         loopback address seen from another host, an emulator gone): /lockstep from then on, until
         /emulator/lockstep_udp names another endpoint (a restarted emulator)."""
         heard = self.udp.last_heard

@@ -7,8 +7,8 @@ topic on the path: on /lockstep a cycle was a round trip of /clock and the ack t
     ack, client -> emulator, 96 bytes: "ELSA", version 1, flags (bit 0 leaving), done, period,
         wake_in (f64 each), the client's name (64 bytes, NUL-padded)
     due, emulator -> client, 16 bytes: "ELSD", version 1, flags, the frame's sim time (f64); flags
-        bit 0 "here": no due, the answer to the client's first ack, and every half second while
-        no frame runs (an endpoint silent for 2 s is not reached, or gone)
+        bit 0 "here": no due, the answer to the client's first ack, and every half second of
+        wall time (an endpoint silent for 2 s is not reached, or gone)
 """
 import math
 import select
