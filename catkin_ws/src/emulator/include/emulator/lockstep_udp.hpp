@@ -64,14 +64,13 @@ class Endpoint {
   Endpoint& operator=(const Endpoint&) = delete;
 
   int port() const { return port_; }
-  const std::string& address() const { return address_; }
 
   // Reads every waiting ack into the lockstep (non-blocking), stamped with the steady clock.
   void take_acks();
   // Waits up to max_wait_s for a datagram, then takes the acks; true when one came.
   bool wait(double max_wait_s);
-  // Tells every UDP client whose wake time the frame at `sim_time` reaches, once per ack; and
-  // answers the clients that joined since the last call.
+  // Tells every UDP client whose wake time the frame at `sim_time` reaches, once per ack (and
+  // answers first acks, as keep_alive does).
   void tell_due(double sim_time);
   // Every half second of wall time, a "here" to every client; at once to those that joined.
   void keep_alive();
@@ -85,10 +84,11 @@ class Endpoint {
   Lockstep& lockstep_;
   int fd_ = -1;
   int port_ = 0;
-  std::string address_;
   std::map<std::string, sockaddr_in> peers_;
-  std::vector<std::string> woken_;  // kept between frames: no allocation per frame
-  std::vector<std::string> joined_;
+  std::vector<std::string> woken_;   // kept between frames: no allocation per frame
+  std::vector<std::string> joined_;  // first acks, to be answered
+  bool send_to(const sockaddr_in& to, const std::vector<std::uint8_t>& b) const;
+  void answer_joined();
   std::uint64_t dropped_ = 0, dues_sent_ = 0;
   double last_alive_ = 0;  // steady-clock s of the last keep_alive round
 };

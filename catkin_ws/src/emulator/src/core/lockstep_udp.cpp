@@ -42,6 +42,8 @@ double get_f64(const std::uint8_t* p) {
   return d;
 }
 
+double steady_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
 std::string address_text(const sockaddr_in& a) {
   char buf[INET_ADDRSTRLEN] = "?";
   inet_ntop(AF_INET, &a.sin_addr, buf, sizeof buf);
@@ -125,7 +127,6 @@ Endpoint::Endpoint(Lockstep& lockstep, const std::string& address, int port) : l
   socklen_t len = sizeof a;
   getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
   port_ = ntohs(a.sin_port);
-  address_ = address;
 }
 
 Endpoint::~Endpoint() {
@@ -156,24 +157,30 @@ void Endpoint::take_acks() {
       auto [it, joined] = peers_.insert_or_assign(a.name, from);  // a restarted client acks from its new address
       if (joined) joined_.push_back(a.name);
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-    lockstep_.ack(a.name, a.done, a.period, a.leaving, wall, a.wake_in);
+    lockstep_.ack(a.name, a.done, a.period, a.leaving, steady_s(), a.wake_in);
   }
 }
 
-void Endpoint::keep_alive() {
-  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+bool Endpoint::send_to(const sockaddr_in& to, const std::vector<std::uint8_t>& b) const {
+  // a client gone (ICMP unreachable) or a full buffer: it is dropped when silent, as on ROS
+  return sendto(fd_, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) == ssize_t(b.size());
+}
+
+void Endpoint::answer_joined() {
+  if (joined_.empty()) return;
   const auto here = encode_due(0.0, kFlagHere);
-  for (const auto& name : joined_) {  // acks taken while paused: answered at once
-    auto it = peers_.find(name);
-    if (it != peers_.end())
-      sendto(fd_, here.data(), here.size(), 0, reinterpret_cast<const sockaddr*>(&it->second), sizeof it->second);
-  }
+  for (const auto& name : joined_)
+    if (auto it = peers_.find(name); it != peers_.end()) send_to(it->second, here);
   joined_.clear();
+}
+
+void Endpoint::keep_alive() {
+  answer_joined();
+  const double now = steady_s();
   if (now - last_alive_ < 0.5) return;
   last_alive_ = now;
-  for (const auto& [name, to] : peers_)
-    sendto(fd_, here.data(), here.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  const auto here = encode_due(0.0, kFlagHere);
+  for (const auto& [name, to] : peers_) send_to(to, here);
 }
 
 bool Endpoint::wait(double max_wait_s) {
@@ -185,23 +192,12 @@ bool Endpoint::wait(double max_wait_s) {
 }
 
 void Endpoint::tell_due(double sim_time) {
+  answer_joined();
   lockstep_.take_woken(sim_time, woken_);
-  if (woken_.empty() && joined_.empty()) return;
-  // a client gone (ICMP unreachable) or a full buffer: it is dropped when silent, as on ROS
-  auto send_to = [&](const std::string& name, const std::vector<std::uint8_t>& b) {
-    auto it = peers_.find(name);
-    if (it == peers_.end()) return false;  // a /lockstep client (its cycle runs on /clock), or gone
-    return sendto(fd_, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&it->second), sizeof it->second) ==
-           ssize_t(b.size());
-  };
-  if (!joined_.empty()) {
-    const auto welcome = encode_due(sim_time, kFlagHere);
-    for (const auto& name : joined_) send_to(name, welcome);
-    joined_.clear();
-  }
+  if (woken_.empty()) return;
   const auto due = encode_due(sim_time);
-  for (const auto& name : woken_)
-    if (send_to(name, due)) ++dues_sent_;
+  for (const auto& name : woken_)  // a /lockstep client is not here: its cycle runs on /clock
+    if (auto it = peers_.find(name); it != peers_.end() && send_to(it->second, due)) ++dues_sent_;
 }
 
 }  // namespace emu::lockstep_udp

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
-#include <unordered_map>
 #include <mutex>
+#include <unordered_map>
 
 #include "emulator/scene.hpp"
 
@@ -177,9 +177,6 @@ ParamValue convert(const ParamSpec& s, const YAML::Node& n) {
   return v;
 }
 
-}  // namespace
-
-namespace {
 // A default's YAML parsed once per text, not once per device: 10,000 AGVs of twenty-odd
 // defaults each parsed them 200,000 times (6 % of a 5 s fleet run, all of it in configure, and
 // again for every device added while running). Converted values do not share the nodes.

@@ -51,8 +51,6 @@ void install_signals() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-// Where a free-mode run's time went, client by client (on stderr and in the event log): the
-// first thing to read when free mode runs slower than expected.
 // The UDP lockstep endpoint where this host's ROS nodes are reached (ROS_IP, else ROS_HOSTNAME,
 // else loopback), so where its lockstep clients on any host send; a host name is bound on every
 // address and advertised by name. A port that cannot be bound is said and left out (the clients
@@ -76,6 +74,8 @@ std::unique_ptr<emu::lockstep_udp::Endpoint> open_lockstep_udp(emu::Lockstep& lo
   }
 }
 
+// Where a free-mode run's time went, client by client (on stderr and in the event log): the
+// first thing to read when free mode runs slower than expected.
 void report_lockstep_waits(const emu::Lockstep& lockstep, emu::EventLog& events) {
   auto waited = lockstep.waited();
   std::vector<std::pair<std::string, emu::Lockstep::Waited>> by_time(waited.begin(), waited.end());

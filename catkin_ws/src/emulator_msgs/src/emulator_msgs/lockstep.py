@@ -64,7 +64,6 @@ class LockstepClient:
         self.udp = None             # lockstep_udp.UdpLockstep once the emulator names its endpoint
         self._udp_decided = self.pub is None
         self._udp_looked = -1e9     # wall time of the last look at the parameters
-        self._udp_since = None      # wall time of the first ack over UDP
         self._last_ack = None       # (next_cycle, now, wake) of the last cycle_done
         self._udp_failed = None     # the endpoint that said nothing, not tried again
 
@@ -102,16 +101,13 @@ class LockstepClient:
         it is there every half second). Its acks reach no one then (a
         loopback address seen from another host, an emulator gone): /lockstep from then on, until
         /emulator/lockstep_udp names another endpoint (a restarted emulator)."""
-        heard = self.udp.last_heard
-        since = heard if heard is not None else self._udp_since
-        if since is None or time.monotonic() - since < 2.0:
+        if self.udp.silent_for() < 2.0:
             return True
         rospy.logwarn("%s: no word from the emulator's lockstep endpoint %s:%d in 2 s: acks go on /lockstep"
                       % ((self.client,) + self.udp.endpoint))
         self._udp_failed = self.udp.endpoint
         self.udp.close()
         self.udp = None
-        self._udp_since = None
         self._udp_decided = False   # a new endpoint (a restarted emulator) is taken when named
         return False
 
@@ -127,8 +123,6 @@ class LockstepClient:
         udp = self._transport()
         if udp is not None:
             udp.take()              # dues this client does not wait for (it cycles on /clock)
-            if self._udp_since is None:
-                self._udp_since = time.monotonic()
             if self._udp_reached():
                 wake_in = period if wake is None else min(max(wake - t, 1e-4), period)
                 udp.ack(t, period, wake_in)

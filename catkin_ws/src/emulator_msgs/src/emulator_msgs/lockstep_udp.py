@@ -53,12 +53,18 @@ class UdpLockstep:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.connect(endpoint)  # replies from the endpoint only; send() skips the lookup
         self.sock.setblocking(False)
-        self.last_heard = None      # monotonic time of the endpoint's last datagram
+        self.quiet_since = None     # monotonic time since which the endpoint said nothing
         self.dues = 0
         self.last_due = None
 
     def ack(self, done, period, wake_in=0.0):
+        if self.quiet_since is None:
+            self.quiet_since = time.monotonic()  # its silence counts from the first ack
         self._send(encode_ack(self.name, done, period, wake_in))
+
+    def silent_for(self):
+        """Wall seconds the endpoint has said nothing since the first ack or its last word."""
+        return 0.0 if self.quiet_since is None else time.monotonic() - self.quiet_since
 
     def leave(self):
         self._send(encode_ack(self.name, 0.0, 0.0, leaving=True))
@@ -81,7 +87,7 @@ class UdpLockstep:
                 continue  # an ICMP error queued on the socket
             if due is None:
                 continue
-            self.last_heard = time.monotonic()
+            self.quiet_since = time.monotonic()
             t, flags = due
             if not flags & FLAG_HERE:
                 self.dues += 1
