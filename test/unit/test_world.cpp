@@ -300,3 +300,33 @@ TEST(World, RestoredItRepeatsItsFirstRunBitForBit) {
     ASSERT_EQ(first[i].q.coeffs(), second[i].q.coeffs()) << "pose " << i;
   }
 }
+
+TEST(World, ContactEventsSwitchedOnAndOffLeaveTheRunAsItWas) {
+  // A geom's place in the order in which pairs meet rides in its category bits next to its
+  // collision categories (world.cpp), which listening for contacts changes: switched on and off
+  // mid-run, a crate's events must leave every pose bit for bit what it is in a run without.
+  auto run_once = [](bool switch_events) {
+    SteppedWorld w;
+    w.add(box("floor", BodyType::Static, Vec3(10, 10, 0.1), at(0, 0, -0.05)));
+    std::vector<EntityId> crates;
+    for (int i = 0; i < 6; ++i)
+      crates.push_back(
+          w.add(box("crate" + std::to_string(i), BodyType::Dynamic, Vec3(0.2, 0.2, 0.2),
+                    Pose(Vec3(0.04 * i, 0.03 * i, 0.15 + 0.21 * i), Quat(Eigen::AngleAxisd(0.2 * i, Vec3::UnitX()))))));
+    std::vector<Pose> trace;
+    std::uint64_t frame = 0;
+    for (int f = 0; f < 120; ++f) {
+      if (switch_events && f == 10) w.set_contact_events(crates[2], true);
+      if (switch_events && f == 60) w.set_contact_events(crates[2], false);
+      w.step(5, ++frame);
+      for (EntityId id : crates) trace.push_back(w.world_pose(id));
+    }
+    return trace;
+  };
+  const auto plain = run_once(false), switched = run_once(true);
+  ASSERT_EQ(plain.size(), switched.size());
+  for (size_t i = 0; i < plain.size(); ++i) {
+    ASSERT_EQ(plain[i].p, switched[i].p) << "pose " << i;
+    ASSERT_EQ(plain[i].q.coeffs(), switched[i].q.coeffs()) << "pose " << i;
+  }
+}

@@ -53,6 +53,17 @@ TEST(WorldLimits, WhatOdeWouldAssertOnIsRefusedByName) {
   EXPECT_THROW(w.set_velocity(ok, Vec3(1e308, 0, 0), Vec3::Zero()), std::invalid_argument);
 }
 
+TEST(WorldLimits, AnEntityWithMoreShapesThanItsGeomsCanBeNumberedIsRefused) {
+  // a geom's index among its entity's is part of its key (world.cpp): 20 bits of it
+  SteppedWorld w;
+  EntitySpec many = body("many", Shape::sphere(0.01));
+  many.shapes.assign(std::size_t(SceneLimits::max_shapes) + 1, Shape::sphere(0.01));
+  EXPECT_NE(refusal(w, many).find("entity 'many': 65537 shapes, more than the 65536 an entity may have"),
+            std::string::npos);
+  many.shapes.resize(std::size_t(SceneLimits::max_shapes));
+  EXPECT_EQ(refusal(w, many), "");
+}
+
 TEST(WorldLimits, OdeErrorsThrowInsteadOfAborting) {
   SteppedWorld w;  // installs the handlers
   dMass m;

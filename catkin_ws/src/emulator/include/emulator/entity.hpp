@@ -36,6 +36,7 @@ struct SceneLimits {
   static constexpr double min_mass = 1e-6, max_mass = 1e6;               // kg
   static constexpr double max_friction = 100, max_rolling_friction = 1;  // -, m
   static constexpr double max_speed = 1e4, max_spin = 1e4;               // m/s, rad/s
+  static constexpr int max_shapes = 65536;                               // collision shapes of one entity
 };
 
 struct EntitySpec {

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "geom_tags.hpp"
 #include "ray_mirror.hpp"
 
 namespace emu {
@@ -46,18 +47,6 @@ bool Region::contains(const Vec3& w) const {
   return (l.cwiseAbs().array() <= (size / 2).array()).all();
 }
 
-// Every geom's data pointer: what the collision callbacks read about it. Outside the anonymous
-// namespace because World::Impl (declared in the header) holds them.
-struct GeomTag {
-  EntityId id;
-  int index;  // of the geom among its entity's: with id, the order in which pairs meet
-  unsigned long cat;
-  double friction, restitution, rolling;
-  const Entity* entity;          // stable: entities are held by unique_ptr
-  const Vec3* surface_velocity;  // kinematic: the velocity its device gave it (else null)
-  std::uint32_t group;           // its entity's collision group, interned (0: none)
-};
-
 namespace {
 
 // Collision categories. ODE tests a pair when either side's collide bits match the other's
@@ -69,7 +58,27 @@ enum : unsigned long {
   kCatSensor = 8,
   kCatListen = 16,
   kCatAll = 31,
+  kCatGrouped = 32,  // not a category: the geom's entity has a collision group (no collide bits hold it)
 };
+
+// A geom's category bits carry, above its categories, its key: (entity id, geom index), the
+// order in which its pairs meet. ODE tests categories only against the other geom's collide
+// bits, which never reach above kCatAll, so the key changes no test; the broad phase's callback
+// reads it from the geom ODE has just read, where the tag is memory of its own: reading the
+// tags there was a cache miss a pair, 13 % of a step of 400 rings on a vibrating plate. Keys
+// are unique, so the bits order pairs as the keys do.
+constexpr int kKeyShift = 8, kIndexBits = 20;  // ids are 32 bits: 8 + 20 + 32 = 60 of 64
+static_assert(sizeof(unsigned long) == 8, "a geom's key needs 64-bit category bits");
+static_assert((std::size_t(1) << kIndexBits) > std::size_t(SceneLimits::max_shapes), "a geom index needs its bits");
+
+unsigned long category_bits(const GeomTag& t) {
+  const unsigned long key = (static_cast<unsigned long>(t.id) << kIndexBits) | static_cast<unsigned long>(t.index);
+  return (key << kKeyShift) | t.cat | (t.group ? (unsigned long)kCatGrouped : 0ul);
+}
+
+EntityId entity_of_bits(unsigned long bits) { return EntityId(bits >> (kKeyShift + kIndexBits)); }
+
+const GeomTag& tag_of(dGeomID g) { return *static_cast<const GeomTag*>(dGeomGetData(g)); }
 
 std::uint64_t pair_key(EntityId a, EntityId b) {
   if (a > b) std::swap(a, b);
@@ -153,6 +162,9 @@ std::string check_entity_spec(const EntitySpec& spec) {
   if (!std::isfinite(qn) || qn < 1e-9) return "orientation cannot be normalized (quaternion norm " + num(qn) + ")";
   if (spec.sensor && spec.body == BodyType::Dynamic) return "a sensor cannot be dynamic";
   if (spec.body == BodyType::Dynamic && spec.shapes.empty()) return "a dynamic body needs shapes";
+  if (spec.shapes.size() > std::size_t(SceneLimits::max_shapes))
+    return std::to_string(spec.shapes.size()) + " shapes, more than the " + std::to_string(SceneLimits::max_shapes) +
+           " an entity may have";
   if (spec.body == BodyType::Dynamic && !(spec.mass >= SceneLimits::min_mass && spec.mass <= SceneLimits::max_mass))
     return "mass must be in [" + num(SceneLimits::min_mass) + ", " + num(SceneLimits::max_mass) + "] kg, not " +
            num(spec.mass);
@@ -181,8 +193,8 @@ struct World::Impl {
   struct Physics {
     dBodyID body = nullptr;
     std::vector<dGeomID> geoms;
-    std::vector<std::unique_ptr<GeomTag>> tags;
-    Vec3 com = Vec3::Zero();  // body origin in the entity frame (dynamic: centre of mass)
+    std::vector<GeomTag*> tags;  // in tag_pool
+    Vec3 com = Vec3::Zero();     // body origin in the entity frame (dynamic: centre of mass)
     // Kinematic entities have no ODE body: ODE would integrate thousands of them every substep
     // for nothing. A velocity given by its device moves it (integrated here, once per frame) and
     // drags what rests on it through the contact's surface motion.
@@ -190,6 +202,7 @@ struct World::Impl {
     bool velocity_driven = false;
   };
   std::unordered_map<EntityId, Physics> phys;
+  GeomTagPool tag_pool;
   std::unordered_map<std::string, std::uint32_t> groups;  // collision groups, interned from 1
   std::uint32_t group_of(const std::string& name) {
     if (name.empty()) return 0;
@@ -269,13 +282,11 @@ struct World::Impl {
   std::unordered_map<EntityId, std::set<EntityId>> overlap;
   std::vector<PairEvent> pending;
   struct Candidate {
-    std::uint64_t ka, kb;  // (entity id, geom index) of each side, ka < kb
+    unsigned long ka, kb;  // category bits (with the key) of each side, ka < kb
     dGeomID a, b;
     bool operator<(const Candidate& o) const { return ka != o.ka ? ka < o.ka : kb < o.kb; }
   };
   std::vector<Candidate> candidates;  // of the broad phase, until collide_candidates
-
-  static std::uint64_t key_of(const GeomTag& t) { return (std::uint64_t(t.id) << 20) | std::uint64_t(t.index); }
 
   static void near(void* data, dGeomID a, dGeomID b) {
     auto* self = static_cast<Impl*>(data);
@@ -283,11 +294,9 @@ struct World::Impl {
       dSpaceCollide2(a, b, data, &Impl::near);
       return;
     }
-    // each tag read once: the broad phase calls this for every overlapping pair
-    const auto& ta = *static_cast<const GeomTag*>(dGeomGetData(a));
-    const auto& tb = *static_cast<const GeomTag*>(dGeomGetData(b));
-    if (ta.group && ta.group == tb.group) return;  // one robot's links
-    const std::uint64_t ka = key_of(ta), kb = key_of(tb);
+    // the broad phase calls this for every overlapping pair: the tags only for two groups
+    const unsigned long ka = dGeomGetCategoryBits(a), kb = dGeomGetCategoryBits(b);
+    if ((ka & kb & kCatGrouped) && tag_of(a).group == tag_of(b).group) return;  // one robot's links
     if (ka < kb)
       self->candidates.push_back({ka, kb, a, b});
     else
@@ -300,35 +309,36 @@ struct World::Impl {
   // so a reset world repeats its first run.
   void collide_candidates() {
     std::sort(candidates.begin(), candidates.end());
-    for (const auto& c : candidates) collide_pair(c.a, c.b);
+    for (const auto& c : candidates) collide_pair(c);
     candidates.clear();
   }
 
-  void collide_pair(dGeomID a, dGeomID b) {
-    auto* ta = static_cast<GeomTag*>(dGeomGetData(a));
-    auto* tb = static_cast<GeomTag*>(dGeomGetData(b));
-    if (ta->id == tb->id) return;
-    const unsigned long both = ta->cat | tb->cat;
+  // The tags are read only for a pair that touches, or a side that may have moved without a body.
+  void collide_pair(const Candidate& cand) {
+    const dGeomID a = cand.a, b = cand.b;
+    const EntityId ida = entity_of_bits(cand.ka), idb = entity_of_bits(cand.kb);
+    if (ida == idb) return;
+    const unsigned long both = (cand.ka | cand.kb) & kCatAll;
     const bool record = both & (kCatSensor | kCatListen);
-    const bool dyn = (ta->cat | tb->cat) & kCatDynamic;
-    const bool physical = dyn && !(both & kCatSensor);
+    const bool physical = (both & kCatDynamic) && !(both & kCatSensor);
     if (!record && !physical) return;
     dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
     bool awake_a = ba && dBodyIsEnabled(ba), awake_b = bb && dBodyIsEnabled(bb);
     // Something kinematic that moved this frame or the last counts as awake (it has no body).
-    const bool moving_a = (ta->cat & kCatKinematic) && ta->entity->moved_frame + 1 >= frame;
-    const bool moving_b = (tb->cat & kCatKinematic) && tb->entity->moved_frame + 1 >= frame;
+    const bool moving_a = (cand.ka & kCatKinematic) && tag_of(a).entity->moved_frame + 1 >= frame;
+    const bool moving_b = (cand.kb & kCatKinematic) && tag_of(b).entity->moved_frame + 1 >= frame;
     if (physical && !record && !awake_a && !awake_b && !moving_a && !moving_b) return;  // asleep on something still
     dContact c[64];
     const int want = physical ? std::min(max_contacts, 64) : 1;
     const int n = dCollide(a, b, want, &c[0].geom, sizeof(dContact));
     if (n <= 0) return;
-    if (record) touching.insert(pair_key(ta->id, tb->id));
+    if (record) touching.insert(pair_key(ida, idb));
     if (!physical) return;
     // A moving kinematic entity wakes the sleeping bodies it touches, which ODE cannot do for a
     // geom without a body.
     if (ba && !awake_a && moving_b) dBodyEnable(ba);
     if (bb && !awake_b && moving_a) dBodyEnable(bb);
+    const GeomTag *ta = &tag_of(a), *tb = &tag_of(b);
     for (int i = 0; i < n; ++i) {
       c[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
       c[i].surface.mu = std::min(ta->friction, tb->friction);
@@ -628,12 +638,12 @@ void World::create_physics(Entity& ent) {
         break;
       }
     }
-    auto tag = std::make_unique<GeomTag>(GeomTag{ent.id, int(ph.geoms.size()), cat, ent.spec.material.friction,
-                                                 ent.spec.material.restitution, ent.spec.material.rolling_friction,
-                                                 &ent, ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr,
-                                                 impl_->group_of(ent.spec.collision_group)});
-    dGeomSetData(g, tag.get());
-    dGeomSetCategoryBits(g, cat);
+    GeomTag* tag = impl_->tag_pool.make(GeomTag{ent.id, int(ph.geoms.size()), cat, ent.spec.material.friction,
+                                                ent.spec.material.restitution, ent.spec.material.rolling_friction, &ent,
+                                                ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr,
+                                                impl_->group_of(ent.spec.collision_group)});
+    dGeomSetData(g, tag);
+    dGeomSetCategoryBits(g, category_bits(*tag));
     dGeomSetCollideBits(g, collide);
     if (ph.body) {
       dGeomSetBody(g, ph.body);
@@ -644,7 +654,7 @@ void World::create_physics(Entity& ent) {
       dGeomSetOffsetQuaternion(g, q);
     }
     ph.geoms.push_back(g);
-    ph.tags.push_back(std::move(tag));
+    ph.tags.push_back(tag);
   }
 }
 
@@ -662,6 +672,7 @@ void World::remove(EntityId id) {
   if (f != impl_->phys.end()) {
     dSpaceID space = f->second.geoms.empty() ? nullptr : dGeomGetSpace(f->second.geoms[0]);
     for (dGeomID g : f->second.geoms) dGeomDestroy(g);
+    for (GeomTag* t : f->second.tags) impl_->tag_pool.release(t);
     if (space) impl_->drop_if_empty(space);
     if (f->second.body) dBodyDestroy(f->second.body);
     impl_->phys.erase(f);
@@ -1095,8 +1106,7 @@ void World::set_contact_events(EntityId id, bool on) {
   if (!on) impl_->unlisten(id);
   for (auto& tag : impl_->phys[id].tags) tag->cat = on ? (tag->cat | kCatListen) : (tag->cat & ~kCatListen);
   for (dGeomID g : impl_->phys[id].geoms) {
-    auto* tag = static_cast<GeomTag*>(dGeomGetData(g));
-    dGeomSetCategoryBits(g, tag->cat);
+    dGeomSetCategoryBits(g, category_bits(tag_of(g)));
     if (on && !e.spec.sensor) dGeomSetCollideBits(g, kCatAll);
   }
 }
