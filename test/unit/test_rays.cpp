@@ -177,3 +177,70 @@ TEST(Rays, PassingOverSkippedEntitiesFindsTheFirstOneNotSkipped) {
   }
   EXPECT_GT(checked, 30 * 200 / 2);  // most rays decide it
 }
+
+TEST(Rays, PropertySharedPrototypesFollowAddsMovesAndRemovesInAnyOrder) {
+  // Entities of three shape lists (so that each list's prototype is shared by many, world.cpp's
+  // ray mirror), each on a lane of its own (y = its slot) at a random x: a ray down the lane
+  // from x = -50 hits it at its near face, or nothing when the lane is empty. Adds, moves,
+  // removes, casts and freezes come in a random order; a frozen view keeps answering for its
+  // moment while the world changes.
+  const Vec3 halves[3] = {Vec3(0.2, 0.2, 0.2), Vec3(0.4, 0.1, 0.3), Vec3(0.1, 0.3, 0.1)};
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    SteppedWorld w;
+    const int lanes = 12;
+    struct Slot {
+      EntityId id = kNoEntity;
+      int kind = 0;
+      double x = 0;
+    };
+    std::vector<Slot> slot(lanes);
+    int made = 0;
+    auto expected = [&](const std::vector<Slot>& s, int lane) {
+      return s[lane].id == kNoEntity ? -1.0 : 50 + s[lane].x - halves[s[lane].kind].x();
+    };
+    std::vector<Vec3> o, d;
+    for (int lane = 0; lane < lanes; ++lane) {
+      o.push_back(Vec3(-50, lane, 0));
+      d.push_back(Vec3(1, 0, 0));
+    }
+    auto check = [&](const std::vector<std::optional<RayHit>>& hits, const std::vector<Slot>& s, const char* what) {
+      for (int lane = 0; lane < lanes; ++lane) {
+        const double want = expected(s, lane);
+        ASSERT_EQ(bool(hits[lane]), want >= 0) << what << ", lane " << lane;
+        if (want < 0) continue;
+        EXPECT_EQ(hits[lane]->entity, s[lane].id) << what << ", lane " << lane;
+        EXPECT_NEAR(hits[lane]->distance, want, 1e-4) << what << ", lane " << lane;
+      }
+    };
+    std::shared_ptr<const RayView> frozen;
+    std::vector<Slot> at_freeze;
+    for (int op = 0; op < 120; ++op) {
+      const int lane = int(u(rng) * lanes);
+      const double r = u(rng);
+      Slot& s = slot[lane];
+      if (r < 0.35 && s.id == kNoEntity) {
+        s.kind = int(u(rng) * 3);
+        s.x = 10 * u(rng);
+        s.id = w.add(shape_entity("e" + std::to_string(made++), Shape::box(2 * halves[s.kind]), at(s.x, lane, 0),
+                                  BodyType::Kinematic));
+      } else if (r < 0.55 && s.id != kNoEntity) {
+        w.remove(s.id);
+        s.id = kNoEntity;
+      } else if (r < 0.75 && s.id != kNoEntity) {
+        s.x = 10 * u(rng);
+        w.set_local_pose(s.id, at(s.x, lane, 0));
+      } else if (r < 0.85) {
+        frozen = w.freeze_rays();
+        at_freeze = slot;
+      } else {
+        check(w.raycast_batch(o, d, 100), slot, "live");
+      }
+      if (frozen) check(frozen->raycast_batch(o, d, 100), at_freeze, "frozen");
+      if (::testing::Test::HasFailure()) return;
+    }
+    check(w.raycast_batch(o, d, 100), slot, "live, at the end");
+  }
+}

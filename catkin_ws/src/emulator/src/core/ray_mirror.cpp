@@ -47,6 +47,24 @@ void add_sphere(RTCDevice dev, RTCScene scene, const Shape& s) {
   rtcReleaseGeometry(g);
 }
 
+// The bytes that tell two lists of shapes apart (a mesh by its identity: a prototype holds its
+// shapes' meshes, so no other mesh takes its address while the key is in use).
+std::string shape_key(const std::vector<Shape>& shapes) {
+  std::string key;
+  auto put = [&key](const auto& v) { key.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  for (const auto& s : shapes) {
+    put(s.kind);
+    put(s.size);
+    put(s.radius);
+    put(s.length);
+    put(s.offset.p);
+    put(s.offset.q.coeffs());
+    const TriMesh* m = s.mesh.get();
+    put(m);
+  }
+  return key;
+}
+
 // What Embree hands a filter: the ray's context, and what the filter needs to name the entity
 // of a candidate hit. The context comes first, so that its address is this one's.
 template <class EntityOf>
@@ -173,54 +191,83 @@ RayMirror::RayMirror() {
 }
 
 RayMirror::~RayMirror() {
-  for (auto& [id, it] : items_) rtcReleaseScene(it.proto);
+  for (auto& [key, p] : protos_)
+    if (p.scene) rtcReleaseScene(p.scene);
   rtcReleaseScene(top_);
   rtcReleaseDevice(device_);
 }
 
 void RayMirror::add(EntityId id, const std::vector<Shape>& shapes, const Pose& world) {
   if (shapes.empty()) return;
-  Item it;
-  it.proto = rtcNewScene(device_);
-  // Robust: a ray through the shared edge of two triangles must not slip between them.
-  rtcSetSceneFlags(it.proto, kSceneFlags);
-  for (const auto& s : shapes) {
-    if (s.kind == Shape::Kind::Sphere)
-      add_sphere(device_, it.proto, s);
-    else
-      add_triangles(device_, it.proto, s);
+  std::string key = shape_key(shapes);
+  Proto& p = protos_[key];
+  if (p.users++ == 0) {
+    p.key = std::move(key);
+    p.shapes = shapes;
   }
-  rtcCommitScene(it.proto);
-  it.instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
-  rtcSetGeometryInstancedScene(it.instance, it.proto);
-  set_transform(it.instance, world);
+  Item it;
+  it.proto = &p;
   it.world = world;
-  it.geom_id = rtcAttachGeometry(top_, it.instance);
-  rtcReleaseGeometry(it.instance);  // the scene holds it
-  by_geom_[it.geom_id] = id;
   items_[id] = it;
-  top_dirty_ = true;
+  unplaced_.push_back(id);
 }
 
 void RayMirror::remove(EntityId id) {
   auto f = items_.find(id);
   if (f == items_.end()) return;
-  rtcDetachGeometry(top_, f->second.geom_id);
-  by_geom_.erase(f->second.geom_id);
-  rtcReleaseScene(f->second.proto);
+  Item& it = f->second;
+  if (it.instance) {
+    rtcDetachGeometry(top_, it.geom_id);
+    by_geom_.erase(it.geom_id);
+    top_dirty_ = true;
+  }
+  if (--it.proto->users == 0) {
+    if (it.proto->scene) rtcReleaseScene(it.proto->scene);
+    const std::string key = it.proto->key;  // not a reference into the node it erases
+    protos_.erase(key);
+  }
   items_.erase(f);
-  top_dirty_ = true;
 }
 
 void RayMirror::move(EntityId id, const Pose& world) {
   auto f = items_.find(id);
   if (f == items_.end()) return;
   f->second.world = world;
+  if (!f->second.instance) return;  // placed where it is when commit makes it
   if (!f->second.dirty) dirty_.push_back(id);
   f->second.dirty = true;
 }
 
+void RayMirror::build(Proto& p) {
+  p.scene = rtcNewScene(device_);
+  // Robust: a ray through the shared edge of two triangles must not slip between them.
+  rtcSetSceneFlags(p.scene, kSceneFlags);
+  for (const auto& s : p.shapes) {
+    if (s.kind == Shape::Kind::Sphere)
+      add_sphere(device_, p.scene, s);
+    else
+      add_triangles(device_, p.scene, s);
+  }
+  rtcCommitScene(p.scene);
+  p.shapes.clear();  // the key keeps the meshes' identity, the scene their triangles
+  p.shapes.shrink_to_fit();
+}
+
 void RayMirror::commit() {
+  for (EntityId id : unplaced_) {
+    auto f = items_.find(id);
+    if (f == items_.end() || f->second.instance) continue;  // removed since, or placed
+    Item& it = f->second;
+    if (!it.proto->scene) build(*it.proto);
+    it.instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(it.instance, it.proto->scene);
+    set_transform(it.instance, it.world);
+    it.geom_id = rtcAttachGeometry(top_, it.instance);
+    rtcReleaseGeometry(it.instance);  // the scene holds it
+    by_geom_[it.geom_id] = id;
+    top_dirty_ = true;
+  }
+  unplaced_.clear();
   for (EntityId id : dirty_) {
     auto f = items_.find(id);
     if (f == items_.end() || !f->second.dirty) continue;
@@ -243,9 +290,10 @@ std::optional<RayHit> RayMirror::cast(const Vec3& origin, const Vec3& dir, doubl
   return intersect(top_, origin, dir, max_distance, skip, entity_of);
 }
 
-std::shared_ptr<const RayView> RayMirror::freeze() const {
+std::shared_ptr<const RayView> RayMirror::freeze() {
+  commit();  // every prototype built
   auto frozen = std::make_shared<FrozenRays>(device_);
-  for (const auto& [id, it] : items_) frozen->add(id, it.proto, it.world);
+  for (const auto& [id, it] : items_) frozen->add(id, it.proto->scene, it.world);
   frozen->commit();
   return frozen;
 }

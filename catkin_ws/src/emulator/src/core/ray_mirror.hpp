@@ -1,9 +1,14 @@
-// The Embree mirror of the world's geometry: one instanced prototype per entity, so moving an
-// entity only changes a transform. The top-level BVH is rebuilt lazily, on the first ray cast
-// after something moved: a world nobody looks at pays nothing.
+// The Embree mirror of the world's geometry: one instanced prototype per distinct list of
+// shapes (every workpiece of a type, every AGV of a fleet shares one), so moving an entity only
+// changes a transform. Nothing is built until the first ray cast (or freeze): then the
+// prototypes not yet built, the instances not yet made and the top-level BVH. A world nobody
+// looks at pays nothing, and the memory of thousands of added entities stays packed (a
+// prototype each, built as the entity was added, put 216 KB between one O-ring's ODE geoms and
+// the next's: the physics step of 800 rings paid for it in cache and TLB misses).
 #pragma once
 #include <memory>
 #include <optional>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -25,21 +30,30 @@ class RayMirror {
   // A top-level scene of its own over the same prototypes, at the poses of now: safe to cast
   // against from another thread while this mirror moves on (the prototypes are never changed
   // after they are built, and the copy keeps those of removed entities alive).
-  std::shared_ptr<const RayView> freeze() const;
+  std::shared_ptr<const RayView> freeze();
 
  private:
+  struct Proto {
+    std::string key;            // of its shapes (shape_key)
+    std::vector<Shape> shapes;  // until built
+    RTCScene scene = nullptr;
+    int users = 0;
+  };
   struct Item {
-    RTCScene proto = nullptr;
-    RTCGeometry instance = nullptr;
+    Proto* proto = nullptr;          // in protos_ (whose nodes do not move)
+    RTCGeometry instance = nullptr;  // made by commit
     unsigned geom_id = RTC_INVALID_GEOMETRY_ID;
     Pose world;
     bool dirty = false;
   };
   void commit();
+  void build(Proto& p);
   RTCDevice device_ = nullptr;
   RTCScene top_ = nullptr;
+  std::unordered_map<std::string, Proto> protos_;
   std::unordered_map<EntityId, Item> items_;
   std::unordered_map<unsigned, EntityId> by_geom_;
+  std::vector<EntityId> unplaced_;  // added, without an instance yet
   std::vector<EntityId> dirty_;
   bool top_dirty_ = true;
 };
