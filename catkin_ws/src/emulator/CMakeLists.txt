@@ -46,7 +46,7 @@ set(EMULATOR_PYTHON_PACKAGE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/python")
 # --- the core: world, scenes, devices, frame. No ROS in here. --------------------------------
 add_library(emulator_core SHARED
   src/core/pose.cpp src/core/shape.cpp src/core/mesh_io.cpp src/core/params.cpp src/core/scene.cpp
-  src/core/world.cpp src/core/ray_mirror.cpp src/core/line_file.cpp src/core/event_log.cpp src/core/perf_log.cpp
+  src/core/world.cpp src/core/ode_memory.cpp src/core/ray_mirror.cpp src/core/line_file.cpp src/core/event_log.cpp src/core/perf_log.cpp
   src/core/emulator.cpp src/core/emulator_add.cpp src/core/emulator_faults.cpp src/core/io_points.cpp src/core/plugin_loader.cpp src/core/pacer.cpp src/core/lockstep.cpp src/core/lockstep_udp.cpp src/core/thread_priority.cpp src/core/workpieces.cpp
   src/core/entity_table.cpp)
 target_include_directories(emulator_core PUBLIC include ${EIGEN3_INCLUDE_DIR})

@@ -14,6 +14,7 @@
 #include <unordered_set>
 
 #include "geom_tags.hpp"
+#include "emulator/ode_memory.hpp"
 #include "ray_mirror.hpp"
 
 namespace emu {
@@ -102,6 +103,7 @@ void ode_message(int num, const char* msg, va_list ap) {
 void ode_init_once() {
   static std::once_flag once;
   std::call_once(once, [] {
+    install_ode_memory();
     dInitODE2(0);
     dSetErrorHandler(&ode_error);
     dSetDebugHandler(&ode_error);
@@ -284,7 +286,9 @@ struct World::Impl {
   struct Candidate {
     unsigned long ka, kb;  // category bits (with the key) of each side, ka < kb
     dGeomID a, b;
-    bool operator<(const Candidate& o) const { return ka != o.ka ? ka < o.ka : kb < o.kb; }
+    // one comparison of 128 bits, without a branch: the sort runs on every substep
+    unsigned __int128 order() const { return (static_cast<unsigned __int128>(ka) << 64) | kb; }
+    bool operator<(const Candidate& o) const { return order() < o.order(); }
   };
   std::vector<Candidate> candidates;  // of the broad phase, until collide_candidates
 
