@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -174,7 +175,7 @@ class Agv final : public Device {
  private:
   // What a run begins with, at configure and at reset: at its scene pose, still, nothing felt.
   void start_run() {
-    drive_ = std::make_unique<Drive>(limits_of(ctx_->params()));
+    drive_.emplace(limits_of(ctx_->params()));
     const Pose start = ctx_->pose();
     x_ = start.p.x();
     y_ = start.p.y();
@@ -380,7 +381,7 @@ class Agv final : public Device {
   double safety_speed_ = 0;  // m/s while in a warning field
 
   DeviceContext* ctx_ = nullptr;
-  std::unique_ptr<Drive> drive_;
+  std::optional<Drive> drive_;  // in the device, not apart: 10,000 AGVs read it every frame
   EntityId body_ = kNoEntity;
   Vec3 footprint_;
   double x_ = 0, y_ = 0, z_ = 0, yaw_ = 0, now_ = 0;

@@ -152,6 +152,14 @@ void to_ode(const Quat& q, dQuaternion out) {
   out[3] = q.z();
 }
 
+// A geom without a body, where its entity and offset put it.
+void place_geom(dGeomID g, const Pose& w) {
+  dGeomSetPosition(g, w.p.x(), w.p.y(), w.p.z());
+  dQuaternion q;
+  to_ode(w.q, q);
+  dGeomSetQuaternion(g, q);
+}
+
 }  // namespace
 
 std::string check_entity_spec(const EntitySpec& spec) {
@@ -196,7 +204,12 @@ struct World::Impl {
     dBodyID body = nullptr;
     std::vector<dGeomID> geoms;
     std::vector<GeomTag*> tags;  // in tag_pool
-    Vec3 com = Vec3::Zero();     // body origin in the entity frame (dynamic: centre of mass)
+    // The only geom's offset, for an entity of one shape: a kinematic one (an AGV, a trolley) is
+    // placed every frame it moves, and at 10,000 of them each read beyond this node (the geoms'
+    // list, the spec's shapes) was a cache miss.
+    dGeomID only_geom = nullptr;
+    Pose only_offset;
+    Vec3 com = Vec3::Zero();  // body origin in the entity frame (dynamic: centre of mass)
     // Kinematic entities have no ODE body: ODE would integrate thousands of them every substep
     // for nothing. A velocity given by its device moves it (integrated here, once per frame) and
     // drags what rests on it through the contact's surface motion.
@@ -659,6 +672,8 @@ void World::create_physics(Entity& ent) {
     }
     ph.geoms.push_back(g);
     ph.tags.push_back(tag);
+    ph.only_geom = g;
+    ph.only_offset = s.offset;
   }
 }
 
@@ -718,13 +733,11 @@ void World::place_in_physics(Entity& e) {
     dBodySetQuaternion(ph.body, q);
     return;
   }
-  for (size_t i = 0; i < ph.geoms.size(); ++i) {
-    const Pose w = e.world * e.spec.shapes[i].offset;
-    dGeomSetPosition(ph.geoms[i], w.p.x(), w.p.y(), w.p.z());
-    dQuaternion q;
-    to_ode(w.q, q);
-    dGeomSetQuaternion(ph.geoms[i], q);
+  if (ph.geoms.size() == 1) {
+    place_geom(ph.only_geom, e.world * ph.only_offset);
+    return;
   }
+  for (size_t i = 0; i < ph.geoms.size(); ++i) place_geom(ph.geoms[i], e.world * e.spec.shapes[i].offset);
 }
 
 void World::update_subtree(Entity& e, bool self_moved) {
