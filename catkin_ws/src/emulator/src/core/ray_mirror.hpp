@@ -1,10 +1,10 @@
 // The Embree mirror of the world's geometry: one instanced prototype per distinct list of
 // shapes (every workpiece of a type, every AGV of a fleet shares one), so moving an entity only
-// changes a transform. Nothing is built until the first ray cast (or freeze): then the
-// prototypes not yet built, the instances not yet made and the top-level BVH. A world nobody
-// looks at pays nothing, and the memory of thousands of added entities stays packed (a
-// prototype each, built as the entity was added, put 216 KB between one O-ring's ODE geoms and
-// the next's: the physics step of 800 rings paid for it in cache and TLB misses).
+// changes a transform. Nothing is built as entities are added: the first ray cast, freeze or
+// commit (the world's mark_initial, at the end of a scene's load) builds the prototypes not yet
+// built, the instances not yet made and the top-level BVH. A prototype each, built as the
+// entity was added, put 216 KB between one O-ring's ODE geoms and the next's: the physics step
+// of 800 rings paid for it in cache and TLB misses.
 #pragma once
 #include <memory>
 #include <optional>
@@ -31,6 +31,9 @@ class RayMirror {
   // against from another thread while this mirror moves on (the prototypes are never changed
   // after they are built, and the copy keeps those of removed entities alive).
   std::shared_ptr<const RayView> freeze();
+  // Builds now what the next cast would: a scene's start pays for its prototypes, not its
+  // first frame that looks (a realtime frame has 10 ms).
+  void commit();
 
  private:
   struct Proto {
@@ -46,7 +49,6 @@ class RayMirror {
     Pose world;
     bool dirty = false;
   };
-  void commit();
   void build(Proto& p);
   RTCDevice device_ = nullptr;
   RTCScene top_ = nullptr;

@@ -1042,6 +1042,8 @@ void World::choose_broad_phase() {
 
 void World::mark_initial() {
   choose_broad_phase();
+  sync_rays();
+  rays_->commit();
   initial_.clear();
   mark_initial_since(0);
   impl_->initial_rand_seed = impl_->rand_seed;
