@@ -199,6 +199,11 @@ int main(int argc, char** argv) {
     std::unique_ptr<emu::lockstep_udp::Endpoint> lockstep_udp;
     std::string lockstep_endpoint;  // "host:port", as advertised
     if (bridge) {
+      // the endpoint is named before attach() sets ~mode, which clients wait for: a client that
+      // saw the mode first took /lockstep for good (test_lockstep_udp.py, once in a loaded run)
+      if (opt.mode == emu::PaceMode::Free)
+        lockstep_udp = open_lockstep_udp(lockstep, opt.lockstep_port, lockstep_endpoint);
+      bridge->advertise_lockstep_udp(lockstep_endpoint);
       bridge->attach(pacer);
       // while no frame runs (step mode, paused) calls are still answered: the C++ devices' and
       // the Python devices' (a call to a Python device in step mode would otherwise wait for a step)
@@ -209,10 +214,8 @@ int main(int argc, char** argv) {
       if (opt.mode == emu::PaceMode::Free) {
         bridge->attach_lockstep(lockstep);
         pacer.set_lockstep(&lockstep, opt.lockstep_wait, [&](double s) { bridge->take_lockstep_acks(s); });
-        lockstep_udp = open_lockstep_udp(lockstep, opt.lockstep_port, lockstep_endpoint);
         pacer.set_lockstep_udp(lockstep_udp.get());
       }
-      bridge->advertise_lockstep_udp(lockstep_endpoint);
       if (opt.mode != emu::PaceMode::Free && opt.lockstep_wait > 0) {
         std::fprintf(stderr, "[emulator] --lockstep-wait ignored: only free mode waits for lockstep clients\n");
       }
