@@ -24,7 +24,8 @@ struct GeomTag {
 // phase reads one side of each pair in key order, which is the order here, so those reads run
 // through memory the way the prefetcher expects; each tag allocated on its own (between ODE's
 // geoms) was a cache miss a touching pair at 400 rings on a vibrating plate. A freed slot is
-// reused lowest first, so a world rebuilt after a reset keeps the order too.
+// reused lowest address first, which within a block is the order they were made (the pairs'
+// order comes from the keys: this is for memory's sake only).
 class GeomTagPool {
  public:
   GeomTag* make(const GeomTag& t) {

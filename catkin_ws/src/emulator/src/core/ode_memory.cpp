@@ -70,9 +70,10 @@ void* ode_alloc(dsizeint n) {
       block = f;
     } else {
       if (p.left < c * kStep) {
-        p.next = static_cast<char*>(std::aligned_alloc(64, kChunk));
-        if (!p.next) throw std::bad_alloc();
-        p.chunks.push_back(p.next);
+        auto* chunk = static_cast<char*>(std::aligned_alloc(64, kChunk));
+        if (!chunk) throw std::bad_alloc();  // the pool as it was: its tail too small, not null
+        p.chunks.push_back(chunk);
+        p.next = chunk;
         p.left = kChunk;
       }
       block = p.next;
@@ -85,9 +86,11 @@ void* ode_alloc(dsizeint n) {
   return static_cast<char*>(block) + kHeader;
 }
 
-// The block's header, or null for memory that is not a live block of ours (allocated before
-// the pools were installed, or freed twice): left alone, with a word on stderr, since neither
-// handing it to free() nor to a pool could be right.
+// The block's header, or null for memory that is not a live block of ours: allocated before the
+// pools were installed, or a pooled block freed a second time before it was handed out again
+// (its header then holds the free list's link). Left alone, with a word on stderr, since
+// neither free() nor a pool could take it. A second free after the block was reused, or of a
+// block from malloc, is beyond what a header can tell.
 Header* header_of(void* ptr) {
   auto* h = reinterpret_cast<Header*>(static_cast<char*>(ptr) - kHeader);
   if (h->magic == kMagic) return h;
@@ -117,10 +120,14 @@ void ode_free(void* ptr, dsizeint) {
   --p.live;
 }
 
-void* ode_realloc(void* ptr, dsizeint, dsizeint n) {
+void* ode_realloc(void* ptr, dsizeint old_size, dsizeint n) {
   if (!ptr) return ode_alloc(n);
   Header* h = header_of(ptr);
-  if (!h) return ode_alloc(n);                                  // what it held is not known
+  if (!h) {  // not ours: ODE's size is all there is to go by (the old block is left alone)
+    void* moved = ode_alloc(n);
+    std::memcpy(moved, ptr, std::min<std::size_t>(old_size, n));
+    return moved;
+  }
   if (h->size_class && n + kHeader <= h->size_class * kStep) {  // still fits its block
     h->bytes = n;
     return ptr;

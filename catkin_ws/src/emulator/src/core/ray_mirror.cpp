@@ -47,8 +47,8 @@ void add_sphere(RTCDevice dev, RTCScene scene, const Shape& s) {
   rtcReleaseGeometry(g);
 }
 
-// The bytes that tell two lists of shapes apart (a mesh by its identity: a prototype holds its
-// shapes' meshes, so no other mesh takes its address while the key is in use).
+// The bytes that tell two lists of shapes apart (a mesh by its identity: a prototype keeps its
+// shapes' meshes, so no other mesh takes their addresses while its key is in use).
 std::string shape_key(const std::vector<Shape>& shapes) {
   std::string key;
   auto put = [&key](const auto& v) { key.append(reinterpret_cast<const char*>(&v), sizeof v); };
@@ -204,6 +204,8 @@ void RayMirror::add(EntityId id, const std::vector<Shape>& shapes, const Pose& w
   if (p.users++ == 0) {
     p.key = std::move(key);
     p.shapes = shapes;
+    for (const auto& s : shapes)
+      if (s.mesh) p.meshes.push_back(s.mesh);
   }
   Item it;
   it.proto = &p;
@@ -249,7 +251,7 @@ void RayMirror::build(Proto& p) {
       add_triangles(device_, p.scene, s);
   }
   rtcCommitScene(p.scene);
-  p.shapes.clear();  // the key keeps the meshes' identity, the scene their triangles
+  p.shapes.clear();  // the scene has their triangles; `meshes` keeps the key's addresses taken
   p.shapes.shrink_to_fit();
 }
 

@@ -37,8 +37,9 @@ class RayMirror {
 
  private:
   struct Proto {
-    std::string key;            // of its shapes (shape_key)
-    std::vector<Shape> shapes;  // until built
+    std::string key;                               // of its shapes (shape_key)
+    std::vector<Shape> shapes;                     // until built
+    std::vector<std::shared_ptr<TriMesh>> meshes;  // while the key (their addresses) is in use
     RTCScene scene = nullptr;
     int users = 0;
   };

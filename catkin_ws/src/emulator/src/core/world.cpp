@@ -660,6 +660,9 @@ void World::create_physics(Entity& ent) {
                                                 ent.spec.body == BodyType::Kinematic ? &ph.lin : nullptr,
                                                 impl_->group_of(ent.spec.collision_group)});
     dGeomSetData(g, tag);
+    // listed at once: should ODE throw below, remove() still finds the geom and its tag
+    ph.geoms.push_back(g);
+    ph.tags.push_back(tag);
     dGeomSetCategoryBits(g, category_bits(*tag));
     dGeomSetCollideBits(g, collide);
     if (ph.body) {
@@ -670,8 +673,6 @@ void World::create_physics(Entity& ent) {
       to_ode(rel.q, q);
       dGeomSetOffsetQuaternion(g, q);
     }
-    ph.geoms.push_back(g);
-    ph.tags.push_back(tag);
     ph.only_geom = g;
     ph.only_offset = s.offset;
   }
