@@ -3,6 +3,7 @@ benchmark broken by a change (a scene it generates that the loader now refuses, 
 reads that the perf log renamed) fails here instead of on the day it is needed. No timing is
 asserted: these machines are shared."""
 import csv
+import json
 import os
 import subprocess
 import sys
@@ -91,7 +92,13 @@ def test_the_demonstrator_benchmark_runs(tmp_path):
     assert (tmp_path / "demonstrator_runs" / "free_1" / "roslaunch.log").exists()  # its logs kept
     perf = rows_of(tmp_path / "demonstrator_runs" / "free_1" / "perf.csv")
     assert int(row["overruns"]) == int(perf[-1]["overruns"]) and int(row["frames"]) == len(perf)
-    assert float(row["waited_mc_s"]) > 0 and float(row["mc_hold_ms"]) > 0  # the lockstep's account is read
+    # the lockstep's account is read: the row says what the run's own lockstep_waited events say
+    waited = [json.loads(line) for line in open(tmp_path / "demonstrator_runs" / "free_1" / "events.jsonl")
+              if '"lockstep_waited"' in line]
+    (mc,) = [e for e in waited if e["client"].endswith("motion_controller")]
+    assert float(row["waited_mc_s"]) == round(mc["seconds"], 2)
+    assert float(row["mc_hold_ms"]) == (round(1e3 * mc["seconds"] / mc["frames"], 3) if mc["frames"] else 0)
+    assert float(row["waited_followers_s"]) == round(sum(e["seconds"] for e in waited if e is not mc), 2)
 
 
 def test_the_demonstrator_benchmark_reads_perf_csv_by_its_columns_names(tmp_path):

@@ -3,7 +3,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <queue>
 #include <vector>
 
 #include "emulator/entity.hpp"
@@ -24,15 +23,14 @@ struct GeomTag {
 // phase reads one side of each pair in key order, which is the order here, so those reads run
 // through memory the way the prefetcher expects; each tag allocated on its own (between ODE's
 // geoms) was a cache miss a touching pair at 400 rings on a vibrating plate. A freed slot is
-// reused lowest address first, which within a block is the order they were made (the pairs'
-// order comes from the keys: this is for memory's sake only).
+// the next one reused.
 class GeomTagPool {
  public:
   GeomTag* make(const GeomTag& t) {
     GeomTag* slot;
     if (!free_.empty()) {
-      slot = free_.top();
-      free_.pop();
+      slot = free_.back();
+      free_.pop_back();
     } else {
       if (blocks_.empty() || used_ == kBlock) {
         blocks_.push_back(std::make_unique<GeomTag[]>(kBlock));
@@ -43,13 +41,13 @@ class GeomTagPool {
     *slot = t;
     return slot;
   }
-  void release(GeomTag* t) { free_.push(t); }
+  void release(GeomTag* t) { free_.push_back(t); }
 
  private:
   static constexpr std::size_t kBlock = 1024;
   std::vector<std::unique_ptr<GeomTag[]>> blocks_;
   std::size_t used_ = 0;
-  std::priority_queue<GeomTag*, std::vector<GeomTag*>, std::greater<GeomTag*>> free_;
+  std::vector<GeomTag*> free_;
 };
 
 }  // namespace emu

@@ -74,7 +74,7 @@ static_assert((std::size_t(1) << kIndexBits) > std::size_t(SceneLimits::max_shap
 
 unsigned long category_bits(const GeomTag& t) {
   const unsigned long key = (static_cast<unsigned long>(t.id) << kIndexBits) | static_cast<unsigned long>(t.index);
-  return (key << kKeyShift) | t.cat | (t.group ? (unsigned long)kCatGrouped : 0ul);
+  return (key << kKeyShift) | t.cat | (t.group ? static_cast<unsigned long>(kCatGrouped) : 0ul);
 }
 
 EntityId entity_of_bits(unsigned long bits) { return EntityId(bits >> (kKeyShift + kIndexBits)); }
@@ -673,8 +673,10 @@ void World::create_physics(Entity& ent) {
       to_ode(rel.q, q);
       dGeomSetOffsetQuaternion(g, q);
     }
-    ph.only_geom = g;
-    ph.only_offset = s.offset;
+  }
+  if (ph.geoms.size() == 1) {
+    ph.only_geom = ph.geoms.front();
+    ph.only_offset = ent.spec.shapes.front().offset;
   }
 }
 
@@ -1124,10 +1126,12 @@ void World::set_contact_events(EntityId id, bool on) {
   e.spec.contact_events = on;
   if (on && space_is_kinematic(e) && !e.spec.sensor) impl_->listen(id, &impl_->phys[id]);
   if (!on) impl_->unlisten(id);
-  for (auto& tag : impl_->phys[id].tags) tag->cat = on ? (tag->cat | kCatListen) : (tag->cat & ~kCatListen);
-  for (dGeomID g : impl_->phys[id].geoms) {
-    dGeomSetCategoryBits(g, category_bits(tag_of(g)));
-    if (on && !e.spec.sensor) dGeomSetCollideBits(g, kCatAll);
+  auto& ph = impl_->phys[id];
+  for (size_t i = 0; i < ph.geoms.size(); ++i) {
+    GeomTag& tag = *ph.tags[i];
+    tag.cat = on ? (tag.cat | kCatListen) : (tag.cat & ~kCatListen);
+    dGeomSetCategoryBits(ph.geoms[i], category_bits(tag));
+    if (on && !e.spec.sensor) dGeomSetCollideBits(ph.geoms[i], kCatAll);
   }
 }
 
