@@ -106,6 +106,7 @@ def run(mode, orders, max_sim_time, workdir, k=0):
                               stderr=subprocess.STDOUT, start_new_session=True)
     perf = os.path.join(out, "perf.csv")
     cpu = {}   # pid -> (name, cpu s): the last reading of every process, also of those gone since
+    cpu_at_first = {}   # pid -> cpu s at the first frame's reading: what start-up cost, outside the timed window
     first = None
     sim_at_end = None
     try:
@@ -117,6 +118,7 @@ def run(mode, orders, max_sim_time, workdir, k=0):
             if t is not None:
                 if first is None:
                     first = (time.monotonic(), t)
+                    cpu_at_first = {pid: secs for pid, (_, secs) in cpu.items()}
                 sim_at_end = (time.monotonic(), t)
             time.sleep(0.5)
     finally:
@@ -148,14 +150,18 @@ def run(mode, orders, max_sim_time, workdir, k=0):
     row["frame_ms_max_after_1s"] = round(float(warm[:, 1].max()), 1) if len(warm) else 0
     row["overruns_after_1s"] = int(warm[-1, 2] - warm[0, 2]) if len(warm) else 0
     row.update(lockstep_waits(os.path.join(out, "events.jsonl")))
-    by_name = {}
-    for name, secs in cpu.values():
+    by_name, timed = {}, {}
+    for pid, (name, secs) in cpu.items():
         by_name[name] = by_name.get(name, 0.0) + secs
-    total = sum(by_name.values())
-    row["emulator_core_share"] = round(by_name.get("emulator", 0) / wall, 3) if wall > 0 else 0
-    row["emulator_cpu_fraction"] = round(by_name.get("emulator", 0) / total, 3) if total else 0
-    cpu_rows = [{"mode": mode, "process": n, "cpu_s": round(s, 2), "core_share": round(s / wall, 3)}
-                for n, s in sorted(by_name.items(), key=lambda kv: -kv[1])]
+        timed[name] = timed.get(name, 0.0) + secs - cpu_at_first.get(pid, 0.0)
+    total = sum(timed.values())
+    row["emulator_core_share"] = round(timed.get("emulator", 0) / wall, 3) if wall > 0 else 0
+    row["emulator_cpu_fraction"] = round(timed.get("emulator", 0) / total, 3) if total else 0
+    # cpu_s: the process's whole life, start-up included; timed_cpu_s and core_share: in the timed
+    # window only (from the first frame's reading to the last), what the plant's running costs
+    cpu_rows = [{"mode": mode, "process": n, "cpu_s": round(s, 2), "timed_cpu_s": round(timed[n], 2),
+                 "core_share": round(timed[n] / wall, 3) if wall > 0 else 0}
+                for n, s in sorted(by_name.items(), key=lambda kv: -timed[kv[0]])]
     return row, cpu_rows, frames
 
 
@@ -240,7 +246,8 @@ def main():
         row["runs"] = a.runs
         print("best %s:" % mode, json.dumps(row))
         for r in cpu_rows[:6]:
-            print("   %-22s %6.1f s CPU, %.2f of a core" % (r["process"], r["cpu_s"], r["core_share"]))
+            print("   %-22s %6.1f s CPU while timed (%.1f s in all), %.2f of a core"
+                  % (r["process"], r["timed_cpu_s"], r["cpu_s"], r["core_share"]))
     write_csv(os.path.join(a.out, "demonstrator.csv"), [r[0] for r in runs.values()])
     write_csv(os.path.join(a.out, "demonstrator_cpu.csv"), [c for r in runs.values() for c in r[1]])
     plot(os.path.join(a.out, "demonstrator.png"), runs)

@@ -15,42 +15,39 @@ from conftest import EMULATOR_BIN, free_port, start_master, stop_group
 PERIOD = 0.035  # s of sim time: not a whole number of the 10 ms frames
 
 CLIENT = r"""
-import json, sys, time
+import json, sys, threading, time
 import rospy
-from emulator_msgs.lockstep import LockstepClient, sleep_until
+from emulator_msgs.lockstep import LockstepClient, due
 from std_srvs.srv import Trigger
-PERIOD, PAUSE_AT = %r, %r
+PERIOD, PAUSE_AT, AWAY_AT, CYCLE_CLOCK = %r, %r, %r, %r
 rospy.init_node("udp_client")
 deadline = time.time() + 30
 while not rospy.get_param("/emulator/mode", "") and time.time() < deadline:
     time.sleep(0.05)
-client = LockstepClient(rospy.get_name(), PERIOD)
+client = LockstepClient(rospy.get_name(), PERIOD, CYCLE_CLOCK)
 udp = client.resolve()
 print(json.dumps({"transport": "udp" if udp else "ros"}), flush=True)
 nxt = PERIOD
 client.cycle_done(nxt, now=0.0)
-seen = []
-resume_at = None
+seen, asked, back = [], [], None
 while len(seen) < 30 and time.time() < deadline:
-    if resume_at is not None and time.time() > resume_at:
-        rospy.ServiceProxy("/emulator/resume", Trigger)()
-        resume_at = None
-    if client.udp is not None:
-        t = client.wait_due(1.0)      # None: the ack went again (or fell back to /lockstep)
-        if t is None:
-            continue
-    else:                             # on /lockstep: on the clock
-        sleep_until(nxt)
-        t = rospy.get_time()
+    t = client.wait_cycle(nxt)        # over UDP the due, on /lockstep the clock
     seen.append(t)
+    asked.append(nxt)
     time.sleep(0.002)                 # the cycle's work: free mode would run ~10 frames meanwhile
+    if len(seen) == AWAY_AT:          # away for 3 s of wall time (a path follower between trips)
+        client.leave()
+        time.sleep(3.0)
+        t, back = rospy.get_time(), len(seen)
     nxt += PERIOD
+    if due(nxt, t):                   # back: the world ran on meanwhile
+        nxt = t + PERIOD
     client.cycle_done(nxt, now=t)
     if len(seen) == PAUSE_AT:         # 3 s paused, the client waiting for dues that do not come
         rospy.ServiceProxy("/emulator/pause", Trigger)()
-        resume_at = time.time() + 3.0
+        threading.Timer(3.0, rospy.ServiceProxy("/emulator/resume", Trigger)).start()
 client.leave()
-print(json.dumps({"seen": seen, "transport": "udp" if client.udp else "ros"}), flush=True)
+print(json.dumps({"seen": seen, "asked": asked, "back": back, "transport": "udp" if client.udp else "ros"}), flush=True)
 """
 
 
@@ -84,7 +81,7 @@ def throw_garbage(env, seed):
                 time.sleep(0.01)
 
 
-def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1):
+def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1, away_at=-1, topic_only=False):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOSTNAME="127.0.0.1", ROS_HOME=str(tmp_path))
@@ -94,15 +91,19 @@ def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1):
     emu = client = None
     try:
         subprocess.run(["rosparam", "set", "/use_sim_time", "true"], env=env, check=True, timeout=30)
+        # topic_only: no UDP endpoint, and /clock thinned to 5 Hz: the client's cycles run on
+        # /emulator/clock (its cycle clock), rospy's own time on the thin /clock
+        extra = ["--lockstep-port", "-1", "--clock-rate", "5"] if topic_only else []
         emu = subprocess.Popen([EMULATOR_BIN, str(scene), "--mode", "free", "--lockstep-wait", "1", "--out",
-                                str(tmp_path / "out")], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True)
+                                str(tmp_path / "out")] + extra, env=env, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
         if break_endpoint:
             # as a client on another host sees an emulator bound to loopback: nothing answers there
             endpoint(env)  # the emulator's own value first, then this one over it
             subprocess.run(["rosparam", "set", "/emulator/lockstep_udp", "127.0.0.1:%d" % free_port()], env=env,
                            check=True, timeout=30)
-        client = subprocess.Popen([sys.executable, "-c", CLIENT % (PERIOD, pause_at)], env=env,
+        cycle_clock = "/emulator/clock" if topic_only else "/clock"
+        client = subprocess.Popen([sys.executable, "-c", CLIENT % (PERIOD, pause_at, away_at, cycle_clock)], env=env,
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
         if garbage:
             throw_garbage(env, seed=7)
@@ -116,9 +117,9 @@ def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1):
                 stop_group(proc)
 
 
-def cycles_held(seen):
+def cycles_held(seen, first=PERIOD):
     """Every cycle was seen at the first frame at or after its time: the world waited for it."""
-    nxt = PERIOD
+    nxt = first
     for i, t in enumerate(seen):
         assert nxt - 1e-6 <= t < nxt + 0.01 - 1e-9, "cycle %d due at %.3f seen at %.3f" % (i, nxt, t)
         nxt += PERIOD
@@ -151,5 +152,29 @@ def test_a_client_whose_datagrams_reach_no_one_falls_back_to_the_topic(tmp_path)
     assert first == "udp", err
     assert last["transport"] == "ros", err
     assert "no word from the emulator's lockstep endpoint" in err, err
+    assert len(last["seen"]) == 30, (last, err)
+    cycles_held(last["seen"])
+
+
+def test_a_client_over_udp_that_leaves_and_comes_back_stays_on_it(tmp_path):
+    # a client away for longer than the silence that means "not reached" (a path follower
+    # between trips): the endpoint forgets it and says nothing to it meanwhile, so the silence
+    # counts from its first ack back (the endpoint answers it), not across the time away
+    first, last, err, emu = run(tmp_path, away_at=10)
+    assert first == "udp" and last["transport"] == "udp", err
+    assert "no word from" not in err, err
+    seen, back = last["seen"], last["back"]
+    assert len(seen) == 30 and back == 10, (last, err)
+    cycles_held(seen[:back])
+    # the first cycle back is at the frame the world had reached (it ran on unwaited, and the
+    # client's clock may lag it); from it on, every cycle is held for again
+    asked = last["asked"]
+    assert seen[back] >= asked[back] - 1e-6, (last, err)
+    cycles_held(seen[back + 1:], first=asked[back + 1])
+
+
+def test_a_client_on_the_topic_cycles_on_every_frame_s_clock_where_clock_is_thinned(tmp_path):
+    first, last, err, emu = run(tmp_path, topic_only=True)
+    assert first == "ros" and last["transport"] == "ros", err
     assert len(last["seen"]) == 30, (last, err)
     cycles_held(last["seen"])

@@ -27,10 +27,11 @@ to ~attempts times.
 """
 import math
 import threading
+import time
 
 import rospy
 import tf2_ros
-from emulator_msgs.lockstep import LockstepClient, due, sleep_until
+from emulator_msgs.lockstep import LockstepClient, due
 from emulator_msgs.msg import TrackedPoses
 from emulator_msgs.srv import GoTo, GoToResponse, Parked, PlanPath, PlanPathRequest, Release, Reserve
 from geometry_msgs.msg import Pose2D, PoseStamped, TransformStamped, Twist, Vector3
@@ -60,6 +61,10 @@ class Follower:
         self.max_accel = rospy.get_param("~max_accel", 0.5)
         self.max_alpha = rospy.get_param("~max_alpha", 1.0)
         self.pose = None
+        self.pose_stamp = None    # sim time of the newest /<agv>/pose
+        self.pose_period = None   # the shortest time seen between two of them: the localizer's period
+        self.pose_late = False    # the last wait for a pose timed out (a dropout): none awaited until one comes
+        self.pose_cond = threading.Condition()
         self.docked = ""
         self.bumper = False
         self.lock = threading.Lock()
@@ -94,9 +99,13 @@ class Follower:
             self.parked = rospy.ServiceProxy("/traffic_manager/parked", Parked)
             # where this AGV stands is held from the start: one that never moves is an obstacle too
             self.hold_where_it_stands()
-        # in free mode the emulator waits for each of the cycles that drive (not for one between trips)
-        self.lockstep = LockstepClient(rospy.get_name(), 1.0 / self.rate_hz)
+        # in free mode the emulator waits for each of the cycles that drive (not for one between
+        # trips). ~cycle_clock: the clock the cycles run on when the emulator does not tell them
+        # over UDP (every frame's: /emulator/clock where the scene thins /clock; rospy's own time
+        # is read only between trips)
+        self.lockstep = LockstepClient(rospy.get_name(), 1.0 / self.rate_hz, rospy.get_param("~cycle_clock", "/clock"))
         self.next_cycle = 0.0  # sim time of the next control cycle of a trip
+        self.cycle_time = None  # sim time of the cycle running now (None between trips)
         rospy.Service("~go", GoTo, self.on_go)
 
     def wait_for_pose(self):
@@ -109,7 +118,35 @@ class Follower:
         self.release(agv=self.agv, at=Pose2D(x, y, yaw), length=self.length, width=self.width)
 
     def on_pose(self, m):
-        self.pose = (m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation))
+        stamp = m.header.stamp.to_sec()
+        with self.pose_cond:
+            if self.pose_stamp is not None and stamp < self.pose_stamp:
+                self.pose_period = None  # the clock went back (a restarted emulator)
+            elif self.pose_stamp is not None and stamp > self.pose_stamp:
+                gap = stamp - self.pose_stamp
+                self.pose_period = gap if self.pose_period is None else min(self.pose_period, gap)
+            self.pose = (m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation))
+            self.pose_stamp = stamp
+            self.pose_late = False
+            self.pose_cond.notify_all()
+
+    def wait_for_pose_of(self, t, timeout=0.05):
+        """Waits (up to `timeout` s of wall time) for the pose the AGV's localizer published in the
+        frame at sim time t, if its period says it published one then. The cycle is told it is due
+        by one way (the emulator's datagram, or its clock) and the pose comes by another (its own
+        TCP connection), so the wakeup may come first; steering from the pose a period old would
+        make the run depend on which came first."""
+        if self.localization != "pose":
+            return
+        end = time.monotonic() + timeout
+        with self.pose_cond:
+            while not self.pose_late and self.pose_period is not None and \
+                    self.pose_stamp + self.pose_period <= t + 1e-6 and not rospy.is_shutdown():
+                rest = end - time.monotonic()
+                if rest <= 0:
+                    self.pose_late = True  # no pose (the localizer's dropout?): steer on the last one
+                    break
+                self.pose_cond.wait(rest)
 
     def on_odom(self, m):
         p = m.pose.pose
@@ -183,21 +220,28 @@ class Follower:
                 self.release(agv=self.agv, at=Pose2D(x, y, yaw), length=self.length, width=self.width)
         return False, why
 
+    def now(self):
+        """Sim time: the running cycle's in a trip (rospy's may be a thinned /clock's), else rospy's."""
+        return rospy.get_time() if self.cycle_time is None else self.cycle_time
+
     def tick(self):
         """The end of a control cycle: the next is due one period after this one's (one period
         from now if that has passed); in free mode the emulator waits for it."""
         period = 1.0 / self.rate_hz
-        now = rospy.get_time()
+        now = self.now()
         self.next_cycle += period
         if due(self.next_cycle, now):
             self.next_cycle = now + period
-        self.lockstep.cycle_done(self.next_cycle)
-        sleep_until(self.next_cycle)
+        self.lockstep.cycle_done(self.next_cycle, now=now)
+        self.cycle_time = self.lockstep.wait_cycle(self.next_cycle)
+        if self.cycle_time is not None:
+            self.wait_for_pose_of(self.cycle_time)
 
     def follow(self, req, plan):
         try:
             return self.drive(req, plan)
         finally:
+            self.cycle_time = None
             self.lockstep.leave()  # not waited for while it plans, waits for cells, or stands
 
     def drive(self, req, plan):
@@ -241,8 +285,8 @@ class Follower:
                 self.send(vx, vy, wz)
             self.tick()
         # the AGV itself says where it is docked
-        end = rospy.get_time() + 3
-        while rospy.get_time() < end and not rospy.is_shutdown():
+        end = self.now() + 3
+        while self.now() < end and not rospy.is_shutdown():
             if req.region and self.docked == req.region:
                 return True, "docked in %s" % req.region
             if not req.region and math.hypot(goal[0] - self.pose[0], goal[1] - self.pose[1]) < self.tolerance * 2:

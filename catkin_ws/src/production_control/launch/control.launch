@@ -16,10 +16,9 @@
 
   <!-- robot motion control: one process for the four arms -->
   <!-- The scene thins /clock (clock_rate) for the dozen nodes that need no finer time; the
-       lockstep clients (motion control, the path followers) cycle faster than that and take
-       every frame's clock from /emulator/clock instead. Motion control's rospy keeps the thin
-       /clock: in free mode the emulator tells it its cycles over UDP, in realtime its cycles
-       run on /emulator/clock (cycle_clock). -->
+       lockstep clients (motion control, the path followers) cycle faster than that. Their rospy
+       keeps the thin /clock: in free mode the emulator tells them their cycles over UDP, in
+       realtime their cycles run on /emulator/clock, every frame's (cycle_clock). -->
   <node name="motion_controller" pkg="motion_control" type="motion_controller.py" respawn="true" respawn_delay="1">
     <param name="cycle_clock" value="/emulator/clock"/>
     <!-- the plant's cameras stall a frame for ~0.1 s when they take a picture -->
@@ -38,13 +37,13 @@
   <node name="planner" pkg="agv_navigation" type="planner"><param name="margin" value="0.1"/></node>
   <node name="traffic_manager" pkg="agv_navigation" type="traffic_manager.py"/>
   <node name="agv_1_follower" pkg="agv_navigation" type="path_follower.py">
-    <remap from="/clock" to="/emulator/clock"/>
+    <param name="cycle_clock" value="/emulator/clock"/>
     <param name="agv" value="agv_1"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
   <node name="agv_2_follower" pkg="agv_navigation" type="path_follower.py">
-    <remap from="/clock" to="/emulator/clock"/>
+    <param name="cycle_clock" value="/emulator/clock"/>
     <param name="agv" value="agv_2"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
   <node name="agv_3_follower" pkg="agv_navigation" type="path_follower.py">
-    <remap from="/clock" to="/emulator/clock"/>
+    <param name="cycle_clock" value="/emulator/clock"/>
     <param name="agv" value="agv_3"/><param name="traffic" value="true"/><param name="lookahead" value="0.3"/></node>
 
   <!-- production control -->

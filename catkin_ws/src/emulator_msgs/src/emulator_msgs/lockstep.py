@@ -8,8 +8,11 @@ runs as fast as it can.
 real plant) it publishes nothing: the controller runs unchanged.
 
 A scene may thin /clock (`clock_rate`: a dozen rospy nodes woken at every frame cost more than
-the frames); a lockstep client cycles faster than that, so it takes every frame's clock from
-/emulator/clock: `<remap from="/clock" to="/emulator/clock"/>` in its launch entry.
+the frames); a lockstep client cycles faster than that, so its cycles take every frame's clock
+from /emulator/clock: `LockstepClient(name, period, "/emulator/clock")` and `wait_cycle(t)`
+between cycles (over UDP that waits for the emulator's due instead, and no clock is on the
+path), or, for a node that reads rospy's time in its cycles, `<remap from="/clock"
+to="/emulator/clock"/>` in its launch entry.
 
 Sleep to the next cycle with `sleep_until(t)`, not rospy.sleep(t - now) or rospy.Rate: those
 read the clock a second time and sleep for the difference from there, so a /clock that arrives
@@ -17,10 +20,12 @@ in between moves the wake-up past t, possibly past the frame the emulator stoppe
 client: both would wait for each other (until the emulator drops the client).
 """
 import re
+import threading
 import time
 import warnings
 
 import rospy
+from rosgraph_msgs.msg import Clock
 from rospy.impl import simtime
 
 from emulator_msgs.msg import LockstepAck
@@ -47,6 +52,8 @@ class LockstepClient:
         frame's; a scene may thin /clock)."""
         self.client = client
         self.period = float(period)
+        self.cycle_clock = cycle_clock
+        self._frame_clock = None    # a FrameClock on cycle_clock, made when wait_cycle first needs it
         self.active = False
         self.pub = None
         if rospy.get_param("/use_sim_time", False):
@@ -59,7 +66,8 @@ class LockstepClient:
             clock_rate = rospy.get_param("/emulator/clock_rate", 0.0)
             if clock_rate and rospy.remap_name(cycle_clock) == "/clock" and 1.0 / clock_rate > self.period:
                 rospy.logwarn("%s: the emulator publishes /clock at %g Hz of sim time only, and this client "
-                              "cycles every %g s: remap /clock to /emulator/clock (every frame)"
+                              "cycles every %g s: give it /emulator/clock (every frame) as its cycle clock, "
+                              "or remap /clock to it"
                               % (client, clock_rate, self.period))
         self.udp = None             # lockstep_udp.UdpLockstep once the emulator names its endpoint
         self._udp_decided = self.pub is None
@@ -148,6 +156,25 @@ class LockstepClient:
             self.cycle_done(*self._last_ack)
         return t
 
+    def wait_cycle(self, t, timeout=1.0):
+        """Waits for the cycle at sim time `t` (after cycle_done said it comes next): over UDP for
+        the emulator's due, otherwise on the cycle clock. The sim time of the frame it is due at
+        (at t, or past it by less than a frame; sooner if the clock went back, a restarted
+        emulator), or None at shutdown. A client that cycles this way takes no /clock on its
+        path, so it need not remap rospy's (which a scene may thin) to every frame's."""
+        while not rospy.is_shutdown():
+            if self.udp is None:
+                if self.cycle_clock == "/clock" or not rospy.get_param("/use_sim_time", False):
+                    sleep_until(t)
+                    return None if rospy.is_shutdown() else rospy.get_time()
+                if self._frame_clock is None:
+                    self._frame_clock = FrameClock(self.cycle_clock)
+                return self._frame_clock.sleep_until(t)
+            now = self.wait_due(timeout)
+            if now is not None and (due(t, now) or now < t - 1.0):
+                return now
+        return None
+
     def _wait_for_the_emulator(self, timeout=5.0):
         """Joining: a free-mode emulator hears the acks only once it has connected to this
         publisher, which it does some time after the publisher appears. Acks sent before then
@@ -203,3 +230,29 @@ def sleep_until(t):
             if due(t, now) or now < start:
                 return
             cond.wait(0.1)
+
+
+class FrameClock:
+    """Every frame's sim time from a clock topic of the emulator's (/emulator/clock), beside
+    rospy's own (/clock, which a scene may thin): for a client whose cycles need every frame
+    while the rest of its node is content with rospy's time."""
+
+    def __init__(self, topic):
+        self.now = None
+        self._cond = threading.Condition()
+        self._sub = rospy.Subscriber(topic, Clock, self._on_clock, queue_size=1, tcp_nodelay=True)
+
+    def _on_clock(self, msg):
+        with self._cond:
+            self.now = msg.clock.to_sec()
+            self._cond.notify_all()
+
+    def sleep_until(self, t):
+        """The frame's sim time once the clock reaches t (or goes back), None at shutdown."""
+        with self._cond:
+            start = self.now
+            while not rospy.is_shutdown():
+                if self.now is not None and (due(t, self.now) or (start is not None and self.now < start)):
+                    return self.now
+                self._cond.wait(0.1)
+        return None

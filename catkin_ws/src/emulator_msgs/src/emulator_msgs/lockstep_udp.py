@@ -68,6 +68,9 @@ class UdpLockstep:
 
     def leave(self):
         self._send(encode_ack(self.name, 0.0, 0.0, leaving=True))
+        # the endpoint forgets a client that left and says nothing to it until it acks again (it
+        # answers that first ack): the silence counts from then, not across the time away
+        self.quiet_since = None
 
     def _send(self, data):
         try:
