@@ -210,8 +210,11 @@ def build():
         "width": 720, "height": 400, "interval": 15.0}})
     devices.append({"type": "floor_map", "name": "floor_map",
                     "params": {"resolution": 0.05, "bounds": [-8.5, -4.8, 8.5, 4.8]}})
+    # clock_rate: the dozen production nodes need sim time to a tenth of a second, and rospy wakes
+    # each of them (its clock thread and every thread sleeping on sim time) at every /clock: at 10
+    # a second instead of 20 the free-mode run took 12.0 s instead of 14.3 s (test/bench/README.md)
     scene = {
-        "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "clock_rate": 20, "seed": 1},
+        "scene": {"name": "demonstrator", "frame_rate": 100, "substeps": 5, "tf_rate": 20, "clock_rate": 10, "seed": 1},
         "include": ["../workpieces/types.yaml"],
         "entities": entities, "regions": regions, "devices": devices,
     }

@@ -13,6 +13,10 @@
   <arg name="monitor_required" default="true"/>
 
   <param name="/plant/stations" value="$(arg models)/demonstrator/stations.yaml"/>
+  <!-- the controllers' linear algebra is 4x4 poses: OpenBLAS's worker thread buys nothing there,
+       and after a call it spins in sched_yield for a while (3 % of a core in a loader, seen in
+       free mode) on a machine whose cores the plant needs -->
+  <env name="OPENBLAS_NUM_THREADS" value="1"/>
 
   <!-- robot motion control: one process for the four arms -->
   <!-- The scene thins /clock (clock_rate) for the dozen nodes that need no finer time; the
