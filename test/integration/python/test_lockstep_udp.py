@@ -81,7 +81,8 @@ def throw_garbage(env, seed):
                 time.sleep(0.01)
 
 
-def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1, away_at=-1, topic_only=False):
+def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1, away_at=-1, topic_only=False,
+        garbage_after=False):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOSTNAME="127.0.0.1", ROS_HOME=str(tmp_path))
@@ -108,6 +109,9 @@ def run(tmp_path, break_endpoint=False, garbage=False, pause_at=-1, away_at=-1, 
         if garbage:
             throw_garbage(env, seed=7)
         out, err = client.communicate(timeout=90)
+        if garbage_after:
+            # the client gone, then the garbage and the stop right behind it (finally: below)
+            throw_garbage(env, seed=8)
         lines = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
         assert len(lines) == 2, (out, err)
         return lines[0]["transport"], lines[1], err, emu
@@ -135,6 +139,15 @@ def test_a_client_over_udp_is_told_every_cycle_and_held_for_through_garbage(tmp_
     assert "lockstep over UDP (127.0.0.1:" in emu_err, emu_err
     assert " 30 dues sent, %d datagrams dropped" % GARBAGE in emu_err, emu_err
     assert "lockstep: datagram from 127.0.0.1:" in emu_err and "dropped (10 so far)" in emu_err, emu_err
+
+
+def test_the_endpoint_counts_every_datagram_that_came_before_the_stop(tmp_path):
+    # the garbage's last burst (nine datagrams after its last pause) was in the socket when the
+    # emulator stopped and was never read: "291 datagrams dropped" in a loaded run's account
+    first, last, err, emu = run(tmp_path, garbage_after=True)
+    assert first == "udp" and len(last["seen"]) == 30, (last, err)
+    emu_err = emu.stderr.read()
+    assert " 30 dues sent, %d datagrams dropped" % GARBAGE in emu_err, emu_err
 
 
 def test_a_client_over_udp_stays_on_it_through_a_pause(tmp_path):

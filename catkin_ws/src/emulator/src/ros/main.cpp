@@ -252,6 +252,9 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(emulator.frame()), emulator.sim_time(),
                  static_cast<unsigned long long>(emulator.stats().overruns));
     report_lockstep_waits(lockstep, emulator.events());
+    // what came after the last look is read too, so that the account holds every datagram that
+    // reached the endpoint before the stop (a sender's last burst, the stop right behind it)
+    if (lockstep_udp) lockstep_udp->take_acks();
     if (lockstep_udp)
       std::fprintf(stderr, "[emulator] lockstep over UDP (%s): %llu dues sent, %llu datagrams dropped\n",
                    lockstep_endpoint.c_str(), static_cast<unsigned long long>(lockstep_udp->dues_sent()),
