@@ -91,6 +91,21 @@ def frame_table(perf):
                       usecols=[header.index(c) for c in ("sim_time", "frame_wall_ms", "overruns")], ndmin=2)
 
 
+def loop_factor(perf, after=WARMUP_S):
+    """The real-time factor from perf.csv alone, after the first `after` s of sim time: sim time
+    over the frames' wall time plus their waits for the lockstep clients (free mode), with no
+    sampling of the file while it grows. None where perf.csv has no wait_ms column."""
+    with open(perf) as f:
+        header = f.readline().strip().split(",")
+    if "wait_ms" not in header:
+        return None
+    t = np.loadtxt(perf, delimiter=",", skiprows=1, ndmin=2,
+                   usecols=[header.index(c) for c in ("sim_time", "frame_wall_ms", "wait_ms")])
+    t = t[t[:, 0] > after]
+    wall = (t[:, 1].sum() + t[:, 2].sum()) / 1e3
+    return round(float(t[-1, 0] - t[0, 0]) / wall, 2) if len(t) > 1 and wall > 0 else None
+
+
 def run(mode, orders, max_sim_time, workdir, k=0):
     out = os.path.join(workdir, "%s_%d" % (mode, k + 1))
     os.makedirs(out, exist_ok=True)
@@ -107,6 +122,7 @@ def run(mode, orders, max_sim_time, workdir, k=0):
     perf = os.path.join(out, "perf.csv")
     cpu = {}   # pid -> (name, cpu s): the last reading of every process, also of those gone since
     cpu_at_first = {}   # pid -> cpu s at the first frame's reading: what start-up cost, outside the timed window
+    cpu_at_end = {}     # pid -> cpu s at the last reading that saw the frames advance
     first = None
     sim_at_end = None
     try:
@@ -119,7 +135,13 @@ def run(mode, orders, max_sim_time, workdir, k=0):
                 if first is None:
                     first = (time.monotonic(), t)
                     cpu_at_first = {pid: secs for pid, (_, secs) in cpu.items()}
-                sim_at_end = (time.monotonic(), t)
+                # the window ends at the last reading that saw the frames advance: the wall time and
+                # the sim time of one instant. (Until 2026-12-22 every reading moved its end, also
+                # after the last frame, while the launch shut down: the factor came out low by the
+                # shutdown's 0.5-1 s.)
+                if sim_at_end is None or t > sim_at_end[1]:
+                    sim_at_end = (time.monotonic(), t)
+                    cpu_at_end = {pid: secs for pid, (_, secs) in cpu.items()}
             time.sleep(0.5)
     finally:
         # a plant left running would hold the robots' UDP ports and the CPU for the next run
@@ -149,11 +171,14 @@ def run(mode, orders, max_sim_time, workdir, k=0):
     warm = frames[frames[:, 0] > WARMUP_S]
     row["frame_ms_max_after_1s"] = round(float(warm[:, 1].max()), 1) if len(warm) else 0
     row["overruns_after_1s"] = int(warm[-1, 2] - warm[0, 2]) if len(warm) else 0
+    # a cross-check of real_time_factor (read from the file while it grows, every 0.5 s), free mode
+    # only: in realtime the frames sleep between them, and their sleeps are in no column
+    row["real_time_factor_frames"] = loop_factor(perf) if mode != "realtime" else ""
     row.update(lockstep_waits(os.path.join(out, "events.jsonl")))
     by_name, timed = {}, {}
     for pid, (name, secs) in cpu.items():
         by_name[name] = by_name.get(name, 0.0) + secs
-        timed[name] = timed.get(name, 0.0) + secs - cpu_at_first.get(pid, 0.0)
+        timed[name] = timed.get(name, 0.0) + cpu_at_end.get(pid, 0.0) - cpu_at_first.get(pid, 0.0)
     total = sum(timed.values())
     row["emulator_core_share"] = round(timed.get("emulator", 0) / wall, 3) if wall > 0 else 0
     row["emulator_cpu_fraction"] = round(timed.get("emulator", 0) / total, 3) if total else 0
