@@ -5,6 +5,7 @@ held just the same. A real master, the real emulator binary, a real rospy node o
 import json
 import os
 import random
+import re
 import socket
 import subprocess
 import sys
@@ -129,6 +130,14 @@ def cycles_held(seen, first=PERIOD):
         nxt += PERIOD
 
 
+def assert_account(emu_err):
+    """The endpoint's summary: a due for each of the client's 30 cycles (and one more if the world
+    reached the cycle its last ack announced before its leave came: a loaded machine), and every
+    garbage datagram counted."""
+    m = re.search(r" (\d+) dues sent, (\d+) datagrams dropped", emu_err)
+    assert m and int(m.group(1)) in (30, 31) and int(m.group(2)) == GARBAGE, emu_err
+
+
 def test_a_client_over_udp_is_told_every_cycle_and_held_for_through_garbage(tmp_path):
     first, last, err, emu = run(tmp_path, garbage=True)
     assert first == "udp" and last["transport"] == "udp", err
@@ -137,7 +146,7 @@ def test_a_client_over_udp_is_told_every_cycle_and_held_for_through_garbage(tmp_
     emu_err = emu.stderr.read()
     # every garbage datagram counted, named with its sender and why (the first ten, then every 1000th)
     assert "lockstep over UDP (127.0.0.1:" in emu_err, emu_err
-    assert " 30 dues sent, %d datagrams dropped" % GARBAGE in emu_err, emu_err
+    assert_account(emu_err)
     assert "lockstep: datagram from 127.0.0.1:" in emu_err and "dropped (10 so far)" in emu_err, emu_err
 
 
@@ -147,7 +156,7 @@ def test_the_endpoint_counts_every_datagram_that_came_before_the_stop(tmp_path):
     first, last, err, emu = run(tmp_path, garbage_after=True)
     assert first == "udp" and len(last["seen"]) == 30, (last, err)
     emu_err = emu.stderr.read()
-    assert " 30 dues sent, %d datagrams dropped" % GARBAGE in emu_err, emu_err
+    assert_account(emu_err)
 
 
 def test_a_client_over_udp_stays_on_it_through_a_pause(tmp_path):
