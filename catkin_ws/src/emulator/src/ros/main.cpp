@@ -254,11 +254,12 @@ int main(int argc, char** argv) {
     report_lockstep_waits(lockstep, emulator.events());
     // what came after the last look is read too, so that the account holds every datagram that
     // reached the endpoint before the stop (a sender's last burst, the stop right behind it)
-    if (lockstep_udp) lockstep_udp->take_acks();
-    if (lockstep_udp)
+    if (lockstep_udp) {
+      lockstep_udp->take_acks();
       std::fprintf(stderr, "[emulator] lockstep over UDP (%s): %llu dues sent, %llu datagrams dropped\n",
                    lockstep_endpoint.c_str(), static_cast<unsigned long long>(lockstep_udp->dues_sent()),
                    static_cast<unsigned long long>(lockstep_udp->dropped()));
+    }
     emulator.shutdown();
     python.shutdown();
     bridge.reset();

@@ -164,9 +164,11 @@ class LockstepClient:
         path, so it need not remap rospy's (which a scene may thin) to every frame's."""
         while not rospy.is_shutdown():
             if self.udp is None:
-                if self.cycle_clock == "/clock" or not rospy.get_param("/use_sim_time", False):
+                if self.pub is None:  # not on sim time (a real plant): the wall clock
                     sleep_until(t)
                     return None if rospy.is_shutdown() else rospy.get_time()
+                if self.cycle_clock == "/clock":
+                    return wait_for_clock(rospy.rostime.get_rostime_cond(), rospy.get_time, t)
                 if self._frame_clock is None:
                     self._frame_clock = FrameClock(self.cycle_clock)
                 return self._frame_clock.sleep_until(t)
@@ -222,14 +224,21 @@ def sleep_until(t):
         if rest > DUE_EPS:
             time.sleep(rest)
         return
-    cond = rospy.rostime.get_rostime_cond()
-    start = rospy.get_time()
+    wait_for_clock(rospy.rostime.get_rostime_cond(), rospy.get_time, t)
+
+
+def wait_for_clock(cond, now_of, t):
+    """Waits on `cond` (notified at each tick of a clock whose time `now_of()` gives, None before
+    its first) until that time reaches t or goes back (a restarted emulator); the time then, or
+    None at shutdown."""
     with cond:
+        start = now_of()
         while not rospy.is_shutdown():
-            now = rospy.get_time()
-            if due(t, now) or now < start:
-                return
+            now = now_of()
+            if now is not None and (due(t, now) or (start is not None and now < start)):
+                return now
             cond.wait(0.1)
+    return None
 
 
 class FrameClock:
@@ -249,10 +258,4 @@ class FrameClock:
 
     def sleep_until(self, t):
         """The frame's sim time once the clock reaches t (or goes back), None at shutdown."""
-        with self._cond:
-            start = self.now
-            while not rospy.is_shutdown():
-                if self.now is not None and (due(t, self.now) or (start is not None and self.now < start)):
-                    return self.now
-                self._cond.wait(0.1)
-        return None
+        return wait_for_clock(self._cond, lambda: self.now, t)
