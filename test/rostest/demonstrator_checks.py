@@ -3,7 +3,7 @@ run's output folder: complete from the first frame, which a topic subscriber tha
 the first workpieces were machined is not). Shared by the rostest and the two-host test."""
 from emulator.event_log import read_events, where_workpieces_ended
 
-__all__ = ["problems", "read_events"]
+__all__ = ["CONTROLLERS", "finished_by", "silent_nodes", "problems", "read_events", "where_it_stands"]
 
 
 def problems(events, workpieces):
@@ -30,3 +30,71 @@ def problems(events, workpieces):
     if bumps:
         out.append("AGVs collided: %s" % bumps)
     return out
+
+
+def where_it_stands(out, last=3):
+    """Where a run that did not finish stood, as text for a failure message: the sim time of its
+    last event, and the last `last` events of each device, the quietest first (the device that
+    stopped doing anything early is the likely culprit). A CI log keeps this; the run's folder
+    it came from is gone with the machine."""
+    import os
+    try:
+        events = read_events(os.path.join(out, "events.jsonl"))
+    except OSError as e:
+        return "no event log: %s" % e
+    if not events:
+        return "the event log is empty"
+    by_device = {}
+    for e in events:
+        by_device.setdefault(e["device"], []).append(e)
+    lines = ["%d events, the last at %.2f s of sim time; each device's last %d, the quietest first:"
+             % (len(events), events[-1]["t"], last)]
+    for device, es in sorted(by_device.items(), key=lambda kv: kv[1][-1]["t"]):
+        shown = ["%.2f %s" % (e["t"], _fields(e)) for e in es[-last:]]
+        lines.append("  %s: %s" % (device, "; ".join(shown)))
+    return "\n".join(lines)
+
+
+def _fields(event):
+    return " ".join("%s=%s" % (k, "%.3g" % v if isinstance(v, float) else v)
+                    for k, v in event.items() if k not in ("t", "frame", "device"))
+
+
+CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loader_1_controller", "loader_2_controller",
+               "dispatcher", "unload_1_controller", "unload_2_controller", "pnf_controller", "reservations",
+               "motion_controller", "planner", "traffic_manager", "agv_1_follower", "agv_2_follower", "agv_3_follower"]
+
+
+def silent_nodes(caller, names=CONTROLLERS):
+    """The nodes of `names` that do not answer the master's lookup and a getPid: a controller
+    that died and is not respawned stops the plant for good, as a real one would."""
+    import socket
+    import xmlrpc.client
+    import rosgraph
+    master = rosgraph.Master(caller)
+    out = []
+    old = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(2.0)
+    try:
+        for name in names:
+            try:
+                xmlrpc.client.ServerProxy(master.lookupNode("/" + name)).getPid(caller)
+            except Exception as e:  # not registered, or registered and gone
+                out.append("%s (%s)" % (name, e))
+    finally:
+        socket.setdefaulttimeout(old)
+    return out
+
+
+def finished_by(test, status, sim_limit, out, wall_limit=300.0):
+    """Waits until the order manager's status (a ros_helpers.Collector) says the order list is
+    finished; fails `test`, saying where the run stood, once the sim time passes `sim_limit` (the
+    list takes ~200-260 s of it: it is stuck) or `wall_limit` s of wall time pass (the world
+    itself stalled). Waiting long past either only makes CI slower to say the same."""
+    import rospy
+    status.wait_for(lambda ms: (ms and ms[-1].finished) or rospy.get_time() > sim_limit, timeout=wall_limit)
+    if not (status.msgs and status.msgs[-1].finished):
+        test.fail("orders not finished by %.0f s of sim time or %.0f s of wall time (sim time now %.1f s); "
+                  "the last status: %s\nnodes not answering: %s\n%s"
+                  % (sim_limit, wall_limit, rospy.get_time(), status.msgs[-1] if status.msgs else "none",
+                     silent_nodes(rospy.get_name()) or "none", where_it_stands(out)))

@@ -12,7 +12,7 @@ import rospy
 import rostest
 from production_control.msg import OrderStatus
 
-from demonstrator_checks import problems, read_events
+from demonstrator_checks import finished_by, problems, read_events
 from emulator.event_log import fault_spans
 from ros_helpers import Collector
 
@@ -23,12 +23,11 @@ class DemonstratorWithFaults(unittest.TestCase):
     def test_the_order_list_completes_through_the_faults(self):
         rospy.init_node("test_demonstrator_faults")
         status = Collector("/order_manager/status", OrderStatus)
-        done = status.wait_for(lambda ms: ms and ms[-1].finished, timeout=880)
-        self.assertTrue(done, "orders not done: %s" % (status.msgs[-1] if status.msgs else "no status"))
+        out = rospy.get_param("~out")
+        finished_by(self, status, rospy.get_param("~sim_time_limit"), out)
         st = status.msgs[-1]
         self.assertEqual((st.total, st.done), (6, 6))
         time.sleep(1.0)  # the log is flushed every frame
-        out = rospy.get_param("~out")
         events = read_events(os.path.join(out, "events.jsonl"))
         self.assertEqual(problems(events, 6), [])
         spans = {(f["device"], f["fault"]): f for f in fault_spans(events)}

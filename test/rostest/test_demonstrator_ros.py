@@ -15,12 +15,8 @@ import rospy
 import rostest
 from production_control.msg import OrderStatus
 
-from demonstrator_checks import problems, read_events
+from demonstrator_checks import CONTROLLERS, finished_by, problems, read_events
 from ros_helpers import Collector
-
-CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loader_1_controller", "loader_2_controller",
-               "dispatcher", "unload_1_controller", "unload_2_controller", "pnf_controller", "reservations",
-               "motion_controller", "planner", "traffic_manager", "agv_1_follower", "agv_2_follower", "agv_3_follower"]
 
 
 class Demonstrator(unittest.TestCase):
@@ -36,7 +32,7 @@ class Demonstrator(unittest.TestCase):
             pids[name] = xmlrpc.client.ServerProxy(api).getPid("/test_demonstrator")[2]
         self.assertEqual(len(set(pids.values())), len(CONTROLLERS), pids)
         # mid-run, the PnF controller dies; roslaunch starts it again
-        self.assertTrue(status.wait_for(lambda ms: ms and ms[-1].done >= 2, timeout=600), "no progress")
+        self.assertTrue(status.wait_for(lambda ms: ms and ms[-1].done >= 2, timeout=300), "no progress")
         os.kill(pids["pnf_controller"], signal.SIGKILL)
         deadline = time.time() + 60
         new_pid = pids["pnf_controller"]
@@ -48,14 +44,14 @@ class Demonstrator(unittest.TestCase):
             except Exception:
                 pass  # not back yet
         self.assertNotEqual(new_pid, pids["pnf_controller"], "the PnF controller did not come back")
-        done = status.wait_for(lambda ms: ms and ms[-1].finished, timeout=850)
-        self.assertTrue(done, "orders not done: %s" % (status.msgs[-1] if status.msgs else "no status"))
+        events_file = rospy.get_param("~events")
+        finished_by(self, status, rospy.get_param("~sim_time_limit"), os.path.dirname(events_file))
         st = status.msgs[-1]
         self.assertEqual((st.total, st.done), (6, 6))
         self.assertGreaterEqual(st.changeovers, 1)
         # the core's event log, complete from the first frame (flushed every frame)
         time.sleep(1.0)
-        events = read_events(rospy.get_param("~events"))
+        events = read_events(events_file)
         self.assertEqual(problems(events, 6), [])
 
 
