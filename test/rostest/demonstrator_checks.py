@@ -3,7 +3,8 @@ run's output folder: complete from the first frame, which a topic subscriber tha
 the first workpieces were machined is not). Shared by the rostest and the two-host test."""
 from emulator.event_log import read_events, where_workpieces_ended
 
-__all__ = ["CONTROLLERS", "finished_by", "silent_nodes", "problems", "read_events", "where_it_stands"]
+__all__ = ["CONTROLLERS", "breakdown_problems", "finished_by", "problems", "read_events", "silent_nodes",
+           "where_it_stands"]
 
 
 def problems(events, workpieces):
@@ -58,6 +59,30 @@ def where_it_stands(out, last=3):
 def _fields(event):
     return " ".join("%s=%s" % (k, "%.3g" % v if isinstance(v, float) else v)
                     for k, v in event.items() if k not in ("t", "frame", "device"))
+
+
+def breakdown_problems(cnc):
+    """What went wrong with one CNC machine's breakdown, from its events (empty: nothing). The
+    demonstrator's fault plan breaks cnc_1 down at 7 s, while it machines its second workpiece
+    when its cell's controller started with the world. In free mode the world runs on while a
+    node starts, so a controller that was late gives its orders later, and the breakdown finds
+    the machine idle (between two jobs, or before its first, the other cell taking the jobs
+    meanwhile). Either way the broken machine takes no order, and a job it paused is finished
+    after the repair. The step-mode scenario (reset_cnc) checks the pause frame for frame."""
+    down = [e for e in cnc if e["event"] in ("breakdown", "repaired")]
+    if [e["event"] for e in down] != ["breakdown", "repaired"]:
+        return ["not one breakdown and its repair: %s" % down]
+    broke, repaired = down
+    out = ["the broken machine took %s at %.2f s" % (e["order"], e["t"]) for e in cnc
+           if e["event"] == "order_accepted" and broke["t"] < e["t"] < repaired["t"]]
+    if broke["order"]:
+        if repaired["order"] != broke["order"] or repaired["remaining"] <= 0:
+            out.append("the repair did not take up the paused job: %s, then %s" % (broke, repaired))
+        finished = [e["t"] for e in cnc if e["event"] == "machined" and e["order"] == broke["order"]]
+        if len(finished) != 1 or finished[0] <= repaired["t"]:
+            out.append("the paused %s was machined at %s, not once after the repair at %.2f s"
+                       % (broke["order"], finished, repaired["t"]))
+    return out
 
 
 CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loader_1_controller", "loader_2_controller",

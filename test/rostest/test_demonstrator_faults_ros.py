@@ -2,7 +2,8 @@
 """The demonstrator survives what a plant survives: with the scheduled faults of
 models/demonstrator/faults.yaml the short order list still completes, every workpiece machined
 ends on a carrier's hook (none lost, none twice), each fault began and (but the stuck sensor)
-ended as planned, and the run summary lists them with their downtime."""
+ended as planned, the broken machine took no order and its work went on after the repair, and
+the run summary lists the faults with their downtime."""
 import os
 import subprocess
 import time
@@ -12,7 +13,7 @@ import rospy
 import rostest
 from production_control.msg import OrderStatus
 
-from demonstrator_checks import finished_by, problems, read_events
+from demonstrator_checks import breakdown_problems, finished_by, problems, read_events
 from emulator.event_log import fault_spans
 from ros_helpers import Collector
 
@@ -37,11 +38,7 @@ class DemonstratorWithFaults(unittest.TestCase):
         self.assertAlmostEqual(spans[("cnc_1", "breakdown")]["lasted"], 60.0, delta=0.05)
         self.assertAlmostEqual(spans[("agv_2", "drive_failure")]["lasted"], 30.0, delta=0.05)
         self.assertIsNone(spans[("pnf_sensor_1", "stuck_on")]["end"])  # stuck to the end
-        # the machine paused what it was making, and went on after the repair
-        breakdown = [e for e in events if e["device"] == "cnc_1" and e["event"] in ("breakdown", "repaired")]
-        self.assertEqual([e["event"] for e in breakdown], ["breakdown", "repaired"])
-        self.assertNotEqual(breakdown[0]["order"], "", "the breakdown found the machine idle")
-        self.assertGreater(breakdown[1]["remaining"], 0)
+        self.assertEqual(breakdown_problems([e for e in events if e["device"] == "cnc_1"]), [])
         # the stuck sensor said nothing of the carriers that came and went
         self.assertEqual([e for e in events if e["device"] == "pnf_sensor_1" and e["event"] == "presence"
                           and e["t"] > 5.0 and not e.get("fault")], [])
