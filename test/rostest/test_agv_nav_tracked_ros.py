@@ -42,7 +42,7 @@ class TrackedNavigation(unittest.TestCase):
         self.assertTrue(self.docked.wait_for(lambda m: m and m[-1].data == "buffer_1", 20))
         self.assertTrue(self.tracked.wait_for(lambda m: len(m) > 5, 20), "no pictures from the tracker")
         r = self.go(region="task_1", goal=Pose2D())
-        self.assertTrue(r.success, r.message)
+        self.assertTrue(r.success, "%s; %s" % (r.message, self.where("agv_1")))
         self.assertEqual(self.docked.msgs[-1].data, "task_1")
         x, y, _ = true_pose(self.tf, "agv_1")
         self.assertLess(math.hypot(x - 3.0, y), 0.05, "docked at %.3f %.3f" % (x, y))
@@ -76,13 +76,23 @@ class TrackedNavigation(unittest.TestCase):
             cmd.publish(Twist(linear=Vector3(0.6, 0, 0)))
             rate.sleep()
         states = [m.data for m in self.safety.msgs]
-        self.assertIn("warning", states)
+        self.assertIn("warning", states, self.where("agv_2"))
         self.assertEqual(states[-1], "protective")
         x, _, _ = true_pose(self.tf, "agv_2")
         # its nose (0.45 m ahead of its centre) short of the crate's face (x = 3.2), not touching
         self.assertLess(x + 0.45, 3.2)
         self.assertGreater(x + 0.45, 3.2 - 0.45, "stopped %.2f m short: the field is 0.4 m" % (3.2 - x - 0.45))
         self.assertEqual([e for e in self.events.msgs if e.device == "agv_2" and e.event == "bumper"], [])
+
+    def where(self, agv):
+        """For a failure message: where the AGV truly is, and its events (a bumper says what it
+        touched), with the sim time."""
+        try:
+            at = "at %.3f %.3f yaw %.3f" % true_pose(self.tf, agv, timeout=1.0)
+        except tf2_ros.TransformException as e:
+            at = "pose unknown (%s)" % e
+        events = ["%.2f %s %s" % (e.sim_time, e.event, e.fields_json) for e in self.events.msgs if e.device == agv]
+        return "%s %s at %.2f s of sim time; its events: %s" % (agv, at, rospy.get_time(), events)
 
 
 if __name__ == "__main__":
