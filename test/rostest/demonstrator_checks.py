@@ -93,21 +93,13 @@ CONTROLLERS = ["order_manager", "cell_1_controller", "cell_2_controller", "loade
 def silent_nodes(caller, names=CONTROLLERS):
     """The nodes of `names` that do not answer the master's lookup and a getPid: a controller
     that died and is not respawned stops the plant for good, as a real one would."""
-    import socket
-    import xmlrpc.client
-    import rosgraph
-    master = rosgraph.Master(caller)
+    from ros_helpers import node_pid
     out = []
-    old = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(2.0)
-    try:
-        for name in names:
-            try:
-                xmlrpc.client.ServerProxy(master.lookupNode("/" + name)).getPid(caller)
-            except Exception as e:  # not registered, or registered and gone
-                out.append("%s (%s)" % (name, e))
-    finally:
-        socket.setdefaulttimeout(old)
+    for name in names:
+        try:
+            node_pid(caller, "/" + name, timeout=2.0)
+        except Exception as e:  # not registered, or registered and gone
+            out.append("%s (%s)" % (name, e))
     return out
 
 

@@ -32,6 +32,21 @@ class Collector:
                 self._cv.wait(0.05)
 
 
+def node_pid(caller, name, timeout=None):
+    """The pid of node `name` as it answers itself (the master's lookup, then the node's own
+    getPid): raises if the master does not know it or it does not answer within `timeout` s."""
+    import socket
+    import xmlrpc.client
+    import rosgraph
+    api = rosgraph.Master(caller).lookupNode(name)
+    old = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(timeout)
+    try:
+        return xmlrpc.client.ServerProxy(api).getPid(caller)[2]
+    finally:
+        socket.setdefaulttimeout(old)
+
+
 def wait_service(name, srv_class, timeout=30.0):
     rospy.wait_for_service(name, timeout=timeout)
     return rospy.ServiceProxy(name, srv_class, persistent=False)

@@ -8,15 +8,13 @@ import os
 import signal
 import time
 import unittest
-import xmlrpc.client
 
-import rosgraph
 import rospy
 import rostest
 from production_control.msg import OrderStatus
 
-from demonstrator_checks import CONTROLLERS, finished_by, problems, read_events
-from ros_helpers import Collector
+from demonstrator_checks import CONTROLLERS, finished_by, problems, read_events, where_it_stands
+from ros_helpers import Collector, node_pid
 
 
 class Demonstrator(unittest.TestCase):
@@ -25,26 +23,22 @@ class Demonstrator(unittest.TestCase):
         status = Collector("/order_manager/status", OrderStatus)
         # every controller is a node of its own, in a process of its own
         time.sleep(5.0)
-        master = rosgraph.Master("/test_demonstrator")
-        pids = {}
-        for name in CONTROLLERS:
-            api = master.lookupNode("/" + name)
-            pids[name] = xmlrpc.client.ServerProxy(api).getPid("/test_demonstrator")[2]
+        pids = {name: node_pid("/test_demonstrator", "/" + name) for name in CONTROLLERS}
         self.assertEqual(len(set(pids.values())), len(CONTROLLERS), pids)
         # mid-run, the PnF controller dies; roslaunch starts it again
-        self.assertTrue(status.wait_for(lambda ms: ms and ms[-1].done >= 2, timeout=300), "no progress")
+        events_file = rospy.get_param("~events")
+        if not status.wait_for(lambda ms: ms and ms[-1].done >= 2, timeout=120):
+            self.fail("no progress: %s" % where_it_stands(os.path.dirname(events_file)))
         os.kill(pids["pnf_controller"], signal.SIGKILL)
         deadline = time.time() + 60
         new_pid = pids["pnf_controller"]
         while time.time() < deadline and new_pid == pids["pnf_controller"]:
             time.sleep(1.0)
             try:
-                new_pid = xmlrpc.client.ServerProxy(master.lookupNode("/pnf_controller")).getPid(
-                    "/test_demonstrator")[2]
+                new_pid = node_pid("/test_demonstrator", "/pnf_controller")
             except Exception:
                 pass  # not back yet
         self.assertNotEqual(new_pid, pids["pnf_controller"], "the PnF controller did not come back")
-        events_file = rospy.get_param("~events")
         finished_by(self, status, rospy.get_param("~sim_time_limit"), os.path.dirname(events_file))
         st = status.msgs[-1]
         self.assertEqual((st.total, st.done), (6, 6))

@@ -8,11 +8,9 @@ import os
 import signal
 import sys
 import time
-import xmlrpc.client
 
 import actionlib
 import numpy as np
-import rosgraph
 import rospy
 import rostest
 import tf2_ros
@@ -28,7 +26,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from actionlib import SimpleGoalState
 from sensor_msgs.msg import JointState
 
-from ros_helpers import Collector, Scenario, event_fields, wait_service
+from ros_helpers import Collector, Scenario, event_fields, node_pid, wait_service
 
 sys.path.append(os.path.join(os.path.dirname(os.path.realpath(__file__)), ".."))  # test/, past the devel link
 from ur_rtde_client import MISSING, rtde_receive  # noqa: E402 (the venv's ur_rtde)
@@ -237,9 +235,7 @@ class RobotCell(Scenario):
         self.move.send_goal(MoveGoal(mode="linear", pose=pose_goal(BASE, start + np.array([-0.15, 0.1, 0.05]), q),
                                      speed=0.1))
         time.sleep(1.0)  # well into the move
-        master = rosgraph.Master("/test_robot_cell")
-        api = master.lookupNode("/motion_controller")
-        _, _, pid = xmlrpc.client.ServerProxy(api).getPid("/test_robot_cell")
+        pid = node_pid("/test_robot_cell", "/motion_controller")
         killed_at = self.clock.now
         os.kill(pid, signal.SIGKILL)
         ok = self.events.wait_for(
